@@ -51,6 +51,17 @@ if(TARGET rayprobe_testbed)
   set(RAYPROBE_TEST_LIBS rayprobe::testbed)
   rayprobe_layer_tests(testbed_tests testbed)
 endif()
+# The examples a user starts from run and print what they claim.
+if(TARGET minimal_rsa)
+  add_test(NAME examples/minimal_rsa COMMAND minimal_rsa tetra:2)
+  set_tests_properties(examples/minimal_rsa PROPERTIES
+    PASS_REGULAR_EXPRESSION "tetra:2 with box-and-list: primary 16641/4258 shadow 4100/0 tir 0\nNRAYS 20741, rITM 52.30, steps per query 0.67")
+endif()
+if(TARGET instrument_example)
+  add_test(NAME examples/instrument_example COMMAND instrument_example --size 2 --format csv)
+  set_tests_properties(examples/instrument_example PROPERTIES
+    PASS_REGULAR_EXPRESSION "scene,rsa,N,NG,NE,NEE,NER,rITM,NTS,NETS,NEETS,TB,TR,YAPP,YRAT,YRUN,NRAYS,rSI,TMIN_RSA,TAPP,[^\n]*,flags\ncarpet:2,clusters:8x8,576,1,64,0,576,9,1.5,0.5,0,")
+endif()
 if(TARGET rayprobe_gltf)
   set(RAYPROBE_TEST_LIBS rayprobe::gltf)
   rayprobe_layer_tests(gltf_tests gltf)

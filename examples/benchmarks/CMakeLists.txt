@@ -1,5 +1,6 @@
 # Google Benchmark programs: the SPD matrix as benchmarks, the converter of their JSON back to the
-# paper table, and micro-benchmarks of the performance model's costs (C_succ, C_fail, C_TS).
+# paper table, micro-benchmarks of the performance model's costs (C_succ, C_fail, C_TS), and the
+# reference RSAs' build and trace throughput.
 
 if(TARGET rayprobe_benchmark)
   # rayprobe_gbench_table x.json [--markdown]: a --benchmark_out file as the paper-style table.
@@ -14,5 +15,9 @@ if(TARGET rayprobe_benchmark)
     # Cost per intersection test of each primitive kind and per traversal step of each RSA.
     add_executable(rayprobe_gbench_costs gbench_costs.cpp)
     target_link_libraries(rayprobe_gbench_costs PRIVATE rayprobe::benchmark rayprobe::testbed)
+
+    # Build and trace throughput (objects/s, queries/s on 1 and 2 threads) of the reference RSAs.
+    add_executable(rayprobe_gbench_throughput gbench_throughput.cpp)
+    target_link_libraries(rayprobe_gbench_throughput PRIVATE rayprobe::benchmark rayprobe::testbed)
   endif()
 endif()

@@ -33,6 +33,8 @@
 #include <utility>
 #include <vector>
 
+#include "bench_common.hpp"
+
 namespace {
 
 using namespace rayprobe;
@@ -229,34 +231,6 @@ void bm_step(benchmark::State& state, step_case* c) {
   if (steps > 0) state.counters["C_TS[ns]"] = C((per_batch - tests_time) / steps * 1e9, C::kAvgThreads);
 }
 
-// Keeps each benchmark's counters for the summary tables.
-class keeping_reporter : public benchmark::ConsoleReporter {
- public:
-  keeping_reporter() : benchmark::ConsoleReporter(OO_Tabular) {}
-  void ReportRuns(const std::vector<Run>& runs) override {
-    benchmark::ConsoleReporter::ReportRuns(runs);
-    for (const auto& r : runs)
-      if (r.run_type == Run::RT_Iteration && !r.error_occurred)
-        for (const auto& [k, v] : r.counters) kept[r.benchmark_name()][k] = v.value;
-  }
-  std::map<std::string, std::map<std::string, double>> kept;
-};
-
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::string cur;
-  for (char ch : s) {
-    if (ch == ',') {
-      if (!cur.empty()) out.push_back(cur);
-      cur.clear();
-    } else {
-      cur += ch;
-    }
-  }
-  if (!cur.empty()) out.push_back(cur);
-  return out;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -306,14 +280,9 @@ int main(int argc, char** argv) {
         prims.push_back(std::move(c));
       }
     }
-    for (const auto& spec : split(scenes)) {
-      const auto colon = spec.find(':');
-      const std::string name = spec.substr(0, colon);
-      int size = 0;
-      for (const auto& e : scene::spd::catalogue())
-        if (name == e.name) size = e.paper_size;
-      if (colon != std::string::npos) size = std::atoi(spec.c_str() + colon + 1);
-      auto s = std::make_shared<const scene::scene>(scene::spd::generate(name, size));
+    for (const auto& text : bench::split(scenes)) {
+      const bench::scene_spec spec = bench::parse_scene(text, "rayprobe_gbench_costs");
+      auto s = std::make_shared<const scene::scene>(scene::spd::generate(spec.name, spec.size));
       auto p = std::make_shared<const scene::prepared_scene>(*s);
       for (const auto& r : rsas) {
         auto c = std::make_unique<step_case>();
@@ -332,20 +301,11 @@ int main(int argc, char** argv) {
     return 2;
   }
 
-  keeping_reporter rep;
+  bench::keeping_reporter rep;
   benchmark::RunSpecifiedBenchmarks(&rep);
   benchmark::Shutdown();
 
-  auto find = [&](const std::string& name, const char* key, double& v) {
-    for (const auto& [n, cs] : rep.kept)
-      if (n == name || n.rfind(name + "/", 0) == 0) {
-        const auto it = cs.find(key);
-        if (it == cs.end()) return false;
-        v = it->second;
-        return true;
-      }
-    return false;
-  };
+  auto find = [&](const std::string& name, const char* key, double& v) { return rep.find(name, key, v); };
   std::printf("\n| primitive | C_succ [ns] | C_fail [ns] |\n|---|---|---|\n");
   for (const auto& k : kinds) {
     double s = 0, f = 0;

@@ -23,6 +23,8 @@
 #include <thread>
 #include <vector>
 
+#include "bench_common.hpp"
+
 namespace {
 
 using namespace rayprobe;
@@ -41,21 +43,6 @@ const char* usage =
 // Small size factors of the ten SPD scenes (the paper's are 4 4 4 12 6 7 2 12 6 11).
 const char* default_scenes = "balls:2,gears:2,jacks:2,lattice:4,mount:4,rings:3,sombrero:1,teapot:6,tetra:4,tree:6";
 
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> out;
-  std::string cur;
-  for (char c : s) {
-    if (c == sep) {
-      if (!cur.empty()) out.push_back(cur);
-      cur.clear();
-    } else {
-      cur += c;
-    }
-  }
-  if (!cur.empty()) out.push_back(cur);
-  return out;
-}
-
 bool flag(const std::string& arg, const char* name, std::string& value) {
   const std::string p = std::string("--") + name + "=";
   if (arg.rfind(p, 0) != 0) return false;
@@ -64,14 +51,7 @@ bool flag(const std::string& arg, const char* name, std::string& value) {
 }
 
 int number(const std::string& v, const char* name, int lo, int hi) {
-  char* end = nullptr;
-  const long n = std::strtol(v.c_str(), &end, 10);
-  if (v.empty() || *end || n < lo || n > hi) {
-    std::fprintf(stderr, "rayprobe_gbench: --%s must be an integer in %d..%d, got '%s'\n%s", name, lo, hi,
-                 v.c_str(), usage);
-    std::exit(2);
-  }
-  return static_cast<int>(n);
+  return bench::number(v, name, lo, hi, "rayprobe_gbench", usage);
 }
 
 using rayprobe::detail::cpu_model;
@@ -89,14 +69,9 @@ struct scene_cache {
     std::lock_guard<std::mutex> lock(m);
     auto& e = scenes[spec];
     if (!e) {
-      const auto colon = spec.find(':');
-      const std::string name = spec.substr(0, colon);
-      int size = 0;
-      for (const auto& c : scene::spd::catalogue())
-        if (name == c.name) size = c.paper_size;
-      if (colon != std::string::npos) size = std::atoi(spec.c_str() + colon + 1);
+      const bench::scene_spec parsed = bench::parse_scene(spec, "rayprobe_gbench");
       auto n = std::make_shared<entry>();
-      n->s = scene::spd::generate(name, size);
+      n->s = scene::spd::generate(parsed.name, parsed.size);
       n->prepared = std::make_shared<const scene::prepared_scene>(n->s);
       e = n;
     }
@@ -136,11 +111,8 @@ int main(int argc, char** argv) {
   gbench::matrix m;
   try {
     tp::check_estimator(st.estimator);
-    for (const auto& s : split(scenes, ',')) {
-      const std::string name = s.substr(0, s.find(':'));
-      bool known = false;
-      for (const auto& c : scene::spd::catalogue()) known |= name == c.name;
-      if (!known) RAYPROBE_THROW(usage_error("rayprobe_gbench", "unknown SPD scene '" + name + "'"));
+    for (const auto& s : bench::split(scenes)) {
+      bench::parse_scene(s, "rayprobe_gbench");  // an unknown scene or a bad size fails here
       m.scenes.push_back(s);
     }
     for (const auto& spec : rsas) {  // specs of one RSA become its settings

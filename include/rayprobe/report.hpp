@@ -117,6 +117,9 @@ inline bool several_rsas(const std::vector<minimum_test_output>& rows) {
 }
 
 /// The grid of a result table: the first 16 columns (TMIN_RSA and TAPP only in CSV and JSON).
+/// CSV rows carry every figure exactly, each time figure's estimator and spread (min, max, CV
+/// over the repeats) and the row's flags; the Average, Min, Max and Variance rows follow with the
+/// scene column naming them and the rsa column empty.
 inline grid table_grid(const result_table& t) {
   grid g;
   g.title = t.title;
@@ -141,6 +144,13 @@ inline grid table_grid(const result_table& t) {
     }
     g.csv_header.push_back(cols[c].key);
   }
+  // In CSV, after the figures: each time figure's estimator and spread over the repeats, then
+  // the flags of the row.
+  for (const auto& c : cols)
+    if (c.time)
+      for (const char* tail : {"_estimator", "_min", "_max", "_cv"})
+        g.csv_header.push_back(std::string(c.key) + tail);
+  g.csv_header.push_back("flags");
 
   std::vector<std::string> marks;  // footnotes for flagged and missing figures
   std::set<std::string> seen;
@@ -161,6 +171,19 @@ inline grid table_grid(const result_table& t) {
         if (seen.insert(key).second) marks.push_back(note);
       }
     }
+    std::string flags;
+    for (const auto& c : cols) {
+      const figure& f = r.*(c.member);
+      if (c.time) {
+        const bool spread = f.has_value() && f.has_spread();
+        csv.push_back(f.has_value() ? f.estimator() : "");
+        csv.push_back(spread ? shortest(f.spread_of().min) : "");
+        csv.push_back(spread ? shortest(f.spread_of().max) : "");
+        csv.push_back(spread ? shortest(f.spread_of().cv) : "");
+      }
+      if (f.flagged()) flags += (flags.empty() ? "" : "; ") + std::string(c.key) + ": " + f.flag();
+    }
+    csv.push_back(flags);
     g.rows.push_back(std::move(row));
     g.csv_rows.push_back(std::move(csv));
   }
@@ -185,6 +208,15 @@ inline grid table_grid(const result_table& t) {
       }
       if (k == 0) g.rule_before.push_back(g.rows.size());
       g.rows.push_back(std::move(row));
+      // CSV: the same summaries over every figure column, exact; the rest of the row empty.
+      std::vector<std::string> csv{names[k], ""};
+      for (const auto& c : cols) {
+        const column_summary s = summarize(t.rows, c);
+        const double v = k == 0 ? s.avg : k == 1 ? s.min : k == 2 ? s.max : s.variance;
+        csv.push_back(s.n == 0 ? "" : shortest(v));
+      }
+      csv.resize(g.csv_header.size());
+      g.csv_rows.push_back(std::move(csv));
     }
     if (!partial.empty()) {
       std::string s = "summaries over the rows with a value:";

@@ -18,3 +18,17 @@ if(TARGET rayprobe_benchmark AND TARGET rayprobe_testbed)
   target_compile_options(benchmark_tests PRIVATE -Wall -Wextra)
   catch_discover_tests(benchmark_tests TEST_PREFIX "benchmark/" PROPERTIES TIMEOUT 600)
 endif()
+
+# The throughput benchmark on a tiny case: every benchmark runs and the summary table has its row
+# (objects per second, queries per second for 1 and 2 threads and their ratio).
+if(TARGET rayprobe_gbench_throughput)
+  add_test(NAME benchmark/throughput_program_runs
+    COMMAND rayprobe_gbench_throughput --scenes=tetra:2 --rsa=bvh --runs=1 --resolution=32)
+  set_tests_properties(benchmark/throughput_program_runs PROPERTIES TIMEOUT 300
+    PASS_REGULAR_EXPRESSION "\\| tetra:2 \\| 16 \\| bvh \\| [0-9.]+ \\| [0-9.]+ \\| [0-9.]+ \\| [0-9.]+ \\| [0-9.]+ \\|"
+    FAIL_REGULAR_EXPRESSION "ERROR OCCURRED|error")
+  add_test(NAME benchmark/throughput_program_refuses_unknown_scene
+    COMMAND rayprobe_gbench_throughput --scenes=nosuch:2)
+  set_tests_properties(benchmark/throughput_program_refuses_unknown_scene PROPERTIES
+    WILL_FAIL TRUE)
+endif()

@@ -51,6 +51,14 @@ rayprobe_cli_test(scene_tetra_nff EXIT 0 ARGS scene tetra --size 2 -o ${cli_out}
 rayprobe_cli_test(scene_info_nff EXIT 0 ARGS scene --info ${cli_out}/tetra2.nff
   STDOUT "objects: 16\\n  polygon: 16\\n.*bounding box: .*lights: 1\\n.*view: from .*materials: 1\\n"
   REQUIRES cli_tetra2)
+# --time: generation, writing and loading times with the peak memory, on standard error
+rayprobe_cli_test(scene_time EXIT 0 ARGS scene tetra --size 2 --time -o ${cli_out}/tetra2t.nff
+  REMOVE ${cli_out}/tetra2t.nff FILE_EXISTS ${cli_out}/tetra2t.nff
+  STDERR "generated tetra:2, 16 objects, in [0-9.]+ s .peak memory [0-9.]+ MiB.\nwrote nff to .*tetra2t.nff in [0-9.]+ s"
+  SETUP cli_tetra2t)
+rayprobe_cli_test(scene_info_time EXIT 0 ARGS scene --info ${cli_out}/tetra2t.nff --time
+  STDOUT "objects: 16\n" STDERR "loaded .*tetra2t.nff, 16 objects, in [0-9.]+ s .peak memory"
+  REQUIRES cli_tetra2t)
 # --size=S and -oFILE spellings; the same scene
 rayprobe_cli_test(scene_attached_values EXIT 0 ARGS scene tetra --size=2 -o${cli_out}/tetra2b.nff
   REMOVE ${cli_out}/tetra2b.nff FILE_EXISTS ${cli_out}/tetra2b.nff)

@@ -213,6 +213,11 @@ TEST_CASE("every renderer's output for the hand-made table (golden files)") {
   const std::string text = rayprobe::render(t, output_format::text);
   CHECK(text.find("Average") != std::string::npos);
   CHECK(text.find("Variance") != std::string::npos);
+  // CSV: every time figure's estimator and spread, and the summary rows, exact.
+  const std::string csv = rayprobe::render(t, output_format::csv);
+  CHECK(csv.find(",TR_estimator,TR_min,TR_max,TR_cv,") != std::string::npos);
+  CHECK(csv.find("\nAverage,,1000,99,100,20,1500,2.75,") != std::string::npos);
+  CHECK(csv.find("\nVariance,,0,0,0,0,0,0.125,") != std::string::npos);
 }
 
 TEST_CASE("comparison of two RSAs by METHOD.md section 7") {

@@ -1,0 +1,220 @@
+// Build and trace throughput of the reference RSAs on the SPD scenes, as Google Benchmark
+// benchmarks:
+//  * build/<rsa>/<scene>: the RSA's build over the prepared scene (TB), objects per second;
+//  * trace/<rsa>/<scene>/threads:<T>: the SPD testing procedure (512 × 512 corner rays, depth 5)
+//    with T worker threads over the RSA with its counters compiled out, queries per second.
+// Times are wall-clock (steady clock) around the build and around the run, given to Google
+// Benchmark as manual time; each benchmark runs --runs times. After the run a Markdown table puts
+// the thread counts side by side.
+//
+//   rayprobe_gbench_throughput [--scenes=LIST] [--rsa=SPEC]... [--threads=1,2] [--runs=N]
+//                              [--resolution=N] [Google Benchmark flags]
+
+#include <rayprobe/detail/machine.hpp>
+#include <rayprobe/rsa/registry.hpp>
+#include <rayprobe/scene/prepared.hpp>
+#include <rayprobe/scene/spd/spd.hpp>
+#include <rayprobe/tp/spd_tracer.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "bench_common.hpp"
+
+namespace {
+
+using namespace rayprobe;
+
+const char* program = "rayprobe_gbench_throughput";
+const char* usage =
+    "usage: rayprobe_gbench_throughput [--scenes=LIST] [--rsa=SPEC]... [--threads=LIST] [--runs=N]\n"
+    "                                  [--resolution=N] [Google Benchmark flags]\n"
+    "  --scenes      SPD scenes name[:size], comma-separated (default: the ten at the paper's sizes)\n"
+    "  --rsa         an RSA spec (repeatable; default grid:rule=woo,D=1, kdtree and bvh)\n"
+    "  --threads     worker thread counts of the testing procedure (default 1,2)\n"
+    "  --runs        builds and traces per benchmark (default 3)\n"
+    "  --resolution  pixels across the image (default: the scene's view, 512 for the SPD)\n";
+
+const char* paper_scenes = "balls,gears,jacks,lattice,mount,rings,sombrero,teapot,tetra,tree";
+
+int number(const std::string& v, const char* name, int lo, int hi) {
+  return bench::number(v, name, lo, hi, program, usage);
+}
+
+// The scene and the RSA the benchmarks are on: benchmarks run in the order registered (scene by
+// scene, RSA by RSA), so one of each is kept and replaced when the next one is asked for.
+struct workbench {
+  std::string scene_key, rsa_key;
+  scene::scene s;
+  std::shared_ptr<const scene::prepared_scene> prepared;
+  rsa::built_rsa built;
+
+  void use_scene(const bench::scene_spec& spec) {
+    if (scene_key == spec.text()) return;
+    built = {};
+    rsa_key.clear();
+    s = scene::spd::generate(spec.name, spec.size);
+    prepared = std::make_shared<const scene::prepared_scene>(s);
+    scene_key = spec.text();
+  }
+  // The RSA built anew (and kept for the traces).
+  double build(const std::string& rsa) {
+    built = {};
+    built = rsa::build(rsa, prepared, &s);
+    rsa_key = rsa;
+    return built.build_seconds;
+  }
+  const rsa::shooter& shooter(const std::string& rsa) {
+    if (rsa_key != rsa) build(rsa);
+    return *built.timed;
+  }
+};
+
+workbench bench_state;
+int resolution = 0;
+
+void bm_build(benchmark::State& state, bench::scene_spec spec, std::string rsa) {
+  try {
+    bench_state.use_scene(spec);
+    for (auto _ : state) state.SetIterationTime(bench_state.build(rsa));
+  } catch (const rayprobe::error& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  const double n = static_cast<double>(bench_state.s.objects.size());
+  using C = benchmark::Counter;
+  state.counters["N"] = n;
+  state.counters["objects/s"] = C(n * static_cast<double>(state.iterations()), C::kIsRate);
+  state.SetLabel(bench_state.built.name);
+}
+
+void bm_trace(benchmark::State& state, bench::scene_spec spec, std::string rsa, int threads) {
+  std::uint64_t queries = 0;
+  try {
+    bench_state.use_scene(spec);
+    const rsa::shooter& sh = bench_state.shooter(rsa);
+    tp::spd_settings st;
+    st.resolution = resolution;
+    st.threads = static_cast<unsigned>(threads);
+    st.make_image = false;
+    for (auto _ : state) {
+      const tp::spd_result r = tp::trace_spd(bench_state.s, sh, st);
+      state.SetIterationTime(r.seconds);
+      queries = r.counts.total();
+    }
+  } catch (const rayprobe::error& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  using C = benchmark::Counter;
+  state.counters["queries"] = static_cast<double>(queries);
+  state.counters["queries/s"] =
+      C(static_cast<double>(queries) * static_cast<double>(state.iterations()), C::kIsRate);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  std::string scenes = paper_scenes, thread_list = "1,2";
+  std::vector<std::string> rsas;
+  int runs = 3;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&](const char* name, std::string& v) {
+      const std::string p = std::string("--") + name + "=";
+      if (a.rfind(p, 0) != 0) return false;
+      v = a.substr(p.size());
+      return true;
+    };
+    std::string v;
+    if (a == "--help" || a == "-h") {
+      std::printf("%s", usage);
+      return 0;
+    }
+    if (value("scenes", v)) scenes = v;
+    else if (value("rsa", v)) rsas.push_back(v);
+    else if (value("threads", v)) thread_list = v;
+    else if (value("runs", v)) runs = number(v, "runs", 1, 1000);
+    else if (value("resolution", v)) resolution = number(v, "resolution", 1, 16384);
+    else {
+      std::fprintf(stderr, "%s: unknown argument '%s'\n%s", program, a.c_str(), usage);
+      return 2;
+    }
+  }
+  if (rsas.empty()) rsas = {"grid:rule=woo,D=1", "kdtree", "bvh"};
+  std::vector<int> threads;
+  for (const auto& t : bench::split(thread_list)) threads.push_back(number(t, "threads", 1, 256));
+  std::vector<bench::scene_spec> specs;
+  try {
+    for (const auto& s : bench::split(scenes)) specs.push_back(bench::parse_scene(s, program));
+    for (const auto& r : rsas) rsa::settings{r};  // a malformed spec fails here, not mid-run
+  } catch (const rayprobe::error& e) {
+    std::fprintf(stderr, "%s\n%s", e.what(), usage);
+    return 2;
+  }
+  if (specs.empty() || threads.empty()) {
+    std::fprintf(stderr, "%s: no scenes or no thread counts\n%s", program, usage);
+    return 2;
+  }
+
+  for (const auto& spec : specs)
+    for (const auto& r : rsas) {
+      benchmark::RegisterBenchmark(("build/" + r + "/" + spec.text()).c_str(), bm_build, spec, r)
+          ->UseManualTime()
+          ->Iterations(runs)
+          ->Unit(benchmark::kMillisecond);
+      for (int t : threads)
+        benchmark::RegisterBenchmark(
+            ("trace/" + r + "/" + spec.text() + "/threads:" + std::to_string(t)).c_str(), bm_trace,
+            spec, r, t)
+            ->UseManualTime()
+            ->Iterations(runs)
+            ->Unit(benchmark::kMillisecond);
+    }
+  benchmark::AddCustomContext("testing procedure",
+                              "SPD ray tracer (METHOD.md §6), counters compiled out, no image");
+  benchmark::AddCustomContext("time", "wall clock (steady_clock) around the build / the run");
+  benchmark::AddCustomContext("machine", rayprobe::detail::cpu_model());
+#ifndef NDEBUG
+  benchmark::AddCustomContext("build", "without NDEBUG: times are not representative");
+#endif
+
+  bench::keeping_reporter rep;
+  benchmark::RunSpecifiedBenchmarks(&rep);
+  benchmark::Shutdown();
+
+  std::printf("\n| scene | N | RSA | TB [ms] | build [Mobj/s] |");
+  for (int t : threads) std::printf(" trace, %d thr. [Mq/s] |", t);
+  if (threads.size() > 1) std::printf(" %d/%d |", threads.back(), threads.front());
+  std::printf("\n|---|---|---|---|---|");
+  for (std::size_t i = 0; i < threads.size() + (threads.size() > 1); ++i) std::printf("---|");
+  std::printf("\n");
+  for (const auto& spec : specs)
+    for (const auto& r : rsas) {
+      const std::string b = "build/" + r + "/" + spec.text();
+      double n = 0, rate = 0;
+      if (!rep.find(b, "N", n) || !rep.find(b, "objects/s", rate)) continue;
+      std::printf("| %s | %.0f | %s | %.2f | %.3f |", spec.text().c_str(), n, r.c_str(),
+                  rate > 0 ? 1e3 * n / rate : 0.0, rate * 1e-6);
+      double first = 0, last = 0;
+      for (int t : threads) {
+        double q = 0;
+        const bool ok = rep.find("trace/" + r + "/" + spec.text() + "/threads:" + std::to_string(t),
+                                 "queries/s", q);
+        if (ok) std::printf(" %.3f |", q * 1e-6);
+        else std::printf(" - |");
+        if (t == threads.front()) first = q;
+        last = q;
+      }
+      if (threads.size() > 1) {
+        if (first > 0 && last > 0) std::printf(" %.2f |", last / first);
+        else std::printf(" - |");
+      }
+      std::printf("\n");
+    }
+  return 0;
+}
