@@ -9,17 +9,18 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 jobs="${RAYPROBE_JOBS:-$(nproc)}"
 start=$(date +%s)
+stage() { echo "== $1 (at $(( $(date +%s) - start )) s) =="; }
 
 scripts/install-deps.sh
 
-echo "== build and test (RelWithDebInfo) =="
+stage "build and test (RelWithDebInfo)"
 cmake -S . -B build/test -DCMAKE_BUILD_TYPE=RelWithDebInfo > build-test-configure.log 2>&1 ||
   { cat build-test-configure.log; exit 1; }
 rm -f build-test-configure.log
 cmake --build build/test -j "$jobs"
 ctest --test-dir build/test --output-on-failure -j "$jobs"
 
-echo "== build and test under ASan + UBSan =="
+stage "build and test under ASan + UBSan"
 san="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
 cmake -S . -B build/asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS="-O1 -g $san" \
   -DCMAKE_EXE_LINKER_FLAGS="$san" -DRAYPROBE_CONSUMER_TEST=OFF > build-asan-configure.log 2>&1 ||
@@ -29,7 +30,7 @@ cmake --build build/asan -j "$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build/asan --output-on-failure -j "$jobs"
 
-echo "== multi-threaded tests under ThreadSanitizer =="
+stage "multi-threaded tests under ThreadSanitizer"
 # Only the programs that hold the multi-threaded tests (counters, census, recording, TP tiles,
 # keyed recording and replay, concurrent RSA queries), and only those tests.
 tsan="-fsanitize=thread -fno-omit-frame-pointer"
@@ -42,7 +43,7 @@ TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
   ctest --test-dir build/tsan --output-on-failure --no-tests=error -j "$jobs" \
     -R '^(core|testbed)/.*(thread|a parallel recording|concurrent|worker|per tile|stream|tp replay|tp primary|tp random)'
 
-echo "== short fuzz run (libFuzzer, 30 s per target) =="
+stage "short fuzz run (libFuzzer, 30 s per target)"
 RAYPROBE_JOBS="$jobs" scripts/fuzz.sh 30
 
 echo "test.sh: all tests passed in $(( $(date +%s) - start )) s"

@@ -6,7 +6,7 @@
 //
 // Scenes are SPD names with an optional size factor (default: the ten SPD scenes at size 2).
 // --rsa replaces the default list (the reference RSAs in several settings, and the Embree modes
-// when the adapter is built; "embree..." specs name Embree modes). N defaults to 100000 per
+// when the adapter is built; "embree..." specs name Embree modes). N defaults to 1000000 per
 // scene, T to the hardware's thread count, K (disagreements and ties shown per RSA) to 3.
 // Exit status 1 when any RSA disagrees with naive.
 
@@ -41,18 +41,6 @@ std::vector<std::string> default_rsas() {
   return v;
 }
 
-#if RAYPROBE_ADVERSARIAL_EMBREE
-// Embree asserts (and aborts) on a ray whose origin or direction has a component beyond
-// 1.844e18 in float (its FLT_LARGE); such queries (beyond 1.8e18) are not asked but counted as
-// refused.
-bool embree_range(const rayprobe::scene::ray& r) {
-  for (int k = 0; k < 3; ++k)
-    if (!(std::fabs(r.origin[k]) <= 1.8e18) || !(std::fabs(r.dir[k]) <= 1.8e18))
-      return false;
-  return true;
-}
-#endif
-
 std::uint64_t number(const char* s, const char* what) {
   char* end = nullptr;
   const unsigned long long v = std::strtoull(s, &end, 10);
@@ -68,7 +56,7 @@ std::uint64_t number(const char* s, const char* what) {
 int main(int argc, char** argv) {
   namespace tp = rayprobe::tp;
   tp::adversarial_settings st;
-  st.count = 100000;
+  st.count = 1000000;  // 10^6 per scene
   st.threads = 0;
   st.examples = 3;
   std::uint64_t seed = 1;
@@ -129,7 +117,7 @@ int main(int argc, char** argv) {
               rayprobe::embree::build(spec, source, prepared, "threads=1"));
           // Native Embree answers in float precision.
           const double tol = rayprobe::rsa::settings(spec).name() == "embree" ? 1e-4 : 1e-9;
-          rsas.push_back({b->rsa.name, b->rsa.timed, tol, embree_range});
+          rsas.push_back({b->rsa.name, b->rsa.timed, tol, {}});
           keep.push_back(b);
           continue;
         }

@@ -532,6 +532,45 @@ TEST_CASE("gltf: malformed input is a clear error naming the file", "[gltf]") {
     const std::string path = b.write("draco.gltf", false);
     REQUIRE_THROWS_WITH(sc::read_gltf(path), Contains("requires KHR_draco_mesh_compression"));
   }
+  SECTION("NaN and infinite positions: in the buffer, or made by a node's transform") {
+    const float nan = std::nanf("");
+    std::vector<vec3> bad = tri;
+    bad[1].y = static_cast<double>(nan);
+    tinygltf::Primitive p = b.primitive(bad, {}, {0, 1, 2});
+    auto& acc = b.m.accessors[static_cast<std::size_t>(p.attributes["POSITION"])];
+    acc.minValues.clear();  // JSON cannot hold the NaN bound
+    acc.maxValues.clear();
+    b.set_scene({b.add_node(mesh_node(b.add_mesh({p}, "nan")))});
+    const std::string path = b.write("nan_position.gltf", false);
+    REQUIRE_THROWS_AS(sc::read_gltf(path), rayprobe::parse_error);
+    REQUIRE_THROWS_WITH(sc::read_gltf(path), Contains(path) && Contains("POSITION: accessor 0 element 1 is not a finite number"));
+
+    model_builder big;
+    tinygltf::Node n = mesh_node(big.add_mesh({big.primitive({{1, 0, 0}, {2, 0, 0}, {0, 3, 0}}, {}, {})}));
+    n.scale = {1e308, 1e308, 1e308};  // finite in the file, infinite once applied
+    big.set_scene({big.add_node(n)});
+    const std::string overflow = big.write("overflow_position.gltf", false);
+    REQUIRE_THROWS_AS(sc::read_gltf(overflow), rayprobe::parse_error);
+    REQUIRE_THROWS_WITH(sc::read_gltf(overflow),
+                        Contains(overflow) && Contains("node 0: a transformed position is not finite"));
+  }
+  SECTION("tinygltf's own warnings reach the handler, naming the file") {
+    b.set_scene({b.add_node(mesh_node(b.add_mesh({b.primitive(tri, {}, {0, 1, 2})})))});
+    const std::string plain = read_text(b.write("plain.gltf", false));
+    const auto brace = plain.find('{');
+    REQUIRE(brace != std::string::npos);
+    // an image whose file is missing: tinygltf loads the scene and warns about it
+    const std::string path = out_path("missing_image.gltf");
+    write_text(path, plain.substr(0, brace + 1) +
+                         "\"images\": [{\"uri\": \"gltf_no_such_texture.png\"}], " +
+                         plain.substr(brace + 1));
+    warnings w;
+    CHECK(sc::read_gltf(path, w.handler()).objects.size() == 1);
+    INFO("warnings: " << w.list.size());
+    for (const auto& line : w.list) INFO(line);
+    CHECK(w.contains("[rayprobe.gltf] " + path + ": "));
+    CHECK(w.contains("image[0]"));
+  }
   SECTION("a node hierarchy with a cycle") {
     const int mesh = b.add_mesh({b.primitive(tri, {}, {})});
     tinygltf::Node n0 = mesh_node(mesh), n1 = mesh_node(mesh);

@@ -4,6 +4,11 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <string>
+#include <vector>
+
+#include <rayprobe/rsa/capture.hpp>
+#include <rayprobe/rsa/registry.hpp>
 
 #include <rayprobe/scene/aabb.hpp>
 #include <rayprobe/scene/fingerprint.hpp>
@@ -12,6 +17,7 @@
 #include <rayprobe/tp/random_rays.hpp>
 #include <rayprobe/tp/spd_tracer.hpp>
 
+#include "rsa_check.hpp"
 #include "test_tp_helpers.hpp"
 
 using namespace rayprobe;
@@ -95,6 +101,43 @@ TEST_CASE("tp random: seeded rays in the scene box, keyed in units of 4096", "[t
   CHECK(tp::trace_random(s, *naive.timed, st).counts == r1.counts);
   st.seed = 8;
   CHECK(tp::trace_random(s, *b.timed, st).counts != r1.counts);
+}
+
+TEST_CASE("tp random: every reference RSA answers each query of the procedure as naive does",
+          "[tp][random]") {
+  // The procedure's own queries, captured from a run over the oracle, asked again of each RSA
+  // (closest hit and any hit for every ray); ties at equal distance are counted, not failures.
+  const char* specs[] = {"grid:rule=regular,D=1", "grid:rule=woo,D=1", "grid:rule=klimaszewski,D=1",
+                         "kdtree", "bvh"};
+  std::size_t ties = 0, checked = 0;
+  for (const auto& e : scene::spd::catalogue()) {
+    const int size = std::string(e.name) == "teapot" ? 2 : 1;
+    const rsa_check::test_case tc = rsa_check::spd_case(e.name, size);
+    CAPTURE(tc.source.name);
+    const rsa::built_rsa naive = rsa::build("naive", tc.prepared, &tc.source);
+    std::vector<rsa::captured_query> queries;
+    rsa::capturing_shooter capture(*naive.timed, queries);
+    tp::random_settings st;
+    st.count = 3000;
+    st.seed = 11;
+    const tp::random_result want = tp::trace_random(tc.source, capture, st);
+    REQUIRE(queries.size() == 3000);
+    std::vector<scene::ray> rays;
+    for (const auto& q : queries) rays.push_back(q.r);
+    for (const char* spec : specs) {
+      CAPTURE(spec);
+      const rsa::built_rsa b = rsa::build(spec, tc.prepared, &tc.source);
+      CHECK(tp::trace_random(tc.source, *b.timed, st).counts == want.counts);
+      const rsa_check::check_result res = rsa_check::check_against_naive(*tc.prepared, b, rays);
+      INFO(res.summary());
+      CHECK(res.ok());
+      CHECK(res.queries == 3000);
+      ties += res.closest.ties;
+      checked += res.queries;
+    }
+  }
+  CHECK(checked == 10u * 5u * 3000u);
+  CHECK(ties < checked / 100);  // rare: only rays through shared edges and vertices
 }
 
 TEST_CASE("scene fingerprint: the scene's numbers, not its name", "[tp][fingerprint]") {

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include <rayprobe/rsa/registry.hpp>
+#include <rayprobe/scene/prepared.hpp>
 #include <rayprobe/scene/spd/spd.hpp>
 #include <rayprobe/tp/spd_tracer.hpp>
 
@@ -103,6 +105,34 @@ TEST_CASE("tp spd: the naive RSA gives the same invariants as the BVH", "[tp][sp
     const tp::ray_counts a = tp::trace_spd(s, *tp_check::build(s, "bvh").counted, small()).counts;
     const tp::ray_counts n = tp::trace_spd(s, *tp_check::build(s, "naive").counted, small()).counts;
     CHECK(a == n);
+  }
+}
+
+TEST_CASE("tp spd: every reference RSA gives the committed invariants on every SPD scene",
+          "[tp][spd]") {
+  // Each RSA as the experiments build it (with the source scene: exact grid overlap, kd-tree
+  // perfect splits), the grid by each of its resolution rules.
+  const char* specs[] = {"naive", "grid:rule=regular,D=1", "grid:rule=woo,D=1",
+                         "grid:rule=klimaszewski,D=1", "grid:rule=woo,D=1,mailbox=1", "kdtree",
+                         "bvh"};
+  for (const vector_row& v : vectors) {
+    const scene::scene s = scene::spd::generate(v.scene, v.size);
+    const auto prepared = std::make_shared<const scene::prepared_scene>(s);
+    for (const char* spec : specs) {
+      CAPTURE(s.name, spec);
+      const rsa::built_rsa b = rsa::build(spec, prepared, &s);
+      const tp::ray_counts c = tp::trace_spd(s, *b.counted, small()).counts;
+      const std::uint64_t got[8] = {
+          c.issued_of(query_kind::primary),   c.hits_of(query_kind::primary),
+          c.issued_of(query_kind::shadow),    c.hits_of(query_kind::shadow),
+          c.issued_of(query_kind::reflected), c.hits_of(query_kind::reflected),
+          c.issued_of(query_kind::refracted), c.hits_of(query_kind::refracted)};
+      for (int k = 0; k < 8; ++k) {
+        CAPTURE(k);
+        CHECK(got[k] == v.counts[k]);
+      }
+      CHECK(c.tir == v.tir);
+    }
   }
 }
 

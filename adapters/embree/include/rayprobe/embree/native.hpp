@@ -97,6 +97,7 @@ class native {
   std::vector<vec3> normal_;                  // object → geometric normal (polygons, patches)
   std::vector<std::array<double, 4>> sphere_;  // object → centre and radius (spheres)
   detail::user_primitives user_;
+  detail::ray_frame frame_;  ///< how queries are converted (detail::to_embree)
 };
 
 inline native::native(const scene::scene& s, std::shared_ptr<const scene::prepared_scene> p,
@@ -111,6 +112,7 @@ inline native::native(const scene::scene& s, std::shared_ptr<const scene::prepar
   const bool robust = set.get_int("robust", 1, 0, 1) != 0;
   set.check_unused();
   name_ = set.canonical("embree");
+  frame_ = detail::make_frame(*prepared_, detail::user_padding(*prepared_));
 
   const std::size_t n = s.objects.size();
   normal_.assign(n, vec3(0, 0, 1));
@@ -230,12 +232,16 @@ inline void native::occlusion_filter(const RTCFilterFunctionNArguments* a) {
 template <class Counts>
 closest_hit native::closest(const ray& r, Counts&) const {
   if (detail::unusable(r)) return {};
-  detail::check_range(r);
+  const detail::embree_ray er = detail::to_embree(r, frame_);
+  if (er.none) return {};
   detail::query_context q;
   rtcInitIntersectContext(&q.embree);
   q.r = &r;
+  q.shift = er.shift;
+  q.scale = er.scale;
+  q.coarse = er.coarse;
   RTCRayHit rh;
-  rh.ray = detail::to_embree(r);
+  rh.ray = er.ray;
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
@@ -246,7 +252,9 @@ closest_hit native::closest(const ray& r, Counts&) const {
   if (k == geom_kind::user) return q.best;  // our exact hit, kept by the callback
   closest_hit h;
   h.id = object_of(geom, rh.hit.primID);
-  h.hit.t = std::min(std::max(static_cast<double>(rh.ray.tfar), r.tmin), r.tmax);
+  h.hit.t = std::min(std::max(q.ray_t(rh.ray.tfar), r.tmin), r.tmax);
+  // A coarse ray's user hits do not shorten Embree's ray: the nearer of the two answers.
+  if (q.best.found() && q.best.hit.t < h.hit.t) return q.best;
   if (k == geom_kind::spheres) {
     const auto& c = sphere_[h.id];
     const vec3 n = (r.at(h.hit.t) - vec3(c[0], c[1], c[2])) / c[3];
@@ -268,13 +276,14 @@ closest_hit native::closest(const ray& r, Counts&) const {
 template <class Counts>
 std::uint32_t native::occluded(const ray& r, Counts&) const {
   if (detail::unusable(r)) return no_object;
-  detail::check_range(r);
+  const detail::embree_ray er = detail::to_embree(r, frame_);
+  if (er.none) return no_object;
   detail::query_context q;
   rtcInitIntersectContext(&q.embree);
   q.r = &r;
-  RTCRay er = detail::to_embree(r);
-  rtcOccluded1(scene_.get(), &q.embree, &er);
-  if (er.tfar != -std::numeric_limits<float>::infinity()) return no_object;
+  RTCRay e = er.ray;
+  rtcOccluded1(scene_.get(), &q.embree, &e);
+  if (e.tfar != -std::numeric_limits<float>::infinity()) return no_object;
   if (q.any == no_object)
     RAYPROBE_THROW(rayprobe::error("rayprobe.embree", "rtcOccluded1 reported an occlusion without naming a hit"));
   return q.any;

@@ -54,6 +54,7 @@ class user_geometry {
   scene_handle scene_;
   std::string name_;
   detail::user_primitives user_;
+  detail::ray_frame frame_;
 };
 
 inline user_geometry::user_geometry(std::shared_ptr<const scene::prepared_scene> p,
@@ -66,6 +67,7 @@ inline user_geometry::user_geometry(std::shared_ptr<const scene::prepared_scene>
   name_ = set.canonical("embree-user");
   user_.scene = prepared_.get();
   user_.pad = detail::user_padding(*prepared_);
+  frame_ = detail::make_frame(*prepared_, user_.pad);
 
   scene_ = scene_handle(rtcNewScene(device_.get()));
   device_.check("rtcNewScene");
@@ -94,13 +96,17 @@ inline user_geometry::user_geometry(std::shared_ptr<const scene::prepared_scene>
 template <class Counts>
 closest_hit user_geometry::closest(const ray& r, Counts& c) const {
   if (detail::unusable(r)) return {};
-  detail::check_range(r);
+  const detail::embree_ray er = detail::to_embree(r, frame_);
+  if (er.none) return {};
   detail::query_context q;
   rtcInitIntersectContext(&q.embree);
   q.r = &r;
+  q.shift = er.shift;
+  q.scale = er.scale;
+  q.coarse = er.coarse;
   if constexpr (Counts::counting) q.counts = &c;
   RTCRayHit rh;
-  rh.ray = detail::to_embree(r);
+  rh.ray = er.ray;
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(scene_.get(), &q.embree, &rh);
@@ -110,13 +116,14 @@ closest_hit user_geometry::closest(const ray& r, Counts& c) const {
 template <class Counts>
 std::uint32_t user_geometry::occluded(const ray& r, Counts& c) const {
   if (detail::unusable(r)) return rsa::no_object;
-  detail::check_range(r);
+  const detail::embree_ray er = detail::to_embree(r, frame_);
+  if (er.none) return rsa::no_object;
   detail::query_context q;
   rtcInitIntersectContext(&q.embree);
   q.r = &r;
   if constexpr (Counts::counting) q.counts = &c;
-  RTCRay er = detail::to_embree(r);
-  rtcOccluded1(scene_.get(), &q.embree, &er);
+  RTCRay e = er.ray;
+  rtcOccluded1(scene_.get(), &q.embree, &e);
   return q.any;
 }
 

@@ -16,6 +16,7 @@
 #include <rayprobe/error.hpp>
 #include <rayprobe/rsa/detail/bvh_node.hpp>
 #include <rayprobe/rsa/shooter.hpp>
+#include <rayprobe/scene/aabb.hpp>
 #include <rayprobe/scene/prepared.hpp>
 
 namespace rayprobe::embree::detail {
@@ -33,6 +34,13 @@ struct query_context {
   closest_hit best;
   std::uint32_t any = no_object;
   rayprobe::query_counts* counts = nullptr;
+  /// Embree's ray parameter t' = (t − shift)·scale of the double ray's t (see embree_ray).
+  double shift = 0, scale = 1;
+  bool coarse = false;  ///< embree_ray::coarse: Embree's tfar neither caps nor takes our hits
+  /// The double ray's distance of Embree's parameter tp.
+  double ray_t(float tp) const { return shift + static_cast<double>(tp) / scale; }
+  /// Embree's parameter of the double ray's distance t, rounded up to a float.
+  float embree_t_up(double t) const { return rsa::detail::round_up((t - shift) * scale); }
 };
 static_assert(offsetof(query_context, embree) == 0, "Embree's context must come first");
 
@@ -52,35 +60,151 @@ inline bool unusable(const ray& r) {
 inline constexpr double largest_component = 1.8e18;
 
 /// Refuses, with an error instead of Embree's abort, a ray with a component beyond
-/// largest_component (call after unusable(): the ray is finite).
-inline void check_range(const ray& r) {
+/// largest_component (the ray is finite).
+inline void check_range(const scene::vec3& origin, const scene::vec3& dir) {
   for (int k = 0; k < 3; ++k)
-    if (!(std::fabs(r.origin[k]) <= largest_component) || !(std::fabs(r.dir[k]) <= largest_component))
+    if (!(std::fabs(origin[k]) <= largest_component) || !(std::fabs(dir[k]) <= largest_component))
       RAYPROBE_THROW(usage_error("rayprobe.embree", "a ray with a component beyond 1.8e18 (origin " +
-                                                        std::to_string(r.origin[k]) + ", direction " +
-                                                        std::to_string(r.dir[k]) +
+                                                        std::to_string(origin[k]) + ", direction " +
+                                                        std::to_string(dir[k]) +
                                                         " on axis " + std::to_string(k) +
                                                         "): Embree's float traversal cannot take it"));
 }
 
-/// The ray in Embree's floats; the interval rounded outward (Embree's hits are then filtered by
+/// What a scene's queries are converted against: its box grown by the user boxes' padding, and
+/// the origin magnitude beyond which a ray is moved to the box before Embree gets it.
+struct ray_frame {
+  scene::aabb box;  ///< the scene's bounds grown by `pad` (every object's box lies inside)
+  double pad = 0;   ///< the user boxes' padding (user_padding)
+  double far = 0;   ///< origins with a larger coordinate are moved (1e3 × the scene's size)
+};
+
+/// The frame of a prepared scene whose user boxes are padded by pad.
+inline ray_frame make_frame(const scene::prepared_scene& s, double pad) {
+  ray_frame f;
+  f.box = s.scene_bounds();
+  f.pad = pad;
+  if (f.box.empty()) return f;
+  double m = f.box.diagonal();
+  for (int i = 0; i < 3; ++i) {
+    f.box.lo[i] -= pad;
+    f.box.hi[i] += pad;
+    m = std::max({m, std::abs(f.box.lo[i]), std::abs(f.box.hi[i])});
+  }
+  f.far = 1e3 * m;
+  return f;
+}
+
+/// A query as Embree gets it.
+struct embree_ray {
+  RTCRay ray;
+  bool none = false;  ///< the ray misses the scene's box: no hit, Embree need not be asked
+  double shift = 0, scale = 1;  ///< Embree's t' = (t − shift)·scale
+  /// The ray's own distances are too coarse (far origins) to map a hit to Embree's t' and back
+  /// within the padding: the user callbacks then neither cap their tests by Embree's tfar nor
+  /// lower it, and Embree traverses the whole clipped interval.
+  bool coarse = false;
+};
+
+/// a·b − c·d with one rounding's error (Kahan's algorithm with fused multiply-adds).
+inline double difference_of_products(double a, double b, double c, double d) {
+  const double w = c * d;
+  const double e = std::fma(-c, d, w);
+  const double f = std::fma(a, b, -w);
+  return f + e;
+}
+
+/// The ray in Embree's floats, the interval rounded outward (Embree's hits are then filtered by
 /// nothing else: a black box answers for its own interval).
-inline RTCRay to_embree(const ray& r) {
-  RTCRay e;
-  e.org_x = static_cast<float>(r.origin.x);
-  e.org_y = static_cast<float>(r.origin.y);
-  e.org_z = static_cast<float>(r.origin.z);
-  e.dir_x = static_cast<float>(r.dir.x);
-  e.dir_y = static_cast<float>(r.dir.y);
-  e.dir_z = static_cast<float>(r.dir.z);
-  e.tnear = std::max(0.0f, rsa::detail::round_down(r.tmin));
-  e.tfar = rsa::detail::round_up(std::min(r.tmax, static_cast<double>(std::numeric_limits<float>::max())));
-  if (r.tmax == scene::infinity) e.tfar = std::numeric_limits<float>::infinity();
+///
+/// Embree takes only tnear ≥ 0 and works in floats, so a ray with a negative tmin, an origin
+/// beyond frame.far, or a direction whose length is far from 1 (a float would lose it or its
+/// precision) is moved first. Its line is written anew from the point p where it crosses the
+/// plane through the box's centre across the direction's largest axis, computed without the
+/// cancellation of o + t·d (p_j = o_j + (c_i − o_i)·d_j/d_i with the 2×2 determinant o_j·d_i −
+/// o_i·d_j by Kahan's algorithm), and the unit direction. That line is clipped to the frame's
+/// box and to the ray's [tmin, tmax]; Embree's origin is where it enters, less half the padding,
+/// and its parameter the distance from there, t' = (t − shift)·scale. The double ray itself is
+/// left as it was for the exact tests. A ray whose line misses the box is answered "no hit"
+/// without Embree. Refuses (usage_error) what Embree still could not take: a component beyond
+/// largest_component, which only a scene that far from the origin leaves.
+inline embree_ray to_embree(const ray& r, const ray_frame& frame) {
+  embree_ray q;
+  RTCRay& e = q.ray;
   e.time = 0;
   e.mask = 0xFFFFFFFFu;
   e.id = 0;
   e.flags = 0;
-  return e;
+  const double len2 = glm::dot(r.dir, r.dir);
+  const bool plain = r.tmin >= 0 && len2 >= 1e-12 && len2 <= 1e12 &&
+                     std::max({std::fabs(r.origin.x), std::fabs(r.origin.y), std::fabs(r.origin.z)}) <= frame.far;
+  if (plain) {
+    check_range(r.origin, r.dir);
+    e.org_x = static_cast<float>(r.origin.x);
+    e.org_y = static_cast<float>(r.origin.y);
+    e.org_z = static_cast<float>(r.origin.z);
+    e.dir_x = static_cast<float>(r.dir.x);
+    e.dir_y = static_cast<float>(r.dir.y);
+    e.dir_z = static_cast<float>(r.dir.z);
+    e.tnear = std::max(0.0f, rsa::detail::round_down(r.tmin));
+    e.tfar = rsa::detail::round_up(std::min(r.tmax, static_cast<double>(std::numeric_limits<float>::max())));
+    if (r.tmax == scene::infinity) e.tfar = std::numeric_limits<float>::infinity();
+    return q;
+  }
+  q.none = true;
+  if (frame.box.empty()) return q;
+  // The direction scaled to a largest component of ±1 (no overflow or underflow), its length,
+  // and the unit direction.
+  int i = 0;
+  for (int k = 1; k < 3; ++k)
+    if (std::fabs(r.dir[k]) > std::fabs(r.dir[i])) i = k;
+  const double m = std::fabs(r.dir[i]);
+  if (!(m > 0)) return q;  // a zero direction meets nothing
+  const scene::vec3 dn = r.dir / m;  // dn[i] = ±1
+  const double ln = std::sqrt(glm::dot(dn, dn));
+  const scene::vec3 unit = dn / ln;
+  const double len = m * ln;
+  if (!(len > 0) || !std::isfinite(len)) return q;  // no finite distance along it
+  // p: the line's point in the plane x_i = c_i through the box's centre.
+  const double c = 0.5 * (frame.box.lo[i] + frame.box.hi[i]);
+  scene::vec3 p;
+  p[i] = c;
+  for (int j = 0; j < 3; ++j)
+    if (j != i) p[j] = dn[i] * (difference_of_products(r.origin[j], dn[i], r.origin[i], dn[j]) + c * dn[j]);
+  const double t_p = (c - r.origin[i]) / r.dir[i];  // the ray's distance of p (relative accuracy)
+  if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || !std::isfinite(t_p)) return q;
+  // Clip the line (p, unit) to the box, then to the ray's interval in the same parameter.
+  ray local;
+  local.origin = p;
+  local.dir = unit;
+  local.tmin = -scene::infinity;
+  local.tmax = scene::infinity;
+  double s0 = 0, s1 = 0;
+  if (!scene::clip(frame.box, local, s0, s1)) return q;
+  const double s_lo = r.tmin == -scene::infinity ? -scene::infinity : (r.tmin - t_p) * len;
+  const double s_hi = r.tmax == scene::infinity ? scene::infinity : (r.tmax - t_p) * len;
+  s0 = std::max(s0, s_lo);
+  s1 = std::min(s1, s_hi);
+  if (!(s0 <= s1)) return q;
+  const double start = s0 - 0.5 * frame.pad;
+  const scene::vec3 o = p + start * unit;
+  check_range(o, unit);
+  q.none = false;
+  q.shift = t_p + start / len;
+  q.scale = len;
+  // Distances near the ray's t are spaced by its ulp; coarser than a tenth of the padding, the
+  // mapping of hits to t' cannot be trusted.
+  const double ulp = std::ldexp(std::numeric_limits<double>::epsilon(), std::ilogb(std::fabs(q.shift) + 1e-300));
+  q.coarse = !(4 * ulp * len <= 0.1 * frame.pad);
+  e.org_x = static_cast<float>(o.x);
+  e.org_y = static_cast<float>(o.y);
+  e.org_z = static_cast<float>(o.z);
+  e.dir_x = static_cast<float>(unit.x);
+  e.dir_y = static_cast<float>(unit.y);
+  e.dir_z = static_cast<float>(unit.z);
+  e.tnear = std::max(0.0f, rsa::detail::round_down(s0 - start));
+  e.tfar = rsa::detail::round_up(s1 - start);
+  return q;
 }
 
 /// Primitives of one Embree user geometry: primitive i is our object ids[i] (ids null: i).
@@ -115,7 +239,7 @@ inline void user_intersect(const RTCIntersectFunctionNArguments* a) {
   RTCRayN* er = RTCRayHitN_RayN(a->rayhit, a->N);
   ray r = *q.r;
   if (q.best.found()) r.tmax = std::min(r.tmax, q.best.hit.t);
-  r.tmax = std::min(r.tmax, static_cast<double>(RTCRayN_tfar(er, a->N, 0)));
+  if (!q.coarse) r.tmax = std::min(r.tmax, q.ray_t(RTCRayN_tfar(er, a->N, 0)));
   scene::hit h;
   const bool ok = u.scene->intersect(id, r, h);
   if (q.counts) q.counts->test(ok);
@@ -123,7 +247,7 @@ inline void user_intersect(const RTCIntersectFunctionNArguments* a) {
   if (q.best.found() && !(h.t < q.best.hit.t || (h.t == q.best.hit.t && id < q.best.id))) return;
   q.best.id = id;
   q.best.hit = h;
-  RTCRayN_tfar(er, a->N, 0) = std::min(RTCRayN_tfar(er, a->N, 0), rsa::detail::round_up(h.t));
+  if (!q.coarse) RTCRayN_tfar(er, a->N, 0) = std::min(RTCRayN_tfar(er, a->N, 0), q.embree_t_up(h.t));
   RTCHitN* eh = RTCRayHitN_HitN(a->rayhit, a->N);
   RTCHitN_Ng_x(eh, a->N, 0) = static_cast<float>(h.geometric_normal.x);
   RTCHitN_Ng_y(eh, a->N, 0) = static_cast<float>(h.geometric_normal.y);
