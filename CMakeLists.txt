@@ -11,6 +11,9 @@ if(CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)
 endif()
 option(RAYPROBE_BUILD_TESTS "Build rayprobe's tests" ${RAYPROBE_TOP_LEVEL})
 option(RAYPROBE_BUILD_EXAMPLES "Build rayprobe's examples and command-line driver" ${RAYPROBE_TOP_LEVEL})
+option(RAYPROBE_BUILD_BENCHMARKS
+  "Build rayprobe's benchmark and study programs too (with the examples; off in the sanitizer builds)"
+  ${RAYPROBE_BUILD_EXAMPLES})
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)

@@ -4,7 +4,7 @@
 add_executable(instrument_example instrument_example.cpp)
 target_link_libraries(instrument_example PRIVATE rayprobe::core)
 
-if(TARGET rayprobe_benchmark)
+if(TARGET rayprobe_benchmark AND RAYPROBE_BUILD_BENCHMARKS)
   # Cost per hook: disabled vs enabled vs a shared atomic counter, as ratios from one run.
   add_executable(bench_hooks bench_hooks.cpp bench_hooks_off.cpp)
   target_link_libraries(bench_hooks PRIVATE rayprobe::benchmark)
@@ -15,12 +15,12 @@ if(TARGET rayprobe_scene AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/CMakeLists.t
 endif()
 
 # The SPD testing procedure's invariants beside the SPD Readme's statistics table.
-if(TARGET rayprobe_testbed)
+if(TARGET rayprobe_testbed AND RAYPROBE_BUILD_BENCHMARKS)
   add_executable(spd_stats spd_stats.cpp)
   target_link_libraries(spd_stats PRIVATE rayprobe::testbed)
 endif()
 
-if(TARGET rayprobe_testbed)
+if(TARGET rayprobe_testbed AND RAYPROBE_BUILD_BENCHMARKS)
   # The ideal RSA's own costs: recording overhead, replay loop overhead, bytes per query.
   add_executable(bench_replay bench_replay.cpp)
   target_link_libraries(bench_replay PRIVATE rayprobe::testbed)
@@ -32,9 +32,14 @@ if(TARGET rayprobe_testbed)
   target_link_libraries(minimal_rsa PRIVATE rayprobe::testbed)
 endif()
 
-# Further programs, each in its own directory with its own CMakeLists.txt (benchmarks, the
-# estimator study, the adversarial-ray check, the POV-Ray-style tracer).
-foreach(dir benchmarks estimator_study adversarial povray_style)
+# Further programs, each in its own directory with its own CMakeLists.txt: the POV-Ray-style
+# tracer, and (RAYPROBE_BUILD_BENCHMARKS) the benchmarks, the estimator study and the
+# adversarial-ray check.
+set(dirs povray_style)
+if(RAYPROBE_BUILD_BENCHMARKS)
+  list(APPEND dirs benchmarks estimator_study adversarial)
+endif()
+foreach(dir ${dirs})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

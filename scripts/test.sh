@@ -23,7 +23,8 @@ ctest --test-dir build/test --output-on-failure -j "$jobs"
 stage "build and test under ASan + UBSan"
 san="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
 cmake -S . -B build/asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS="-O1 -g $san" \
-  -DCMAKE_EXE_LINKER_FLAGS="$san" -DRAYPROBE_CONSUMER_TEST=OFF > build-asan-configure.log 2>&1 ||
+  -DCMAKE_EXE_LINKER_FLAGS="$san" -DRAYPROBE_CONSUMER_TEST=OFF -DRAYPROBE_BUILD_BENCHMARKS=OFF \
+  > build-asan-configure.log 2>&1 ||
   { cat build-asan-configure.log; exit 1; }
 rm -f build-asan-configure.log
 cmake --build build/asan -j "$jobs"

@@ -17,7 +17,7 @@ if(embree_FOUND AND TARGET rayprobe_scene)
   install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   set(RAYPROBE_EXPORTED ${RAYPROBE_EXPORTED} rayprobe_embree PARENT_SCOPE)
   # The side-by-side throughput of the three modes and the reference BVH (bench.cpp).
-  option(RAYPROBE_EMBREE_BENCH "Build the Embree adapter's benchmark" ${RAYPROBE_BUILD_EXAMPLES})
+  option(RAYPROBE_EMBREE_BENCH "Build the Embree adapter's benchmark" ${RAYPROBE_BUILD_BENCHMARKS})
   if(RAYPROBE_EMBREE_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench.cpp)
     add_executable(rayprobe_embree_bench bench.cpp)
     target_link_libraries(rayprobe_embree_bench PRIVATE rayprobe_embree rayprobe_testbed)

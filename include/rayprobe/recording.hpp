@@ -49,22 +49,30 @@ class fingerprint {
   fingerprint& add_int(std::uint32_t v) { return add_bits(v ^ 0x9E3779B9u); }
   /// The 32-bit value.
   std::uint32_t value() const {
-    std::uint32_t h = h_;
+    std::uint32_t h = h_ ^ (n_ * 0x27D4EB2Fu);
     h ^= h >> 16;
     h *= 0x85EBCA6Bu;
     h ^= h >> 13;
+    h *= 0xC2B2AE35u;
+    h ^= h >> 16;
     return h;
   }
 
  private:
-  // One multiply per 32-bit word (a byte-wise FNV-1a costs four, which the recorder pays on
-  // every query), then a final avalanche in value().
+  // Each word is mixed on its own by a bijection that depends on its position (xor a position
+  // constant, multiply by an odd constant, xorshift), and the mixes are summed. The words' chains
+  // are independent, so the recorder pays a few cycles of latency per query rather than a chain
+  // of one multiply per word; a change in any one word changes its term, and so the sum, and
+  // value() is a bijection of the sum.
   fingerprint& add_bits(std::uint32_t bits) {
-    h_ = (h_ ^ bits) * 0x9E3779B1u;
-    h_ ^= h_ >> 15;
+    std::uint32_t x = (bits ^ (n_ * 0x9E3779B1u + 0x7F4A7C15u)) * 0x85EBCA77u;
+    x ^= x >> 15;
+    h_ += x;
+    ++n_;
     return *this;
   }
   std::uint32_t h_ = 2166136261u;
+  std::uint32_t n_ = 0;  ///< words added so far
 };
 
 /// One recorded query.

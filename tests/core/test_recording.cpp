@@ -230,7 +230,7 @@ TEST_CASE("hostile recording files are refused, never replayed") {
     auto old = good;
     old[8] = 0;  // version 0 (the header checksum would also fail; the version is reported first)
     spit(bad, old);
-    CHECK_THROWS_WITH(rayprobe::read_recording(bad, info()), Catch::Contains("format version 0, this build reads version 2"));
+    CHECK_THROWS_WITH(rayprobe::read_recording(bad, info()), Catch::Contains("format version 0, this build reads version 3"));
     spit(bad, std::vector<unsigned char>{'h', 'e', 'l', 'l', 'o', ' ', 'w', 'o', 'r', 'l', 'd'});
     CHECK_THROWS_WITH(rayprobe::read_recording(bad, info()), Catch::Contains("not a rayprobe recording"));
     CHECK_THROWS_AS(rayprobe::read_recording(std::string(RAYPROBE_TEST_OUT) + "/no/such.rec", info()),

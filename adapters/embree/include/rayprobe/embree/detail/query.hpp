@@ -119,10 +119,11 @@ inline double difference_of_products(double a, double b, double c, double d) {
 ///
 /// Embree takes only tnear ≥ 0 and works in floats, so a ray with a negative tmin, an origin
 /// beyond frame.far, or a direction whose length is far from 1 (a float would lose it or its
-/// precision) is moved first. Its line is written anew from the point p where it crosses the
-/// plane through the box's centre across the direction's largest axis, computed without the
-/// cancellation of o + t·d (p_j = o_j + (c_i − o_i)·d_j/d_i with the 2×2 determinant o_j·d_i −
-/// o_i·d_j by Kahan's algorithm), and the unit direction. That line is clipped to the frame's
+/// precision) is moved first. Its line is written anew from a point p and the unit direction: p
+/// is the point where the line crosses the plane through the box's centre across the
+/// direction's largest axis, computed without the cancellation of o + t·d (p_j = o_j + (c_i −
+/// o_i)·d_j/d_i with the 2×2 determinant o_j·d_i − o_i·d_j by Kahan's algorithm), or the origin
+/// when that point's distance overflows. That line is clipped to the frame's
 /// box and to the ray's [tmin, tmax]; Embree's origin is where it enters, less half the padding,
 /// and its parameter the distance from there, t' = (t − shift)·scale. The double ray itself is
 /// left as it was for the exact tests. A ray whose line misses the box is answered "no hit"
@@ -165,13 +166,22 @@ inline embree_ray to_embree(const ray& r, const ray_frame& frame) {
   const scene::vec3 unit = dn / ln;
   const double len = m * ln;
   if (!(len > 0) || !std::isfinite(len)) return q;  // no finite distance along it
-  // p: the line's point in the plane x_i = c_i through the box's centre.
+  // p, a point of the line near the box at the ray's distance t_p: the line's point in the plane
+  // x_i = c_i through the box's centre; or the origin itself, when it is near the box and that
+  // point's distance is beyond double's range (a direction so small that the centre is farther
+  // than 1.8e308, while hits nearer the origin are not).
   const double c = 0.5 * (frame.box.lo[i] + frame.box.hi[i]);
-  scene::vec3 p;
-  p[i] = c;
-  for (int j = 0; j < 3; ++j)
-    if (j != i) p[j] = dn[i] * (difference_of_products(r.origin[j], dn[i], r.origin[i], dn[j]) + c * dn[j]);
-  const double t_p = (c - r.origin[i]) / r.dir[i];  // the ray's distance of p (relative accuracy)
+  double t_p = (c - r.origin[i]) / r.dir[i];  // relative accuracy
+  const bool near = !std::isfinite(t_p) &&
+                    std::max({std::fabs(r.origin.x), std::fabs(r.origin.y), std::fabs(r.origin.z)}) <= frame.far;
+  scene::vec3 p = r.origin;
+  if (near) {
+    t_p = 0;
+  } else {
+    p[i] = c;
+    for (int j = 0; j < 3; ++j)
+      if (j != i) p[j] = dn[i] * (difference_of_products(r.origin[j], dn[i], r.origin[i], dn[j]) + c * dn[j]);
+  }
   if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || !std::isfinite(t_p)) return q;
   // Clip the line (p, unit) to the box, then to the ray's interval in the same parameter.
   ray local;
@@ -185,8 +195,13 @@ inline embree_ray to_embree(const ray& r, const ray_frame& frame) {
   const double s_hi = r.tmax == scene::infinity ? scene::infinity : (r.tmax - t_p) * len;
   s0 = std::max(s0, s_lo);
   s1 = std::min(s1, s_hi);
+  // Hits whose distance would be beyond double's range are none (as for the exact tests).
+  if (len < 1) s1 = std::min(s1, std::numeric_limits<double>::max() * len * (1 - 1e-12) - t_p * len);
   if (!(s0 <= s1)) return q;
-  const double start = s0 - 0.5 * frame.pad;
+  // Embree's origin: where the line enters, less half the padding for the rounding of a moved
+  // point; an origin near the box that the interval starts at is not moved (its distance from
+  // the entry may not be representable as a shift).
+  const double start = near && s0 >= 0 && s0 - 0.5 * frame.pad < 0 ? 0.0 : s0 - 0.5 * frame.pad;
   const scene::vec3 o = p + start * unit;
   check_range(o, unit);
   q.none = false;
