@@ -32,6 +32,14 @@ inline std::vector<std::string> split(const std::string& s, char sep = ',') {
   return out;
 }
 
+/// Whether `arg` is "--name=VALUE"; if so, VALUE goes to `value`.
+inline bool option_value(const std::string& arg, const char* name, std::string& value) {
+  const std::string p = std::string("--") + name + "=";
+  if (arg.rfind(p, 0) != 0) return false;
+  value = arg.substr(p.size());
+  return true;
+}
+
 /// The whole number `v` given for option --name, which must lie in lo..hi; otherwise prints why
 /// and the usage on standard error and exits with 2 (a command-line mistake).
 inline int number(const std::string& v, const char* name, int lo, int hi, const char* program,

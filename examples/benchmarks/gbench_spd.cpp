@@ -43,12 +43,6 @@ const char* usage =
 // Small size factors of the ten SPD scenes (the paper's are 4 4 4 12 6 7 2 12 6 11).
 const char* default_scenes = "balls:2,gears:2,jacks:2,lattice:4,mount:4,rings:3,sombrero:1,teapot:6,tetra:4,tree:6";
 
-bool flag(const std::string& arg, const char* name, std::string& value) {
-  const std::string p = std::string("--") + name + "=";
-  if (arg.rfind(p, 0) != 0) return false;
-  value = arg.substr(p.size());
-  return true;
-}
 
 int number(const std::string& v, const char* name, int lo, int hi) {
   return bench::number(v, name, lo, hi, "rayprobe_gbench", usage);
@@ -95,12 +89,12 @@ int main(int argc, char** argv) {
       std::printf("%s", usage);
       return 0;
     }
-    if (flag(a, "scenes", v)) scenes = v;
-    else if (flag(a, "rsa", v)) rsas.push_back(v);
-    else if (flag(a, "resolution", v)) st.tp.resolution = number(v, "resolution", 1, 16384);
-    else if (flag(a, "repeats", v)) st.repeats = number(v, "repeats", 1, 1000);
-    else if (flag(a, "threads", v)) st.tp.threads = static_cast<unsigned>(number(v, "threads", 0, 256));
-    else if (flag(a, "estimator", v)) st.estimator = v;
+    if (bench::option_value(a, "scenes", v)) scenes = v;
+    else if (bench::option_value(a, "rsa", v)) rsas.push_back(v);
+    else if (bench::option_value(a, "resolution", v)) st.tp.resolution = number(v, "resolution", 1, 16384);
+    else if (bench::option_value(a, "repeats", v)) st.repeats = number(v, "repeats", 1, 1000);
+    else if (bench::option_value(a, "threads", v)) st.tp.threads = static_cast<unsigned>(number(v, "threads", 0, 256));
+    else if (bench::option_value(a, "estimator", v)) st.estimator = v;
     else {
       std::fprintf(stderr, "rayprobe_gbench: unknown argument '%s'\n%s", a.c_str(), usage);
       return 2;

@@ -124,12 +124,7 @@ int main(int argc, char** argv) {
   int runs = 3;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    auto value = [&](const char* name, std::string& v) {
-      const std::string p = std::string("--") + name + "=";
-      if (a.rfind(p, 0) != 0) return false;
-      v = a.substr(p.size());
-      return true;
-    };
+    auto value = [&](const char* name, std::string& v) { return bench::option_value(a, name, v); };
     std::string v;
     if (a == "--help" || a == "-h") {
       std::printf("%s", usage);

@@ -70,23 +70,15 @@ TEST_CASE("embree: far origins, huge and tiny directions and a negative tmin are
   const auto t = rsa_check::spd_case("balls", 1);
   const auto naive = rayprobe::rsa::build("naive", t.prepared, &t.source);
   using rayprobe::scene::ray;
-  auto make = [](rayprobe::scene::vec3 o, rayprobe::scene::vec3 d, double tmin, double tmax) {
-    ray r;
-    r.origin = o;
-    r.dir = d;
-    r.tmin = tmin;
-    r.tmax = tmax;
-    return r;
-  };
   const double inf = rayprobe::scene::infinity;
   const ray rays[] = {
-      make({2e18, 0, 0}, {-1, 0, 0}, 0, inf),         // beyond Embree's float range
-      make({1e300, 0.01, 0}, {-1, 0, 0}, 0, inf),     // beyond any float
-      make({0, 0, 0}, {0, -3e18, 1}, 0, inf),         // a huge direction
-      make({0.01, 0, 3}, {0, 0, -1e-300}, 0, inf),    // a tiny one (0 in float)
-      make({0.01, 0, 3}, {0, 0, 1}, -1e9, 0),         // the hits lie behind the origin
-      make({0.01, 0, 3}, {0, 0, 1}, -inf, inf),       // the whole line
-      make({0.01, 0.02, 3}, {0, 0, 1}, 0, inf),       // an ordinary ray that misses
+      ray{{2e18, 0, 0}, {-1, 0, 0}, 0, inf},         // beyond Embree's float range
+      ray{{1e300, 0.01, 0}, {-1, 0, 0}, 0, inf},     // beyond any float
+      ray{{0, 0, 0}, {0, -3e18, 1}, 0, inf},         // a huge direction
+      ray{{0.01, 0, 3}, {0, 0, -1e-300}, 0, inf},    // a tiny one (0 in float)
+      ray{{0.01, 0, 3}, {0, 0, 1}, -1e9, 0},         // the hits lie behind the origin
+      ray{{0.01, 0, 3}, {0, 0, 1}, -inf, inf},       // the whole line
+      ray{{0.01, 0.02, 3}, {0, 0, 1}, 0, inf},       // an ordinary ray that misses
   };
   for (const char* mode : {"embree", "embree-user", "embree-bvh"}) {
     const auto b = rayprobe::embree::build(mode, t.source, t.prepared, "threads=1");
