@@ -157,6 +157,53 @@ TEST_CASE("adversarial check: an RSA that loses an object is caught; a refused q
   CHECK(table.find("balls:1,refuses,invalid,50,0,0,50,0,") != std::string::npos);
 }
 
+TEST_CASE("adversarial check: an object grazed within the tolerance may be missed; a hit one not") {
+  // Rays along +x from x = -5. A: a unit sphere at the origin, grazed 1e-12 inside its top. C: a
+  // unit sphere at x = 2.5 whose bottom lies half a tolerance δ above A's top, missed by the ray
+  // but met by the ray moved up by δ. B: a unit sphere at x = 5 the ray passes through. An RSA
+  // answering B missed A within δ: a tie, though no moved ray's closest hit is B (moved up it is
+  // C, else A). Missing A where the ray passes through it is a disagreement.
+  namespace sc = rayprobe::scene;
+  const double tol = 1e-9;
+  auto make = [](double c_bottom) {
+    sc::scene s;
+    s.materials.push_back({});
+    s.objects.push_back({sc::sphere{{0, 0, 0}, 1}, 0});
+    s.objects.push_back({sc::sphere{{5, 0, 0.95}, 1}, 0});
+    s.objects.push_back({sc::sphere{{2.5, 0, c_bottom + 1}, 1}, 0});
+    return s;
+  };
+  const double d0 = sc::prepared_scene(make(1)).scene_bounds().diagonal();
+  const double delta = tol * (d0 + 5);  // the judge's δ: tol·(D + M), M = 5 from the origin
+  const sc::scene s = make(1 + 0.5 * delta);
+  const auto p = std::make_shared<const sc::prepared_scene>(s);
+  const rayprobe::rsa::naive oracle(p);
+  const double diagonal = p->scene_bounds().diagonal();
+  using rayprobe::tp::detail::adv_judge;
+  using rayprobe::tp::detail::adv_outcome;
+  rayprobe::rsa::closest_hit b;
+  b.id = 1;
+  const ray graze{{-5, 0, 1 - 1e-12}, {1, 0, 0}, 0, sc::infinity};
+  adv_judge g1(*p, oracle, graze, diagonal);
+  REQUIRE(g1.want().id == 0);
+  REQUIRE(p->intersect(1, graze, b.hit));
+  REQUIRE_FALSE(p->occludes(2, graze));
+  ray up = graze;
+  up.origin.z += delta;
+  rayprobe::no_counts nc;
+  REQUIRE(oracle.closest(up, nc).id == 2);  // the old rule alone would not explain B
+  CHECK(g1.closest(b, tol) == adv_outcome::tie);
+  // Answering "no hit" is not explained: B is hit through its body.
+  CHECK(g1.any(rayprobe::rsa::no_object, tol, {}, false) == adv_outcome::disagree);
+  // Through A's body (z = 0.9): missing A is a disagreement, at 1e-9 and at 1e-4.
+  const ray through{{-5, 0, 0.9}, {1, 0, 0}, 0, sc::infinity};
+  adv_judge g2(*p, oracle, through, diagonal);
+  REQUIRE(g2.want().id == 0);
+  REQUIRE(p->intersect(1, through, b.hit));
+  CHECK(g2.closest(b, tol) == adv_outcome::disagree);
+  CHECK(g2.closest(b, 1e-4) == adv_outcome::disagree);
+}
+
 TEST_CASE("adversarial check: counts do not depend on the thread count") {
   const auto tc = rsa_check::spd_case("tetra", 1);
   const auto k = rayprobe::rsa::build("kdtree", tc.prepared, &tc.source);

@@ -172,6 +172,30 @@ TEST_CASE("kdtree with box clipping and odd settings agrees with naive", "[kdtre
   }
 }
 
+TEST_CASE("kdtree: a ray through the corner of two split planes keeps the cell behind it",
+          "[kdtree]") {
+  // From the adversarial rays: a ray in the plane z = 1 through a gear face's corner vertex,
+  // which is also the corner of two perfect splits (x and y). The cell holding the face is met at
+  // one t, where an x-plane's tplane is compared with an interval end set by a y-plane; the y
+  // plane's rounding (its slack, ~1e-13 here) exceeds the x plane's own (~1e-15), and the cell was
+  // skipped. Each interval end now carries the slack of the plane that set it.
+  const auto tc = rsa_check::spd_case("gears", 2);
+  const kdtree kd(tc.prepared, settings("kdtree"), tc.source);
+  const rayprobe::rsa::naive oracle(tc.prepared);
+  const ray r{{-0x1.333701f28dfe4p-6, 0x1.5063fd69b4a75p-1, 0x1p+0},
+              {0x1.6575e5a8bf3c8p-5, -0x1.8265d945b29p-6, 0x0p+0},
+              0,
+              rayprobe::scene::infinity};
+  rayprobe::no_counts nc;
+  const auto want = oracle.closest(r, nc);
+  REQUIRE(want.found());
+  CHECK(want.id == 504);
+  const auto got = kd.closest(r, nc);
+  CHECK(got.id == want.id);
+  CHECK(got.hit.t == want.hit.t);
+  CHECK(kd.occluded(r, nc) != rayprobe::rsa::no_object);
+}
+
 TEST_CASE("kdtree with a mailbox answers alike with fewer tests", "[kdtree]") {
   for (const char* name : {"balls", "teapot"}) {
     const auto tc = rsa_check::spd_case(name, 2);

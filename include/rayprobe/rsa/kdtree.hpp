@@ -148,6 +148,7 @@ class kdtree {
   struct stack_entry {
     std::uint32_t node;
     double tmin, tmax;
+    double emin, emax;  ///< rounding bounds of tmin and tmax (the slack of the plane that set each)
   };
   static constexpr int stack_size = detail::kd_max_depth_limit + 4;
 
@@ -230,12 +231,16 @@ class kdtree {
     const double inv[3] = {1.0 / d[0], 1.0 / d[1], 1.0 / d[2]};
     double tmin = r.tmin, tmax = r.tmax;
     if (!clip_root(o, d, inv, tmin, tmax)) return;
+    // Rounding bounds of tmin and tmax: 0 for the root's clip (widened already), a plane's slack
+    // once that plane has cut the interval, since its tplane may be off by that much.
+    double emin = 0, emax = 0;
     const scene::prepared_scene& s = *keep_;
     const detail::kd_node* nodes = nodes_.data();
     const std::uint32_t* refs = refs_.data();
     ray q = r;  // [r.tmin, best hit so far]
     stack_entry stack[stack_size];
     constexpr double slack_ulps = 8.0 * std::numeric_limits<double>::epsilon();
+    constexpr double slack_limit = std::numeric_limits<double>::max();
     int sp = 0;
     std::uint32_t node = 0;
     // The query's own mailbox (mb=1): the last object tested in each of its slots, by id.
@@ -258,7 +263,7 @@ class kdtree {
           } else if (o[k] > split) {
             node = right;
           } else {
-            stack[sp++] = {right, tmin, tmax};
+            stack[sp++] = {right, tmin, tmax, emin, emax};
             node = left;
           }
         } else {
@@ -272,15 +277,20 @@ class kdtree {
           // perfect split) meets that leaf at a single t, and an exact test may place the hit
           // an ulp outside the object's box, which the rounding of tplane would otherwise skip.
           // (A NaN slack, from an infinite inv, takes both children too.)
+          // The interval's ends carry the rounding of the planes that set them (another axis,
+          // whose slack may be far larger): a ray through a corner of two planes compares two
+          // tplanes, each off by its own slack.
           const double slack = slack_ulps * (std::abs(split) + std::abs(o[k])) * std::abs(inv[k]);
-          if (tplane > tmax + slack) {
+          if (tplane > tmax + (slack + emax)) {
             node = first;
-          } else if (tplane < tmin - slack) {
+          } else if (tplane < tmin - (slack + emin)) {
             node = second;
           } else {
-            stack[sp++] = {second, tplane, tmax};
+            const double e = slack <= slack_limit ? slack : 0;  // not a NaN or inf slack
+            stack[sp++] = {second, tplane, tmax, e, emax};
             node = first;
             tmax = tplane;
+            emax = e;
           }
         }
         nd = nodes + node;
@@ -319,7 +329,13 @@ class kdtree {
         if (e.tmin > q.tmax) continue;
         node = e.node;
         tmin = e.tmin;
-        tmax = std::min(e.tmax, q.tmax);
+        emin = e.emin;
+        tmax = e.tmax;
+        emax = e.emax;
+        if (q.tmax < tmax) {  // a hit's distance, exact: the cell beyond it cannot hold a nearer one
+          tmax = q.tmax;
+          emax = 0;
+        }
         break;
       }
     }

@@ -16,9 +16,13 @@
 ///   within δt, a hit within δt of tmin or tmax where naive has none (or a farther one), an
 ///   any-hit answer consistent with a closest hit so explained, or the RSA's answer is naive's
 ///   answer for the ray moved by δ (the interval widened or narrowed by δt, or the origin moved
-///   by ±δ along an axis). δ = tol·(D + M), D the scene
-///   diagonal, M the origin's largest coordinate magnitude; δt = δ/|dir| + tol·|t|. tol is per
-///   RSA: 1e-9 for RSAs in double precision, 1e-4 for Embree's native float mode;
+///   by ±δ along an axis); or, object by object, every object naive hits before the RSA's answer
+///   (more than δt before it, or anywhere for a miss) fails its exact test on one of those moved
+///   rays, and the object the RSA names passes it on the ray or on one of them — the rounding of
+///   an RSA whose tests are its own (a float test across a shared edge or vertex). δ = tol·(D +
+///   M), D the scene diagonal, M the origin's largest coordinate magnitude; δt = δ/|dir| +
+///   tol·|t|. tol is per RSA: 1e-9 for RSAs in double precision, 1e-4 for Embree's native float
+///   mode;
 /// * invalid — a query with a NaN or infinite origin or direction component, a zero direction,
 ///   or a NaN interval bound: every RSA, naive included, must answer "no hit" (or throw
 ///   rayprobe::error, a rejection) to both queries;
@@ -311,6 +315,12 @@ class adv_judge {
       return adv_outcome::tie;
     for (const rsa::closest_hit& m : moved(tol))
       if (m.id == got.id) return adv_outcome::tie;
+    // Each object naive hits before the RSA's answer could be missed by a moved ray, and the
+    // object the RSA names is hit by the ray or a moved one: the RSA's own rounding, object by
+    // object.
+    if (got.found() ? real_hit(got.id, tol) && all_missable(got.hit.t - dt, tol)
+                    : all_missable(r_.tmax, tol))
+      return adv_outcome::tie;
     return adv_outcome::disagree;
   }
 
@@ -327,6 +337,7 @@ class adv_judge {
       if (!want_any) return adv_outcome::agree;
       for (const rsa::closest_hit& m : moved(tol))
         if (!m.found()) return adv_outcome::tie;
+      if (all_missable(r_.tmax, tol)) return adv_outcome::tie;
       return adv_outcome::disagree;
     }
     if (s_.occludes(got, r_)) return want_any ? adv_outcome::agree : adv_outcome::disagree;
@@ -338,6 +349,30 @@ class adv_judge {
   }
 
  private:
+  /// Whether the object's exact test fails on one of the moved rays.
+  bool missable(std::uint32_t id, double tol) {
+    moved(tol);
+    for (const scene::ray& q : moved_rays_)
+      if (!s_.occludes(id, q)) return true;
+    return false;
+  }
+  /// Whether the exact test of the object passes on the ray or on one of the moved rays.
+  bool real_hit(std::uint32_t id, double tol) {
+    if (s_.occludes(id, r_)) return true;
+    moved(tol);
+    for (const scene::ray& q : moved_rays_)
+      if (s_.occludes(id, q)) return true;
+    return false;
+  }
+  /// Whether every object the ray hits before `limit` is missable.
+  bool all_missable(double limit, double tol) {
+    scene::ray q = r_;
+    q.tmax = std::min(limit, r_.tmax);
+    if (!(q.tmin <= q.tmax)) return true;
+    for (std::uint32_t id = 0; id < s_.size(); ++id)
+      if (s_.occludes(id, q) && !missable(id, tol)) return false;
+    return true;
+  }
   double delta(double tol) const {
     const double m = std::max({std::abs(r_.origin.x), std::abs(r_.origin.y),
                                std::abs(r_.origin.z)});
