@@ -22,7 +22,9 @@ ctest --test-dir build/test --output-on-failure -j "$jobs"
 
 stage "build and test under ASan + UBSan"
 san="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
-cmake -S . -B build/asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS="-O1 -g $san" \
+# -O0 with line tables only: compiles in about a third of the time of -O1 -g (measured on
+# test_experiment.cpp: 45-54 s against 146 s), and the tests, about 30 s at -O1, stay short.
+cmake -S . -B build/asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-g1 -DCMAKE_CXX_FLAGS="-O0 $san" \
   -DCMAKE_EXE_LINKER_FLAGS="$san" -DRAYPROBE_CONSUMER_TEST=OFF -DRAYPROBE_BUILD_BENCHMARKS=OFF \
   > build-asan-configure.log 2>&1 ||
   { cat build-asan-configure.log; exit 1; }
@@ -35,7 +37,7 @@ stage "multi-threaded tests under ThreadSanitizer"
 # Only the programs that hold the multi-threaded tests (counters, census, recording, TP tiles,
 # keyed recording and replay, concurrent RSA queries), and only those tests.
 tsan="-fsanitize=thread -fno-omit-frame-pointer"
-cmake -S . -B build/tsan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS="-O1 -g $tsan" \
+cmake -S . -B build/tsan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-g1 -DCMAKE_CXX_FLAGS="-O1 $tsan" \
   -DCMAKE_EXE_LINKER_FLAGS="$tsan" -DRAYPROBE_CONSUMER_TEST=OFF -DRAYPROBE_BUILD_EXAMPLES=OFF \
   > build-tsan-configure.log 2>&1 || { cat build-tsan-configure.log; exit 1; }
 rm -f build-tsan-configure.log
