@@ -190,12 +190,14 @@ inline grid table_grid(const result_table& t) {
 
   if (!t.rows.empty()) {
     const char* names[] = {"Average", "Min", "Max", "Variance"};
+    std::vector<column_summary> sums;  // once per column, for the table and the CSV rows
+    for (const auto& c : cols) sums.push_back(summarize(t.rows, c));
     std::vector<std::string> partial;
     for (int k = 0; k < 4; ++k) {
       std::vector<std::string> row{names[k]};
       if (by_rsa) row.push_back("");
       for (std::size_t c = 0; c < shown; ++c) {
-        const column_summary s = summarize(t.rows, cols[c]);
+        const column_summary& s = sums[c];
         if (s.n == 0) {
           row.push_back("-");
           continue;
@@ -210,8 +212,7 @@ inline grid table_grid(const result_table& t) {
       g.rows.push_back(std::move(row));
       // CSV: the same summaries over every figure column, exact; the rest of the row empty.
       std::vector<std::string> csv{names[k], ""};
-      for (const auto& c : cols) {
-        const column_summary s = summarize(t.rows, c);
+      for (const column_summary& s : sums) {
         const double v = k == 0 ? s.avg : k == 1 ? s.min : k == 2 ? s.max : s.variance;
         csv.push_back(s.n == 0 ? "" : shortest(v));
       }

@@ -112,7 +112,7 @@ inline native::native(const scene::scene& s, std::shared_ptr<const scene::prepar
   const bool robust = set.get_int("robust", 1, 0, 1) != 0;
   set.check_unused();
   name_ = set.canonical("embree");
-  frame_ = detail::make_frame(*prepared_, detail::user_padding(*prepared_));
+  frame_ = detail::make_frame(*prepared_);
 
   const std::size_t n = s.objects.size();
   normal_.assign(n, vec3(0, 0, 1));
@@ -237,9 +237,7 @@ closest_hit native::closest(const ray& r, Counts&) const {
   detail::query_context q;
   rtcInitIntersectContext(&q.embree);
   q.r = &r;
-  q.shift = er.shift;
-  q.scale = er.scale;
-  q.coarse = er.coarse;
+  q.map = er.map;
   RTCRayHit rh;
   rh.ray = er.ray;
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
@@ -252,7 +250,7 @@ closest_hit native::closest(const ray& r, Counts&) const {
   if (k == geom_kind::user) return q.best;  // our exact hit, kept by the callback
   closest_hit h;
   h.id = object_of(geom, rh.hit.primID);
-  h.hit.t = std::min(std::max(q.ray_t(rh.ray.tfar), r.tmin), r.tmax);
+  h.hit.t = std::min(std::max(q.map.ray_t(rh.ray.tfar), r.tmin), r.tmax);
   // A coarse ray's user hits do not shorten Embree's ray: the nearer of the two answers.
   if (q.best.found() && q.best.hit.t < h.hit.t) return q.best;
   if (k == geom_kind::spheres) {

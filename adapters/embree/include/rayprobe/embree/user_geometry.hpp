@@ -67,7 +67,7 @@ inline user_geometry::user_geometry(std::shared_ptr<const scene::prepared_scene>
   name_ = set.canonical("embree-user");
   user_.scene = prepared_.get();
   user_.pad = detail::user_padding(*prepared_);
-  frame_ = detail::make_frame(*prepared_, user_.pad);
+  frame_ = detail::make_frame(*prepared_);
 
   scene_ = scene_handle(rtcNewScene(device_.get()));
   device_.check("rtcNewScene");
@@ -101,9 +101,7 @@ closest_hit user_geometry::closest(const ray& r, Counts& c) const {
   detail::query_context q;
   rtcInitIntersectContext(&q.embree);
   q.r = &r;
-  q.shift = er.shift;
-  q.scale = er.scale;
-  q.coarse = er.coarse;
+  q.map = er.map;
   if constexpr (Counts::counting) q.counts = &c;
   RTCRayHit rh;
   rh.ray = er.ray;

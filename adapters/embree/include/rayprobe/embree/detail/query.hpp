@@ -25,6 +25,20 @@ using rsa::closest_hit;
 using rsa::no_object;
 using scene::ray;
 
+/// Embree's ray parameter t' = (t − shift)·scale of the double ray's distance t; identity for
+/// a ray given to Embree as it is (see to_embree).
+struct ray_map {
+  double shift = 0, scale = 1;
+  /// The ray's own distances are too coarse (far origins) to map a hit to Embree's t' and back
+  /// within the padding: the user callbacks then neither cap their tests by Embree's tfar nor
+  /// lower it, and Embree traverses the whole clipped interval.
+  bool coarse = false;
+  /// The double ray's distance of Embree's parameter tp.
+  double ray_t(float tp) const { return shift + static_cast<double>(tp) / scale; }
+  /// Embree's parameter of the double ray's distance t, rounded up to a float.
+  float embree_t_up(double t) const { return rsa::detail::round_up((t - shift) * scale); }
+};
+
 /// The context of one query: Embree's context first (Embree hands its address to every
 /// callback), then the double-precision ray, the best exact hit so far, the occluder found and
 /// where tests are counted (null: not counted).
@@ -34,13 +48,7 @@ struct query_context {
   closest_hit best;
   std::uint32_t any = no_object;
   rayprobe::query_counts* counts = nullptr;
-  /// Embree's ray parameter t' = (t − shift)·scale of the double ray's t (see embree_ray).
-  double shift = 0, scale = 1;
-  bool coarse = false;  ///< embree_ray::coarse: Embree's tfar neither caps nor takes our hits
-  /// The double ray's distance of Embree's parameter tp.
-  double ray_t(float tp) const { return shift + static_cast<double>(tp) / scale; }
-  /// Embree's parameter of the double ray's distance t, rounded up to a float.
-  float embree_t_up(double t) const { return rsa::detail::round_up((t - shift) * scale); }
+  ray_map map;  ///< how Embree's parameter maps to the ray's distance (to_embree)
 };
 static_assert(offsetof(query_context, embree) == 0, "Embree's context must come first");
 
@@ -71,6 +79,20 @@ inline void check_range(const scene::vec3& origin, const scene::vec3& dir) {
                                                         "): Embree's float traversal cannot take it"));
 }
 
+/// A scene's size for the adapter's tolerances: its diagonal, or its largest coordinate when it
+/// lies far from the origin (0 for an empty scene).
+inline double scene_size(const scene::prepared_scene& s) {
+  const scene::aabb& b = s.scene_bounds();
+  if (b.empty()) return 0;
+  double m = b.diagonal();
+  for (int i = 0; i < 3; ++i) m = std::max({m, std::abs(b.lo[i]), std::abs(b.hi[i])});
+  return m;
+}
+
+/// The box padding for user geometry over a scene: 1e-5 of its size (scene_size), far above the
+/// float rounding of a ray that crosses it (about 1e-7 of the same size).
+inline double user_padding(const scene::prepared_scene& s) { return 1e-5 * scene_size(s); }
+
 /// What a scene's queries are converted against: its box grown by the user boxes' padding, and
 /// the origin magnitude beyond which a ray is moved to the box before Embree gets it.
 struct ray_frame {
@@ -79,19 +101,17 @@ struct ray_frame {
   double far = 0;   ///< origins with a larger coordinate are moved (1e3 × the scene's size)
 };
 
-/// The frame of a prepared scene whose user boxes are padded by pad.
-inline ray_frame make_frame(const scene::prepared_scene& s, double pad) {
+/// The frame of a prepared scene (its user boxes padded by user_padding).
+inline ray_frame make_frame(const scene::prepared_scene& s) {
   ray_frame f;
   f.box = s.scene_bounds();
-  f.pad = pad;
   if (f.box.empty()) return f;
-  double m = f.box.diagonal();
+  f.pad = user_padding(s);
+  f.far = 1e3 * scene_size(s);
   for (int i = 0; i < 3; ++i) {
-    f.box.lo[i] -= pad;
-    f.box.hi[i] += pad;
-    m = std::max({m, std::abs(f.box.lo[i]), std::abs(f.box.hi[i])});
+    f.box.lo[i] -= f.pad;
+    f.box.hi[i] += f.pad;
   }
-  f.far = 1e3 * m;
   return f;
 }
 
@@ -99,11 +119,7 @@ inline ray_frame make_frame(const scene::prepared_scene& s, double pad) {
 struct embree_ray {
   RTCRay ray;
   bool none = false;  ///< the ray misses the scene's box: no hit, Embree need not be asked
-  double shift = 0, scale = 1;  ///< Embree's t' = (t − shift)·scale
-  /// The ray's own distances are too coarse (far origins) to map a hit to Embree's t' and back
-  /// within the padding: the user callbacks then neither cap their tests by Embree's tfar nor
-  /// lower it, and Embree traverses the whole clipped interval.
-  bool coarse = false;
+  ray_map map;        ///< Embree's parameter against the ray's distance
 };
 
 /// a·b − c·d with one rounding's error (Kahan's algorithm with fused multiply-adds).
@@ -137,8 +153,9 @@ inline embree_ray to_embree(const ray& r, const ray_frame& frame) {
   e.id = 0;
   e.flags = 0;
   const double len2 = glm::dot(r.dir, r.dir);
-  const bool plain = r.tmin >= 0 && len2 >= 1e-12 && len2 <= 1e12 &&
-                     std::max({std::fabs(r.origin.x), std::fabs(r.origin.y), std::fabs(r.origin.z)}) <= frame.far;
+  const bool origin_near =
+      std::max({std::fabs(r.origin.x), std::fabs(r.origin.y), std::fabs(r.origin.z)}) <= frame.far;
+  const bool plain = r.tmin >= 0 && len2 >= 1e-12 && len2 <= 1e12 && origin_near;
   if (plain) {
     check_range(r.origin, r.dir);
     e.org_x = static_cast<float>(r.origin.x);
@@ -172,8 +189,7 @@ inline embree_ray to_embree(const ray& r, const ray_frame& frame) {
   // than 1.8e308, while hits nearer the origin are not).
   const double c = 0.5 * (frame.box.lo[i] + frame.box.hi[i]);
   double t_p = (c - r.origin[i]) / r.dir[i];  // relative accuracy
-  const bool near = !std::isfinite(t_p) &&
-                    std::max({std::fabs(r.origin.x), std::fabs(r.origin.y), std::fabs(r.origin.z)}) <= frame.far;
+  const bool near = !std::isfinite(t_p) && origin_near;
   scene::vec3 p = r.origin;
   if (near) {
     t_p = 0;
@@ -205,12 +221,12 @@ inline embree_ray to_embree(const ray& r, const ray_frame& frame) {
   const scene::vec3 o = p + start * unit;
   check_range(o, unit);
   q.none = false;
-  q.shift = t_p + start / len;
-  q.scale = len;
+  q.map.shift = t_p + start / len;
+  q.map.scale = len;
   // Distances near the ray's t are spaced by its ulp; coarser than a tenth of the padding, the
   // mapping of hits to t' cannot be trusted.
-  const double ulp = std::ldexp(std::numeric_limits<double>::epsilon(), std::ilogb(std::fabs(q.shift) + 1e-300));
-  q.coarse = !(4 * ulp * len <= 0.1 * frame.pad);
+  const double ulp = std::ldexp(std::numeric_limits<double>::epsilon(), std::ilogb(std::fabs(q.map.shift) + 1e-300));
+  q.map.coarse = !(4 * ulp * len <= 0.1 * frame.pad);
   e.org_x = static_cast<float>(o.x);
   e.org_y = static_cast<float>(o.y);
   e.org_z = static_cast<float>(o.z);
@@ -254,7 +270,7 @@ inline void user_intersect(const RTCIntersectFunctionNArguments* a) {
   RTCRayN* er = RTCRayHitN_RayN(a->rayhit, a->N);
   ray r = *q.r;
   if (q.best.found()) r.tmax = std::min(r.tmax, q.best.hit.t);
-  if (!q.coarse) r.tmax = std::min(r.tmax, q.ray_t(RTCRayN_tfar(er, a->N, 0)));
+  if (!q.map.coarse) r.tmax = std::min(r.tmax, q.map.ray_t(RTCRayN_tfar(er, a->N, 0)));
   scene::hit h;
   const bool ok = u.scene->intersect(id, r, h);
   if (q.counts) q.counts->test(ok);
@@ -262,7 +278,7 @@ inline void user_intersect(const RTCIntersectFunctionNArguments* a) {
   if (q.best.found() && !(h.t < q.best.hit.t || (h.t == q.best.hit.t && id < q.best.id))) return;
   q.best.id = id;
   q.best.hit = h;
-  if (!q.coarse) RTCRayN_tfar(er, a->N, 0) = std::min(RTCRayN_tfar(er, a->N, 0), q.embree_t_up(h.t));
+  if (!q.map.coarse) RTCRayN_tfar(er, a->N, 0) = std::min(RTCRayN_tfar(er, a->N, 0), q.map.embree_t_up(h.t));
   RTCHitN* eh = RTCRayHitN_HitN(a->rayhit, a->N);
   RTCHitN_Ng_x(eh, a->N, 0) = static_cast<float>(h.geometric_normal.x);
   RTCHitN_Ng_y(eh, a->N, 0) = static_cast<float>(h.geometric_normal.y);
@@ -288,15 +304,5 @@ inline void user_occluded(const RTCOccludedFunctionNArguments* a) {
   RTCRayN_tfar(a->ray, a->N, 0) = -std::numeric_limits<float>::infinity();
 }
 
-/// The box padding for user geometry over a scene: 1e-5 of its size (its diagonal, or its
-/// largest coordinate when the scene lies far from the origin), far above the float rounding of
-/// a ray that crosses it (about 1e-7 of the same size).
-inline double user_padding(const scene::prepared_scene& s) {
-  const scene::aabb& b = s.scene_bounds();
-  if (b.empty()) return 0;
-  double m = b.diagonal();
-  for (int i = 0; i < 3; ++i) m = std::max({m, std::abs(b.lo[i]), std::abs(b.hi[i])});
-  return 1e-5 * m;
-}
 
 }  // namespace rayprobe::embree::detail
