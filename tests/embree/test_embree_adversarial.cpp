@@ -1,7 +1,7 @@
 // Adversarial rays (tp/adversarial.hpp) against the three Embree modes: invalid queries are
 // answered "no hit" by every mode; the modes over our exact tests agree with naive on every other
 // query, including negative tmin, tiny directions and far origins (the adapter moves such rays
-// into the scene's box before Embree gets them); native Embree's float tests mostly agree or tie.
+// into the scene's box before Embree gets them); native Embree's float answers agree or tie.
 
 #include <catch2/catch.hpp>
 
@@ -50,14 +50,14 @@ TEST_CASE("Embree modes under adversarial rays") {
       CHECK(t.invalid == 60);
       CHECK(t.refused == 0);
       CHECK(t.rejected == 0);
+      // No disagreement in any mode: native Embree's float answers are ties within its
+      // tolerance (grazes of vertices and edges, faces whose plane holds the ray).
+      CHECK(t.disagreements == 0);
       if (mode == "embree") {
-        // Native float tests and traversal: most queries still agree or tie.
-        CHECK(t.disagreements * 5 < st.count);
-        CHECK(of(r, C::inside).disagreements == 0);
+        CHECK(t.ties > 0);  // float answers do differ from naive's on these rays
       } else {
-        // Our exact tests under Embree's traversal or over Embree's BVH: no disagreement, in the
-        // tiny, long and huge classes too.
-        CHECK(t.disagreements == 0);
+        // Our exact tests under Embree's traversal or over Embree's BVH: in the tiny, long and
+        // huge classes too.
         CHECK(of(r, C::tiny).agreements + of(r, C::tiny).ties == 60);
         CHECK(of(r, C::huge).agreements + of(r, C::huge).ties == 60);
         CHECK(of(r, C::long_interval).agreements + of(r, C::long_interval).ties == 60);

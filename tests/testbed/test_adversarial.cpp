@@ -204,6 +204,92 @@ TEST_CASE("adversarial check: an object grazed within the tolerance may be misse
   CHECK(g2.closest(b, 1e-4) == adv_outcome::disagree);
 }
 
+TEST_CASE("adversarial distances: segments, polygons and sphere surfaces") {
+  namespace sc = rayprobe::scene;
+  using sc::vec3;
+  using namespace rayprobe::tp::detail;
+  // Skew segments: the x-axis piece and a piece along y at height 2 cross above each other.
+  CHECK(std::sqrt(segment_distance2({-1, 0, 0}, {1, 0, 0}, {0, -1, 2}, {0, 1, 2})) ==
+        Approx(2.0));
+  // The same lines, but the second segment ends before the crossing: an end point is nearest.
+  CHECK(std::sqrt(segment_distance2({-1, 0, 0}, {1, 0, 0}, {0, 1, 2}, {0, 3, 2})) ==
+        Approx(std::sqrt(5.0)));
+  // Parallel segments, 3 apart, overlapping in x.
+  CHECK(std::sqrt(segment_distance2({0, 0, 0}, {2, 0, 0}, {1, 3, 0}, {4, 3, 0})) == Approx(3.0));
+  // A unit square in z = 0.
+  const std::vector<vec3> square = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  CHECK(segment_polygon_distance({0.5, 0.5, -1}, {0.5, 0.5, 1}, square) == 0);        // crosses
+  CHECK(segment_polygon_distance({0.5, 0.5, 0.25}, {0.2, 0.2, 2}, square) == Approx(0.25));
+  CHECK(segment_polygon_distance({2, 0.5, -1}, {2, 0.5, 1}, square) == Approx(1.0));  // beside
+  CHECK(segment_polygon_distance({1.5, -1, 0}, {1.5, 2, 0}, square) == Approx(0.5));  // in plane
+  // An L-shaped (non-convex) polygon: its notch is not part of it.
+  const std::vector<vec3> ell = {{0, 0, 0}, {2, 0, 0}, {2, 1, 0}, {1, 1, 0}, {1, 2, 0}, {0, 2, 0}};
+  CHECK(segment_polygon_distance({1.75, 1.75, -1}, {1.75, 1.75, 1}, ell) == Approx(0.75));
+  CHECK(segment_polygon_distance({0.5, 1.5, -1}, {0.5, 1.5, 1}, ell) == 0);
+  // Sphere surfaces: passing outside, through, and wholly inside.
+  const sc::sphere ball{{0, 0, 0}, 1};
+  CHECK(segment_sphere_distance({-5, 0, 1.5}, {5, 0, 1.5}, ball) == Approx(0.5));
+  CHECK(segment_sphere_distance({-5, 0, 0.5}, {5, 0, 0.5}, ball) == 0);
+  CHECK(segment_sphere_distance({-0.1, 0, 0}, {0.2, 0, 0}, ball) == Approx(0.8));
+  // In the plane of a face, within tolerance; a tilted ray is not.
+  const sc::shape face = sc::polygon{square};
+  CHECK(in_face_plane(face, ray{{-1, 0.5, 0}, {1, 0, 0}, 0, 10}, 1e-9, 1e-9));
+  CHECK_FALSE(in_face_plane(face, ray{{-1, 0.5, 0}, {1, 0, 1e-3}, 0, 10}, 1e-4, 1e-9));
+  CHECK_FALSE(in_face_plane(face, ray{{-1, 0.5, 1e-3}, {1, 0, 0}, 0, 10}, 1e-4, 1e-4));
+  CHECK_FALSE(in_face_plane(sc::shape{ball}, ray{{-1, 0.5, 0}, {1, 0, 0}, 0, 10}, 1e-4, 1e-4));
+}
+
+TEST_CASE("adversarial check: a float RSA may name a face it grazes, not one it misses") {
+  // Two thin triangles of the plane z = 0 sharing the vertex (0, 0, 0), both on its y > 0 side,
+  // and a far square at z = -10. A ray from above passes 1e-4 beside the vertex, outside both;
+  // an RSA in float names triangle 0: the exact test misses it and so does every ray moved by δ
+  // (about 3e-3 here) along an axis, but the ray passes within δ of it: a tie at tol 1e-4. The
+  // same answer for a ray 0.01 beside the vertex is a disagreement.
+  namespace sc = rayprobe::scene;
+  sc::scene s;
+  s.materials.push_back({});
+  s.objects.push_back({sc::polygon{{{0, 0, 0}, {1, 0.1, 0}, {1, 0.2, 0}}}, 0});
+  s.objects.push_back({sc::polygon{{{0, 0, 0}, {-1, 0.2, 0}, {-1, 0.1, 0}}}, 0});
+  s.objects.push_back({sc::polygon{{{-9, -9, -10}, {9, -9, -10}, {9, 9, -10}, {-9, 9, -10}}}, 0});
+  const auto p = std::make_shared<const sc::prepared_scene>(s);
+  const rayprobe::rsa::naive oracle(p);
+  const double diagonal = p->scene_bounds().diagonal();
+  using rayprobe::tp::detail::adv_judge;
+  using rayprobe::tp::detail::adv_outcome;
+  std::vector<sc::shape> shapes;
+  for (const auto& o : s.objects) shapes.push_back(o.geometry);
+  const double tol = 1e-4;
+  const ray vertex{{0, -1 - 1e-4, 5}, {0, 0.2, -1}, 0, sc::infinity};
+  adv_judge g(*p, oracle, vertex, diagonal, &shapes);
+  REQUIRE(g.want().id == 2);
+  REQUIRE_FALSE(p->occludes(0, vertex));
+  rayprobe::rsa::closest_hit named;
+  named.id = 0;
+  named.hit.t = 5;  // beside the vertex
+  CHECK(g.any(0, tol, named, false) == adv_outcome::tie);
+  CHECK(g.closest(named, tol) == adv_outcome::tie);
+  // Without the shapes the judge has only the moved rays, which all miss triangle 0 here.
+  adv_judge blind(*p, oracle, vertex, diagonal);
+  CHECK(blind.any(0, tol, named, false) == adv_outcome::disagree);
+  // A ray 0.01 beside the vertex is no graze.
+  const ray beside{{0, -1.01, 5}, {0, 0.2, -1}, 0, sc::infinity};
+  adv_judge h(*p, oracle, beside, diagonal, &shapes);
+  CHECK(h.any(0, tol, named, false) == adv_outcome::disagree);
+  CHECK(h.closest(named, tol) == adv_outcome::disagree);
+
+  // In the plane z = 0 along +x at y = 0.15: it runs over triangle 1 (x in [-1, -0.75]) and
+  // triangle 0 (x in [0.75, 1]). A float RSA naming triangle 0 at a meaningless distance is a
+  // tie: the faces hold the ray, and nothing that cannot be missed comes first.
+  const ray inplane{{-2, 0.15, 0}, {1, 0, 0}, 0, sc::infinity};
+  adv_judge k(*p, oracle, inplane, diagonal, &shapes);
+  named.hit.t = 0.5;  // nowhere near triangle 0, as a ratio of two rounding errors may say
+  CHECK(k.closest(named, tol) == adv_outcome::tie);
+  // A tilted ray is no longer in the plane: the same answer disagrees.
+  const ray tilted{{-2, 0.15, 0.01}, {1, 0, -0.005}, 0, sc::infinity};
+  adv_judge m(*p, oracle, tilted, diagonal, &shapes);
+  CHECK(m.closest(named, tol) == adv_outcome::disagree);
+}
+
 TEST_CASE("adversarial check: counts do not depend on the thread count") {
   const auto tc = rsa_check::spd_case("tetra", 1);
   const auto k = rayprobe::rsa::build("kdtree", tc.prepared, &tc.source);

@@ -18,8 +18,17 @@
 ///   answer for the ray moved by δ (the interval widened or narrowed by δt, or the origin moved
 ///   by ±δ along an axis); or, object by object, every object naive hits before the RSA's answer
 ///   (more than δt before it, or anywhere for a miss) fails its exact test on one of those moved
-///   rays, and the object the RSA names passes it on the ray or on one of them — the rounding of
-///   an RSA whose tests are its own (a float test across a shared edge or vertex). δ = tol·(D +
+///   rays, and the object the RSA names passes it on the ray or on one of them, or its surface
+///   lies within δ of the RSA's hit point (the point at the RSA's distance, give or take δt) —
+///   the rounding of an RSA whose tests are its own (a float test across a shared edge or
+///   vertex); an any-hit occluder whose exact test fails on the ray and on every moved ray is a
+///   tie when the ray, over its interval widened by δt, passes within δ of its surface (spheres,
+///   polygons and patches are measured; cones, which every RSA here tests exactly, are not);
+///   a closest hit on a face whose plane holds the ray (within tol in angle and δ in offset) is
+///   a tie when the ray passes within δ of the face before naive's first hit on an object that
+///   is not missable (see above) — its distance is not
+///   checked, since a float test's distance on such a ray is a ratio of rounding errors), and
+///   such a face counts as missable. δ = tol·(D +
 ///   M), D the scene diagonal, M the origin's largest coordinate magnitude; δt = δ/|dir| +
 ///   tol·|t|. tol is per RSA: 1e-9 for RSAs in double precision, 1e-4 for Embree's native float
 ///   mode;
@@ -51,6 +60,7 @@
 #include "../scene/prepared.hpp"
 #include "../scene/scene.hpp"
 #include "../timer.hpp"
+#include "detail/adversarial_distance.hpp"
 #include "detail/adversarial_geometry.hpp"
 #include "detail/adversarial_rays.hpp"
 #include "detail/tiles.hpp"
@@ -158,6 +168,8 @@ class adversarial_generator {
   }
   /// The classes this scene's queries take turns in.
   const std::vector<adversarial_class>& classes() const { return classes_; }
+  /// Every object's shape, by id.
+  const std::vector<scene::shape>& shapes() const { return geo_.shapes; }
   /// The seed.
   std::uint64_t seed() const { return seed_; }
 
@@ -294,9 +306,10 @@ inline double safe_length(const scene::vec3& d) {
 /// first needed, its answers for the ray moved by the tolerance.
 class adv_judge {
  public:
+  /// `shapes`: the objects' shapes by id (for the distance rule; null: no distance rule).
   adv_judge(const scene::prepared_scene& s, const rsa::naive& oracle, const scene::ray& r,
-            double diagonal)
-      : s_(s), oracle_(oracle), r_(r), diagonal_(diagonal) {
+            double diagonal, const std::vector<scene::shape>* shapes = nullptr)
+      : s_(s), oracle_(oracle), r_(r), diagonal_(diagonal), shapes_(shapes) {
     rayprobe::no_counts nc;
     want_ = oracle_.closest(r_, nc);
   }
@@ -318,8 +331,16 @@ class adv_judge {
     // Each object naive hits before the RSA's answer could be missed by a moved ray, and the
     // object the RSA names is hit by the ray or a moved one: the RSA's own rounding, object by
     // object.
-    if (got.found() ? real_hit(got.id, tol) && all_missable(got.hit.t - dt, tol)
+    if (got.found() ? (real_hit(got.id, tol) || near_hit(got, dt, tol)) &&
+                          all_missable(got.hit.t - dt, tol)
                     : all_missable(r_.tmax, tol))
+      return adv_outcome::tie;
+    // A face whose plane the ray lies in, which the ray passes within δ of before the first
+    // object naive hits that no moved ray misses: the face may be met first, and a float test's
+    // distance on such a ray is not a measurement.
+    if (got.found() && shapes_ && got.id < shapes_->size() &&
+        in_face_plane((*shapes_)[got.id], r_, tol, delta(tol)) &&
+        near(got.id, r_.tmin - dt, first_unmissable(tol) + dt, tol))
       return adv_outcome::tie;
     return adv_outcome::disagree;
   }
@@ -345,12 +366,18 @@ class adv_judge {
     moved(tol);
     for (const scene::ray& q : moved_rays_)
       if (s_.occludes(got, q)) return adv_outcome::tie;
+    // Or the ray passes within δ of its surface: a float test's rounding of a graze.
+    const double dt = delta_t(tol, rsa::closest_hit{});
+    if (near(got, r_.tmin - dt, r_.tmax + dt, tol)) return adv_outcome::tie;
     return adv_outcome::disagree;
   }
 
  private:
   /// Whether the object's exact test fails on one of the moved rays.
   bool missable(std::uint32_t id, double tol) {
+    // A face whose plane holds the ray: a hit on it is a matter of rounding either way.
+    if (shapes_ && id < shapes_->size() && in_face_plane((*shapes_)[id], r_, tol, delta(tol)))
+      return true;
     moved(tol);
     for (const scene::ray& q : moved_rays_)
       if (!s_.occludes(id, q)) return true;
@@ -363,6 +390,32 @@ class adv_judge {
     for (const scene::ray& q : moved_rays_)
       if (s_.occludes(id, q)) return true;
     return false;
+  }
+  /// Whether the ray passes within δ of object id's surface over [t0, t1] (cones are not
+  /// measured; see passes_near).
+  bool near(std::uint32_t id, double t0, double t1, double tol) const {
+    if (!shapes_ || id >= shapes_->size()) return false;
+    return passes_near((*shapes_)[id], s_.bounds(id), r_, t0, t1, delta(tol));
+  }
+  /// Whether the RSA's hit point (its distance give or take dt, inside the interval widened by
+  /// dt) lies within δ of the named object's surface.
+  bool near_hit(const rsa::closest_hit& got, double dt, double tol) const {
+    double t0 = r_.tmin - dt, t1 = r_.tmax + dt;
+    if (std::isfinite(got.hit.t)) {
+      t0 = std::max(t0, got.hit.t - dt);
+      t1 = std::min(t1, got.hit.t + dt);
+    }
+    return t0 <= t1 && near(got.id, t0, t1, tol);
+  }
+  /// The distance of the nearest hit naive finds on an object that is not missable (tmax if
+  /// there is none).
+  double first_unmissable(double tol) {
+    double first = r_.tmax;
+    for (std::uint32_t id = 0; id < s_.size(); ++id) {
+      scene::hit h;
+      if (s_.intersect(id, r_, h) && h.t < first && !missable(id, tol)) first = h.t;
+    }
+    return first;
   }
   /// Whether every object the ray hits before `limit` is missable.
   bool all_missable(double limit, double tol) {
@@ -419,6 +472,7 @@ class adv_judge {
   const rsa::naive& oracle_;
   scene::ray r_;
   double diagonal_;
+  const std::vector<scene::shape>* shapes_;
   rsa::closest_hit want_;
   double moved_tol_ = -1;
   std::vector<rsa::closest_hit> moved_;
@@ -439,6 +493,10 @@ inline adversarial_report check_adversarial(const scene::prepared_scene& s,
   for (const adversarial_rsa& a : rsas)
     if (!a.shooter)
       RAYPROBE_THROW(usage_error("rayprobe.adversarial", "'" + a.name + "': no shooter given"));
+  if (gen.shapes().size() != s.size())
+    RAYPROBE_THROW(usage_error("rayprobe.adversarial",
+                               "the generator's scene has " + std::to_string(gen.shapes().size()) +
+                                   " objects, the prepared scene " + std::to_string(s.size())));
   auto keep = std::shared_ptr<const scene::prepared_scene>(&s, [](const scene::prepared_scene*) {});
   const rsa::naive oracle(keep);
   const double diagonal = s.scene_bounds().diagonal() > 0 ? s.scene_bounds().diagonal() : 1.0;
@@ -467,7 +525,7 @@ inline adversarial_report check_adversarial(const scene::prepared_scene& s,
       const adversarial_query q = gen.query(i);
       const scene::ray& r = q.ray;
       const bool bad = invalid_query(r);
-      detail::adv_judge judge(s, oracle, r, diagonal);
+      detail::adv_judge judge(s, oracle, r, diagonal, &gen.shapes());
       const auto ci = static_cast<std::size_t>(q.cls);
       for (std::size_t k = 0; k < rsas.size(); ++k) {
         adversarial_tally t;

@@ -44,6 +44,7 @@ struct adv_geometry {
   std::vector<vec3> shared_vertices;    ///< vertices of two or more faces (all if none is)
   std::array<std::vector<double>, 3> planes;  ///< candidate split planes per axis
   std::vector<vec3> points;             ///< a point on (or in) every object: a target to aim at
+  std::vector<scene::shape> shapes;     ///< every object's shape, by id (for the distance rule)
 };
 
 /// Lexicographic order of points (for the maps of edges and vertices).
@@ -70,6 +71,7 @@ inline adv_geometry read_geometry(const scene::scene& s, const scene::prepared_s
   std::map<vec3, int, adv_less> vertices;
   for (std::size_t i = 0; i < s.objects.size(); ++i) {
     const scene::shape& sh = s.objects[i].geometry;
+    g.shapes.push_back(sh);
     const std::vector<vec3>* verts = nullptr;
     if (const auto* sp = std::get_if<scene::sphere>(&sh)) {
       g.spheres.push_back(*sp);
