@@ -31,14 +31,15 @@ using namespace rayprobe;
 
 const char* usage =
     "usage: rayprobe_gbench [--scenes=LIST] [--rsa=SPEC]... [--resolution=N] [--repeats=N]\n"
-    "                       [--threads=N] [--estimator=E] [Google Benchmark flags]\n"
+    "                       [--threads=N] [--estimator=E] [--tit-estimator=E] [Google Benchmark flags]\n"
     "  --scenes      SPD scenes name:size, comma-separated (default: every scene at a small size)\n"
     "  --rsa         an RSA spec, e.g. grid:rule=woo,D=1 (repeatable; default grid:rule=woo,D=1,\n"
     "                kdtree and bvh); specs of one RSA are its settings in the matrix\n"
     "  --resolution  pixels across the image (default 256; the SPD's is 512)\n"
     "  --repeats     timed runs and replays per cell (default 3)\n"
     "  --threads     threads of the testing procedure (default 1)\n"
-    "  --estimator   TMIN_RSA estimator: per-call, sampled:K, batch, difference (default per-call)\n";
+    "  --estimator   TMIN_RSA estimator: per-call, sampled:K, batch, difference (default per-call)\n"
+    "  --tit-estimator  T_IT estimator: per-call (default) or cost-model\n";
 
 // Small size factors of the ten SPD scenes (the paper's are 4 4 4 12 6 7 2 12 6 11).
 const char* default_scenes = "balls:2,gears:2,jacks:2,lattice:4,mount:4,rings:3,sombrero:1,teapot:6,tetra:4,tree:6";
@@ -95,6 +96,7 @@ int main(int argc, char** argv) {
     else if (bench::option_value(a, "repeats", v)) st.repeats = number(v, "repeats", 1, 1000);
     else if (bench::option_value(a, "threads", v)) st.tp.threads = static_cast<unsigned>(number(v, "threads", 0, 256));
     else if (bench::option_value(a, "estimator", v)) st.estimator = v;
+    else if (bench::option_value(a, "tit-estimator", v)) st.t_it_estimator = v;
     else {
       std::fprintf(stderr, "rayprobe_gbench: unknown argument '%s'\n%s", a.c_str(), usage);
       return 2;
@@ -138,7 +140,9 @@ int main(int argc, char** argv) {
                                              std::to_string(st.repeats) + " replays per cell (medians)");
   benchmark::AddCustomContext("TR, TB", "wall clock (steady_clock) around the run / the build");
   benchmark::AddCustomContext("TMIN_RSA", st.estimator);
-  benchmark::AddCustomContext("T_IT (YRAT)", "cost model: N_succ*C_succ + N_fail*C_fail");
+  benchmark::AddCustomContext("T_IT (YRAT)", st.t_it_estimator == "per-call"
+                                                 ? "per-call: the RSA's own tests timed by cycle-counter timers"
+                                                 : "cost model: N_succ*C_succ + N_fail*C_fail");
   benchmark::AddCustomContext("machine", cpu_model());
   benchmark::AddCustomContext("compiler", std::string("g++ ") + __VERSION__);
 #ifdef NDEBUG

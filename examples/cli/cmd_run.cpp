@@ -102,13 +102,13 @@ void print_fit(const cost_fit& f, std::ostream& out) {
 }  // namespace
 
 int run_run(const std::vector<std::string>& argv) {
-  std::string scenes = paper_scene_list(), rsas = "grid,kdtree,bvh", estimator = "batch";
+  std::string scenes = paper_scene_list(), rsas = "grid,kdtree,bvh", estimator = "batch", tit = "per-call";
   std::string json, csv, markdown, latex, image_dir, format = "text", recordings, compare_pair, clock = "wall";
   int threads = 1, repeats = 5, resolution = 0;
   double max_cv = 0.05;
   arg_parser args(
       "rayprobe run [--scenes LIST] [--rsa LIST] [--threads N] [--repeats K] [--resolution R]\n"
-      "             [--estimator E] [--json FILE] [--csv FILE] [--markdown FILE] [--latex FILE]\n"
+      "             [--estimator E] [--tit-estimator E] [--json FILE] [--csv FILE] [--markdown FILE] [--latex FILE]\n"
       "             [--clock wall|thread-cpu] [--image DIR] [--recordings DIR] [--compare A/B] [--format text|markdown|csv|json|latex]",
       "Measures RSAs on scenes by the method of Havran & Purgathofer: for each scene and RSA, the\n"
       "build (TB), a counted run that records the ideal RSA, then K timed runs (TR) interleaved\n"
@@ -122,13 +122,16 @@ int run_run(const std::vector<std::string>& argv) {
         return k;
       }() + "; with settings: grid:rule=woo,D=1 kdtree:ci=1,ct=1.\n"
       "Estimators of TMIN_RSA: batch (default: the replayed tests re-timed in CPU time), per-call,\n"
-      "sampled:K, difference (docs/estimators.md compares them).");
+      "sampled:K, difference (docs/estimators.md compares them). Estimators of T_IT (YRAT): per-call\n"
+      "(default: the RSA's own tests timed by cycle-counter timers in a run of their own) or\n"
+      "cost-model (N_succ*C_succ + N_fail*C_fail from the replay's times).");
   args.option("scenes", 0, "LIST", "comma-separated scenes (default: the ten SPD scenes at paper size)", &scenes)
       .option("rsa", 0, "LIST", "comma-separated RSA specs (default: grid,kdtree,bvh)", &rsas)
       .option("threads", 'j', "N", "threads of every run (default 1, as the method's reference runs)", &threads)
       .option("repeats", 'k', "K", "timed runs and replays per experiment (default 5)", &repeats)
       .option("resolution", 'r', "R", "image side in pixels (default: the scene's, 512 for SPD)", &resolution)
       .option("estimator", 'e', "E", "TMIN_RSA estimator: batch (default), per-call, sampled:K or difference", &estimator)
+      .option("tit-estimator", 0, "E", "T_IT estimator: per-call (default) or cost-model", &tit)
       .option("clock", 0, "C", "TR and TR_MIN by the wall clock (default) or thread-cpu (one thread only)", &clock)
       .option("max-cv", 0, "CV", "flag time figures whose spread over repeats exceeds CV (default 0.05)", &max_cv)
       .option("json", 0, "FILE", "write every row as JSON", &json)
@@ -148,6 +151,8 @@ int run_run(const std::vector<std::string>& argv) {
   if (resolution < 0 || resolution > 16384) throw command_line_error("--resolution must be in 1..16384", args.usage());
   if (!(max_cv > 0)) throw command_line_error("--max-cv must be positive", args.usage());
   if (clock != "wall" && clock != "thread-cpu") throw command_line_error("--clock must be wall or thread-cpu", args.usage());
+  if (tit != "per-call" && tit != "cost-model")
+    throw command_line_error("--tit-estimator must be per-call or cost-model", args.usage());
   if (clock == "thread-cpu" && threads != 1)
     throw command_line_error("--clock thread-cpu times runs of one thread: use --threads 1", args.usage());
   output_format fmt;
@@ -176,6 +181,7 @@ int run_run(const std::vector<std::string>& argv) {
   st.tp.resolution = resolution;
   st.repeats = repeats;
   st.estimator = estimator;
+  st.t_it_estimator = tit;
   st.max_cv = max_cv;
   st.clock = clock;
 
@@ -186,7 +192,8 @@ int run_run(const std::vector<std::string>& argv) {
       {"TR, TB", clock == "wall" ? "wall clock (steady_clock) around the run / the build"
                                  : "the run's thread CPU time / wall clock around the build"},
       {"TMIN_RSA", estimator + " (see README: the estimators)"},
-      {"T_IT (YRAT)", "cost model: N_succ*C_succ + N_fail*C_fail"},
+      {"T_IT (YRAT)", tit == "per-call" ? "per-call: the RSA's own tests timed by cycle-counter timers, read cost subtracted"
+                                        : "cost model: N_succ*C_succ + N_fail*C_fail"},
       {"machine", cpu_model() + ", " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads"},
       {"compiler", std::string("g++ ") + __VERSION__},
       {"build", build_kind()},

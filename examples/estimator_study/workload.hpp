@@ -148,19 +148,8 @@ inline truth true_costs(const workload& w) {
 }
 
 /// The calibrated cost of a pair of cycle-counter reads, in ticks, as the replay shooter of
-/// rsa/ideal.hpp measures and subtracts it.
-inline double pair_overhead_ticks() {
-  static const double v = [] {
-    scene::scene s;
-    s.objects.push_back(scene::object{scene::sphere{}, 0});
-    s.materials.emplace_back();
-    auto p = std::make_shared<const scene::prepared_scene>(s);
-    recording rec({"pair", 0, "pair", 0}, 1);
-    replayer rp(rec);
-    return rsa::replay_shooter(p, rp, rsa::replay_timing::parse("per-call")).overhead_ticks();
-  }();
-  return v;
-}
+/// rsa/ideal.hpp subtracts it.
+inline double pair_overhead_ticks() { return cycle_pair_ticks(); }
 
 /// A cycle-counter read fenced on both sides (x86 lfence), so it waits for the instructions
 /// before it to complete and the ones after it to wait: what a per-call timer of latency-bound

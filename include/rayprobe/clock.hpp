@@ -132,6 +132,23 @@ struct cycle_clock {
   static bool native() { return detail::cycle_rate().native; }
 };
 
+/// The median cost, in cycle_clock ticks, of a pair of back-to-back cycle_clock reads: what a
+/// per-call timer's interval holds besides the call it times (measured once, 20001 pairs).
+inline double cycle_pair_ticks() {
+  static const double v = [] {
+    std::vector<std::uint64_t> d;
+    d.reserve(20001);
+    for (int i = 0; i < 20001; ++i) {
+      const std::uint64_t t0 = cycle_clock::now();
+      const std::uint64_t t1 = cycle_clock::now();
+      d.push_back(t1 - t0);
+    }
+    std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+    return static_cast<double>(d[d.size() / 2]);
+  }();
+  return v;
+}
+
 /// Cost of one read of a clock, from `batches` batches of `reads` back-to-back reads.
 struct clock_overhead {
   double min_seconds = 0;     ///< cheapest batch, per read

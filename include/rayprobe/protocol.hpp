@@ -49,8 +49,9 @@ struct experiment {
   std::function<timed_times()> timed_run;
   /// One replay run of the ideal RSA.
   std::function<replay_times()> replay_run;
-  /// Optional: T_IT of a repeat from a cost model, given the counted run's counts and that
-  /// repeat's TMIN_RSA (used when timed_run does not measure T_IT).
+  /// Optional: T_IT of a repeat by the experiment's T_IT estimator (a cost model, or a run of
+  /// its own), given the counted run's counts and that repeat's TMIN_RSA; called after the
+  /// repeat's replay, when timed_run does not measure T_IT.
   std::function<double(const counts&, double)> t_it_model;
 
   std::string TR_estimator = "wall";

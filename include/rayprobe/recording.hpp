@@ -109,20 +109,13 @@ class recording {
 
   /// Appends the record of query k; k.index must be the unit's next index.
   void append(const query_key& k, const record& r, const void* payload = nullptr) {
-    if (k.unit >= units_.size())
-      RAYPROBE_THROW(usage_error("rayprobe.record", "unit " + std::to_string(k.unit) +
-                                                        " out of range: the recording has " +
-                                                        std::to_string(units_.size()) + " units"));
+    if (RAYPROBE_UNLIKELY(k.unit >= units_.size())) bad_unit(k);
     unit_data& u = units_[k.unit];
-    if (k.index != u.records.size())
-      RAYPROBE_THROW(usage_error("rayprobe.record",
-                                 "unit " + std::to_string(k.unit) + ": query index " +
-                                     std::to_string(k.index) + " recorded out of order (next is " +
-                                     std::to_string(u.records.size()) + ")"));
+    if (RAYPROBE_UNLIKELY(k.index != u.records.size())) bad_index(k, u.records.size());
     u.records.push_back(r);
     if (info_.payload_bytes) {
       const auto* p = static_cast<const unsigned char*>(payload);
-      if (!p) RAYPROBE_THROW(usage_error("rayprobe.record", "this recording needs a payload per query"));
+      if (RAYPROBE_UNLIKELY(!p)) no_payload();
       u.payload.insert(u.payload.end(), p, p + info_.payload_bytes);
     }
   }
@@ -142,6 +135,21 @@ class recording {
     std::vector<record> records;
     std::vector<unsigned char> payload;
   };
+  // The errors of append, out of its way.
+  [[noreturn]] RAYPROBE_COLD void bad_unit(const query_key& k) const {
+    RAYPROBE_THROW(usage_error("rayprobe.record", "unit " + std::to_string(k.unit) +
+                                                      " out of range: the recording has " +
+                                                      std::to_string(units_.size()) + " units"));
+  }
+  [[noreturn]] RAYPROBE_COLD static void bad_index(const query_key& k, std::size_t next) {
+    RAYPROBE_THROW(usage_error("rayprobe.record",
+                               "unit " + std::to_string(k.unit) + ": query index " +
+                                   std::to_string(k.index) + " recorded out of order (next is " +
+                                   std::to_string(next) + ")"));
+  }
+  [[noreturn]] RAYPROBE_COLD static void no_payload() {
+    RAYPROBE_THROW(usage_error("rayprobe.record", "this recording needs a payload per query"));
+  }
   recording_info info_;
   std::vector<unit_data> units_;
 };

@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 #include <rayprobe/counters.hpp>
 #include <rayprobe/hooks.hpp>
+#include <rayprobe/test_timing_counts.hpp>
 
 #include <atomic>
 #include <cstdint>
@@ -117,6 +118,34 @@ TEST_CASE("query_counts kept in locals and committed once per query") {
   CHECK(c[counter::tests] == 2);
   CHECK(c[counter::successes] == 1);
   static_assert(rayprobe::query_counts::counting && !rayprobe::no_counts::counting);
+}
+
+TEST_CASE("test_timing_counts times the tests after a leaf, and counts nothing else") {
+  rayprobe::counts_since window;
+  rayprobe::test_timing_counts t;
+  t.test(true);  // before any leaf of the query: not timed
+  CHECK(t.timed == 0);
+  t.inner();
+  t.leaf(3);
+  volatile double sink = 0;
+  for (int k = 0; k < 3; ++k) {
+    for (int i = 0; i < 2000; ++i) sink = sink + 1.0;  // a "test" that takes time
+    t.test(k == 0);
+  }
+  CHECK(t.timed == 3);
+  CHECK(t.ticks > 0);
+  t.step(rayprobe::step_kind::generic);  // an inner step does not restart the interval
+  const std::uint64_t last = t.last;
+  t.step(rayprobe::step_kind::elementary);  // an elementary one does
+  CHECK(t.last >= last);
+  const std::uint64_t ticks = t.ticks;
+  rayprobe::commit(query_kind::shadow, false, t);
+  const auto c = window.elapsed();
+  CHECK(c[counter::timed_tests] == 3);
+  CHECK(c[counter::test_ticks] == ticks);
+  CHECK(c[counter::tests] == 0);  // no D figure
+  CHECK(c.issued(query_kind::shadow) == 0);
+  static_assert(!rayprobe::test_timing_counts::counting);
 }
 
 TEST_CASE("counts arithmetic and names") {

@@ -37,7 +37,7 @@ TEST_CASE("an SPD experiment gives every figure, replayed in lockstep") {
     if (std::string(est) != "difference") CHECK(r.TMIN_RSA.value() > 0);  // a difference may be noise
     // A whole-run difference on so small a run may be noise (TMIN_RSA <= 0: YRUN undefined, no estimator).
     if (r.YRUN.has_value()) CHECK(r.YRUN.estimator() == est);
-    if (r.YRAT.has_value()) CHECK(r.YRAT.estimator() == "cost-model");
+    if (r.YRAT.has_value()) CHECK(r.YRAT.estimator() == "per-call");
     CHECK(r.TMIN_RSA.estimator() == est);
     CHECK(r.NE.value() == r.NG.value() + 1);
     REQUIRE(r.invariants);
@@ -50,6 +50,61 @@ TEST_CASE("an SPD experiment gives every figure, replayed in lockstep") {
                     return x;
                   }()),
                   rayprobe::usage_error);
+}
+
+namespace {
+// An RSA that counts its tests only into a counting Counts (as an adapter whose tests run in a
+// foreign library's callbacks does): naive, whose tests a timing Counts never sees.
+struct silent_rsa {
+  std::shared_ptr<const rayprobe::rsa::naive> n;
+  template <class Counts>
+  rayprobe::rsa::closest_hit closest(const rayprobe::scene::ray& r, Counts& c) const {
+    if constexpr (Counts::counting) return n->closest(r, c);
+    rayprobe::no_counts nc;
+    return n->closest(r, nc);
+  }
+  template <class Counts>
+  std::uint32_t occluded(const rayprobe::scene::ray& r, Counts& c) const {
+    if constexpr (Counts::counting) return n->occluded(r, c);
+    rayprobe::no_counts nc;
+    return n->occluded(r, nc);
+  }
+  std::string name() const { return "silent"; }
+  rayprobe::census census() const { return {}; }
+};
+}  // namespace
+
+TEST_CASE("T_IT by per-call timers of the RSA's own tests, or by the cost model") {
+  const auto s = rayprobe::scene::spd::generate("balls", 1);
+  const auto p = std::make_shared<const rayprobe::scene::prepared_scene>(s);
+  rayprobe::tp::experiment_settings st;
+  st.tp.resolution = 24;
+  st.repeats = 2;
+  for (const char* tit : {"per-call", "cost-model"}) {
+    st.t_it_estimator = tit;
+    const auto out = rayprobe::tp::run_spd_experiment(s, p, "kdtree", st);
+    CAPTURE(tit);
+    REQUIRE(out.row.YRAT.has_value());
+    CHECK(out.row.YRAT.estimator() == tit);
+    CHECK(out.row.YRAT.value() > 0);
+  }
+  st.t_it_estimator = "guess";
+  CHECK_THROWS_AS(rayprobe::tp::run_spd_experiment(s, p, "kdtree", st), rayprobe::usage_error);
+  // Tests the timers never see: T_IT falls back to the cost model, and the row says so.
+  st.t_it_estimator = "per-call";
+  const auto out = rayprobe::tp::run_spd_experiment(
+      s, p,
+      [&] {
+        rayprobe::tp::rsa_under_test u;
+        auto rsa = std::make_shared<const silent_rsa>(silent_rsa{std::make_shared<const rayprobe::rsa::naive>(p)});
+        u.built = rayprobe::rsa::make_built(rsa, 0.0);
+        return u;
+      },
+      st);
+  bool noted = false;
+  for (const auto& n : out.row.notes) noted = noted || n.find("T_IT by the cost model") != std::string::npos;
+  CHECK(noted);
+  if (out.row.YRAT.has_value()) CHECK(out.row.YRAT.estimator() == "cost-model");
 }
 
 TEST_CASE("experiments of two RSAs on one scene agree on the invariants and the TP's counts") {

@@ -158,7 +158,7 @@ class replay_shooter final : public shooter {
       : scene_(std::move(scene)), rp_(rp), timing_(timing), recorded_(return_recorded), check_(check),
         batch_(units) {
     if (timing_.how == replay_timing::kind::per_call || timing_.how == replay_timing::kind::sampled)
-      overhead_ = pair_overhead_ticks();
+      overhead_ = cycle_pair_ticks();
   }
 
   closest_hit closest(const ray& r, query_kind kind, const query_key& key) const override {
@@ -309,16 +309,6 @@ class replay_shooter final : public shooter {
       if (pass == 0 || s < best) best = s;
     }
     return best;
-  }
-  static double pair_overhead_ticks() {
-    std::vector<std::uint64_t> d;
-    for (int i = 0; i < 20001; ++i) {
-      const std::uint64_t t0 = cycle_clock::now();
-      const std::uint64_t t1 = cycle_clock::now();
-      d.push_back(t1 - t0);
-    }
-    std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
-    return static_cast<double>(d[d.size() / 2]);
   }
   [[noreturn]] void lost(const query_key& key, std::uint32_t id) const {
     RAYPROBE_THROW(divergence_error("rayprobe.replay",

@@ -13,6 +13,7 @@
 #include "../counters.hpp"
 #include "../recording.hpp"
 #include "../scene/ray.hpp"
+#include "../test_timing_counts.hpp"
 
 namespace rayprobe::rsa {
 
@@ -78,11 +79,13 @@ class rsa_shooter final : public shooter {
 };
 
 /// A built RSA: a counting shooter, a shooter with the counters compiled out (for timed runs),
-/// its census and its build time.
+/// one that times its intersection tests (T_IT by per-call timers, test_timing_counts.hpp), its
+/// census and its build time.
 struct built_rsa {
   std::string name;
   std::shared_ptr<const shooter> counted;
   std::shared_ptr<const shooter> timed;
+  std::shared_ptr<const shooter> test_timed;  ///< null: the RSA's tests cannot be timed so
   rayprobe::census census;
   double build_seconds = 0;
 };
@@ -96,6 +99,7 @@ built_rsa make_built(std::shared_ptr<const RSA> rsa, double build_seconds) {
   b.build_seconds = build_seconds;
   b.counted = std::make_shared<rsa_shooter<RSA, rayprobe::query_counts>>(rsa);
   b.timed = std::make_shared<rsa_shooter<RSA, rayprobe::no_counts>>(rsa);
+  b.test_timed = std::make_shared<rsa_shooter<RSA, rayprobe::test_timing_counts>>(rsa);
   return b;
 }
 

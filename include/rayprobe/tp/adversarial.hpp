@@ -16,7 +16,7 @@
 ///   within δt, a hit within δt of tmin or tmax where naive has none (or a farther one), an
 ///   any-hit answer consistent with a closest hit so explained, or the RSA's answer is naive's
 ///   answer for the ray moved by δ (the interval widened or narrowed by δt, or the origin moved
-///   by ±δ along an axis); or, object by object, every object naive hits before the RSA's answer
+///   by ±δ along an axis), or a hit at that answer's distance within δt; or, object by object, every object naive hits before the RSA's answer
 ///   (more than δt before it, or anywhere for a miss) fails its exact test on one of those moved
 ///   rays, and the object the RSA names passes it on the ray or on one of them, or its surface
 ///   lies within δ of the RSA's hit point (the point at the RSA's distance, give or take δt) —
@@ -326,8 +326,10 @@ class adv_judge {
     if (got.found() && (!want_.found() || got.hit.t < want_.hit.t) &&
         (std::abs(got.hit.t - r_.tmin) <= dt || std::abs(got.hit.t - r_.tmax) <= dt))
       return adv_outcome::tie;
+    // Naive's answer for a moved ray: the same object, or another at the same distance.
     for (const rsa::closest_hit& m : moved(tol))
-      if (m.id == got.id) return adv_outcome::tie;
+      if (m.id == got.id || (got.found() && m.found() && std::abs(got.hit.t - m.hit.t) <= dt))
+        return adv_outcome::tie;
     // Each object naive hits before the RSA's answer could be missed by a moved ray, and the
     // object the RSA names is hit by the ray or a moved one: the RSA's own rounding, object by
     // object.

@@ -6,10 +6,16 @@
 /// test output. Replays must reproduce the counted run's invariants and image exactly; the first
 /// replay also checks every query's fingerprint, untimed, so the timed replays carry no hashing.
 ///
-/// T_IT is estimated by the cost model N_succ·C_succ + N_fail·C_fail (estimator "cost-model"):
-/// C_succ is TMIN_RSA per replayed test (every replayed closest-hit test succeeds); C_fail is the
-/// time of a failing test, re-timed in a batch on the recorded rays against other objects of the
-/// scene (so with the scene's mix of object kinds, not the RSA's own mix of failing tests).
+/// T_IT by one of two estimators (experiment_settings::t_it_estimator):
+///   per-call   — the RSA's own tests timed inside a run of its own by per-call cycle-counter
+///                timers (test_timing_counts.hpp), the read cost subtracted, scaled by the
+///                counted run's tests over the tests timed; the RSA's own mix of tests. Needs
+///                the RSA's tests to reach its Counts (the reference RSAs, embree-bvh).
+///   cost-model — N_succ·C_succ + N_fail·C_fail: C_succ is TMIN_RSA per replayed test (every
+///                replayed closest-hit test succeeds); C_fail is the time of a failing test,
+///                re-timed in a batch on the recorded rays against other objects of the scene
+///                (the scene's mix of object kinds, not the RSA's own mix of failing tests).
+/// per-call falls back to cost-model, saying so in a note, for an RSA whose tests it cannot time.
 
 #include <algorithm>
 #include <cstdint>
@@ -40,6 +46,8 @@ struct experiment_settings {
   int repeats = 5;                   ///< timed and replay runs
   /// TMIN_RSA: batch (default: see docs/estimators.md), per-call, sampled:K or difference.
   std::string estimator = "batch";
+  /// T_IT: per-call (default: docs/estimators.md) or cost-model (see the file comment).
+  std::string t_it_estimator = "per-call";
   double max_cv = 0.05;              ///< flag time figures whose spread exceeds this
   /// TR and TR_MIN: "wall" (steady clock) or "thread-cpu" (the run's CPU time; one thread only —
   /// on a shared machine a preemption then costs the run nothing).
@@ -132,6 +140,9 @@ inline experiment_result run_spd_experiment(const scene::scene& s,
     if (st.progress) st.progress(phase, i, n);
   };
   check_estimator(st.estimator);
+  if (st.t_it_estimator != "per-call" && st.t_it_estimator != "cost-model")
+    RAYPROBE_THROW(usage_error("rayprobe.experiment", "unknown T_IT estimator '" + st.t_it_estimator +
+                                                          "' (expected per-call or cost-model)"));
   const bool difference = st.estimator == "difference";
   const rsa::replay_timing timing = rsa::replay_timing::parse(difference ? "skip" : st.estimator);
   if (st.clock != "wall" && st.clock != "thread-cpu")
@@ -169,7 +180,8 @@ inline experiment_result run_spd_experiment(const scene::scene& s,
   e.steps_reason = under.steps_reason;
   e.TB = {built.build_seconds};
   e.TMIN_estimator = difference ? "difference" : timing.name();
-  e.T_IT_estimator = "cost-model";
+  const bool tit_timers = st.t_it_estimator == "per-call" && built.test_timed && under.tests_observable;
+  e.T_IT_estimator = tit_timers ? "per-call" : "cost-model";
   e.TR_estimator = cpu ? "thread-cpu" : "wall";
 
   std::uint64_t replayed_tests = 0;  // single tests per replay: the recorded hits
@@ -253,7 +265,8 @@ inline experiment_result run_spd_experiment(const scene::scene& s,
     }
     return t;
   };
-  if (under.tests_observable) e.t_it_model = [&](const counts& c, double tmin) {
+  bool tit_fallback = false;  // per-call timed no test: the RSA's tests bypass its Counts
+  auto cost_model = [&](const counts& c, double tmin) {
     if (replayed_tests == 0 || tmin <= 0) return -1.0;  // no successful test to cost, or a noise-level TMIN_RSA
     if (c_fail < 0) replay(rsa::replay_timing::parse("batch"), nullptr);  // keeps the rays for C_fail
     const double c_succ = tmin / static_cast<double>(replayed_tests);
@@ -261,6 +274,25 @@ inline experiment_result run_spd_experiment(const scene::scene& s,
     const double n_fail = static_cast<double>(c[counter::tests] - c[counter::successes]);
     return n_succ * c_succ + n_fail * c_fail;
   };
+  // Per-call: a run of the RSA with its tests timed, after the repeat's timed and replay runs.
+  auto per_call_tit = [&](const counts& c, double tmin) {
+    const double tests = static_cast<double>(c[counter::tests]);
+    if (tests == 0) return 0.0;
+    if (!tit_fallback) {
+      const counts_since window;
+      (void)trace_spd(s, *built.test_timed, quiet);
+      const counts d = window.elapsed();
+      const double timed = static_cast<double>(d[counter::timed_tests]);
+      if (timed > 0) {
+        const double ticks = std::max(0.0, static_cast<double>(d[counter::test_ticks]) - timed * cycle_pair_ticks());
+        return ticks * cycle_clock::seconds_per_tick() * (tests / timed);
+      }
+      tit_fallback = true;
+    }
+    return cost_model(c, tmin);
+  };
+  if (under.tests_observable)
+    e.t_it_model = [&](const counts& c, double tmin) { return tit_timers ? per_call_tit(c, tmin) : cost_model(c, tmin); };
 
   protocol_settings p;
   p.repeats = st.repeats;
@@ -278,6 +310,9 @@ inline experiment_result run_spd_experiment(const scene::scene& s,
       out.row.TMIN_RSA.with_flag("only " + std::to_string(timed_tests) + " tests timed in a replay: " +
                                  timing.name() + " extrapolates from too few");
   }
+  if (tit_fallback && out.row.YRAT.has_value()) out.row.YRAT.with_estimator("cost-model");
+  if (tit_fallback)
+    out.row.notes.push_back("T_IT by the cost model: per-call timers saw none of the RSA's tests (they do not reach its Counts)");
   out.row.notes.push_back("TP " + out.counted.settings + ", " + std::to_string(st.tp.threads) + " thread(s)");
   if (recorded_hits)
     out.row.notes.push_back("replay returns the recorded hits (the RSA's tests round differently from the exact ones)");

@@ -105,12 +105,17 @@ inline bool passes_near(const scene::shape& shape, const scene::aabb& box, const
     grown.lo[k] -= delta;
     grown.hi[k] += delta;
   }
+  // The direction scaled to a largest component of 1 (and the distances with it), so that tiny
+  // and subnormal directions clip without overflow.
+  const double m = std::max({std::abs(r.dir.x), std::abs(r.dir.y), std::abs(r.dir.z)});
+  if (!(m > 0) || !std::isfinite(m)) return false;
   scene::ray q = r;
-  q.tmin = t0;
-  q.tmax = t1;
+  q.dir = r.dir / m;
+  q.tmin = t0 * m;
+  q.tmax = t1 * m;
   double a = 0, b = 0;
   if (!scene::clip(grown, q, a, b) || !std::isfinite(a) || !std::isfinite(b)) return false;
-  const vec3 p0 = r.origin + a * r.dir, p1 = r.origin + b * r.dir;
+  const vec3 p0 = q.origin + a * q.dir, p1 = q.origin + b * q.dir;
   double d = std::numeric_limits<double>::infinity();
   if (const auto* sp = std::get_if<scene::sphere>(&shape)) d = segment_sphere_distance(p0, p1, *sp);
   else if (const auto* pg = std::get_if<scene::polygon>(&shape)) d = segment_polygon_distance(p0, p1, pg->vertices);
