@@ -52,6 +52,8 @@ enum class counter : std::uint8_t {
   test_ticks,        ///< cycle_clock ticks inside timed test decorators
   timed_queries,     ///< queries whose time is in query_ticks
   timed_tests,       ///< tests whose time is in test_ticks
+  paired_test_ticks, ///< ticks of test intervals holding a second counter read (test_timing_counts)
+  paired_tests,      ///< tests whose time is in paired_test_ticks
   count_             ///< number of counters (not a counter)
 };
 /// Number of counters.
@@ -63,7 +65,8 @@ inline const char* name(counter c) {
       "primary_issued", "primary_hit", "shadow_issued", "shadow_hit", "reflected_issued",
       "reflected_hit", "refracted_issued", "refracted_hit", "other_issued", "other_hit", "tests",
       "successes", "steps", "elementary_steps", "empty_steps", "nodes_created", "nodes_deleted",
-      "query_ticks", "test_ticks", "timed_queries", "timed_tests"};
+      "query_ticks", "test_ticks", "timed_queries", "timed_tests", "paired_test_ticks",
+      "paired_tests"};
   static_assert(sizeof(names) / sizeof(names[0]) == counter_count);
   return names[static_cast<std::size_t>(c)];
 }

@@ -182,7 +182,7 @@ class unit_source {
 class replayer {
  public:
   explicit replayer(const recording& r, replay_mode mode = replay_mode::strict)
-      : info_(r.info()), mode_(mode), next_(r.units(), 0), view_(r.units()) {
+      : info_(r.info()), mode_(mode), view_(r.units()) {
     for (std::uint32_t u = 0; u < r.units(); ++u) {
       view_[u].records = r.unit(u).data();
       view_[u].size = static_cast<std::uint32_t>(r.unit(u).size());
@@ -191,8 +191,8 @@ class replayer {
   }
   /// Streams the units from `source`, which must outlive the replayer.
   explicit replayer(unit_source& source, replay_mode mode = replay_mode::strict)
-      : info_(source.info()), mode_(mode), source_(&source), next_(source.units(), 0),
-        view_(source.units()), loaded_(source.units()) {}
+      : info_(source.info()), mode_(mode), source_(&source), view_(source.units()),
+        loaded_(source.units()) {}
 
   /// The recorded id of query k, after checking that the query is the recorded one.
   std::int32_t next(const query_key& k, std::uint32_t fp) {
@@ -214,16 +214,16 @@ class replayer {
   void finish() const {
     for (std::uint32_t u = 0; u < units(); ++u) {
       const std::uint32_t n = unit_size(u);
-      if (next_[u] != n)
+      if (view_[u].next != n)
         RAYPROBE_THROW(divergence_error(
             "rayprobe.replay", "unit " + std::to_string(u) + ": " + std::to_string(n) +
-                                   " queries recorded, " + std::to_string(next_[u]) + " replayed"));
+                                   " queries recorded, " + std::to_string(view_[u].next) + " replayed"));
     }
   }
   /// Mismatches seen (checking mode).
   std::uint64_t mismatches() const { return mismatches_.load(); }
   /// Queries replayed so far in unit u.
-  std::uint32_t replayed(std::uint32_t u) const { return next_.at(u); }
+  std::uint32_t replayed(std::uint32_t u) const { return view_.at(u).next; }
   /// Seconds spent reading units from the source (0 for a recording in memory).
   double load_seconds() const {
     std::lock_guard<std::mutex> lock(load_mutex_);
@@ -244,6 +244,7 @@ class replayer {
     const record* records = nullptr;
     const unsigned char* payload = nullptr;
     std::uint32_t size = 0;
+    std::uint32_t next = 0;  ///< the next query index to replay
   };
   struct unit_buffer {
     std::vector<record> records;
@@ -252,19 +253,27 @@ class replayer {
     bool held = false;
   };
 
-  std::uint32_t units() const { return static_cast<std::uint32_t>(next_.size()); }
+  std::uint32_t units() const { return static_cast<std::uint32_t>(view_.size()); }
   std::uint32_t unit_size(std::uint32_t u) const {
     if (view_[u].records || !source_) return view_[u].size;
     std::lock_guard<std::mutex> lock(load_mutex_);
     return source_->unit_size(u);
   }
 
+  // The record of query k: one bounds test of the unit and one of the index (the unit's next,
+  // inside the unit) on the way of every query; loading and errors out of line.
   const record& at(const query_key& k) {
-    if (RAYPROBE_UNLIKELY(k.unit >= units())) out_of_order(k);
+    if (RAYPROBE_UNLIKELY(k.unit >= view_.size())) out_of_order(k);
     unit_view& v = view_[k.unit];
-    if (RAYPROBE_UNLIKELY(!v.records) && source_) load(k.unit);
-    if (RAYPROBE_UNLIKELY(k.index >= v.size || k.index != next_[k.unit])) out_of_order(k);
-    next_[k.unit] = k.index + 1;
+    if (RAYPROBE_UNLIKELY(k.index != v.next || v.next >= v.size || !v.records)) return at_slow(k);
+    v.next = k.index + 1;
+    return v.records[k.index];
+  }
+  RAYPROBE_COLD const record& at_slow(const query_key& k) {
+    unit_view& v = view_[k.unit];
+    if (!v.records && source_) load(k.unit);
+    if (k.index >= v.size || k.index != v.next) out_of_order(k);
+    v.next = k.index + 1;
     return v.records[k.index];
   }
   void load(std::uint32_t u) {
@@ -274,8 +283,9 @@ class replayer {
     std::uint32_t held = 0;
     for (std::uint32_t i = 0; i < units(); ++i) {  // free the units this thread has finished
       unit_buffer& b = loaded_[i];
-      if (b.held && b.owner == me && next_[i] == view_[i].size) {
-        view_[i] = unit_view{nullptr, nullptr, view_[i].size};
+      if (b.held && b.owner == me && view_[i].next == view_[i].size) {
+        view_[i].records = nullptr;  // its size and progress stay
+        view_[i].payload = nullptr;
         std::vector<record>().swap(b.records);
         std::vector<unsigned char>().swap(b.payload);
         b.held = false;
@@ -292,7 +302,9 @@ class replayer {
     b.held = true;
     ++loads_;
     most_held_ = std::max(most_held_, held + 1);
-    view_[u] = unit_view{b.records.data(), b.payload.data(), static_cast<std::uint32_t>(b.records.size())};
+    view_[u].records = b.records.data();
+    view_[u].payload = b.payload.data();
+    view_[u].size = static_cast<std::uint32_t>(b.records.size());
     load_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   [[noreturn]] void out_of_order(const query_key& k) const {
@@ -305,7 +317,7 @@ class replayer {
              " asked, but only " + std::to_string(view_[k.unit].size) + " were recorded";
     else
       what = "unit " + std::to_string(k.unit) + ": query " + std::to_string(k.index) +
-             " asked out of order (next is " + std::to_string(next_[k.unit]) + ")";
+             " asked out of order (next is " + std::to_string(view_[k.unit].next) + ")";
     RAYPROBE_THROW(divergence_error("rayprobe.replay", what + ": the run does not match the recording"));
   }
   void mismatch(const query_key& k, std::uint32_t want, std::uint32_t got) {
@@ -322,7 +334,6 @@ class replayer {
   recording_info info_;
   replay_mode mode_;
   unit_source* source_ = nullptr;
-  std::vector<std::uint32_t> next_;
   std::vector<unit_view> view_;
   std::vector<unit_buffer> loaded_;
   mutable std::mutex load_mutex_;

@@ -120,32 +120,58 @@ TEST_CASE("query_counts kept in locals and committed once per query") {
   static_assert(rayprobe::query_counts::counting && !rayprobe::no_counts::counting);
 }
 
-TEST_CASE("test_timing_counts times the tests after a leaf, and counts nothing else") {
+TEST_CASE("test_timing_counts times the tests after a leaf, half the leaves with an extra read") {
   rayprobe::counts_since window;
   rayprobe::test_timing_counts t;
   t.test(true);  // before any leaf of the query: not timed
-  CHECK(t.timed == 0);
+  CHECK(t.timed + t.paired == 0);
   t.inner();
-  t.leaf(3);
   volatile double sink = 0;
-  for (int k = 0; k < 3; ++k) {
-    for (int i = 0; i < 2000; ++i) sink = sink + 1.0;  // a "test" that takes time
-    t.test(k == 0);
+  int single_leaves = 0, paired_leaves = 0;
+  for (int leaf = 0; leaf < 64; ++leaf) {
+    t.leaf(3);
+    const std::uint32_t before = t.paired;
+    for (int k = 0; k < 3; ++k) {
+      for (int i = 0; i < 200; ++i) sink = sink + 1.0;  // a "test" that takes time
+      t.test(k == 0);
+    }
+    // A leaf's tests are all single or all paired.
+    CHECK((t.paired - before == 0 || t.paired - before == 3));
+    (t.paired - before ? paired_leaves : single_leaves) += 1;
   }
-  CHECK(t.timed == 3);
+  CHECK(t.timed + t.paired == 64 * 3);
+  CHECK(single_leaves > 8);  // the coin lands both ways
+  CHECK(paired_leaves > 8);
   CHECK(t.ticks > 0);
+  CHECK(t.paired_ticks > 0);
   t.step(rayprobe::step_kind::generic);  // an inner step does not restart the interval
   const std::uint64_t last = t.last;
   t.step(rayprobe::step_kind::elementary);  // an elementary one does
   CHECK(t.last >= last);
-  const std::uint64_t ticks = t.ticks;
+  const std::uint64_t ticks = t.ticks, paired = t.paired_ticks;
   rayprobe::commit(query_kind::shadow, false, t);
   const auto c = window.elapsed();
-  CHECK(c[counter::timed_tests] == 3);
+  CHECK(c[counter::timed_tests] == static_cast<std::uint64_t>(3 * single_leaves));
   CHECK(c[counter::test_ticks] == ticks);
+  CHECK(c[counter::paired_tests] == static_cast<std::uint64_t>(3 * paired_leaves));
+  CHECK(c[counter::paired_test_ticks] == paired);
   CHECK(c[counter::tests] == 0);  // no D figure
   CHECK(c.issued(query_kind::shadow) == 0);
   static_assert(!rayprobe::test_timing_counts::counting);
+}
+
+TEST_CASE("test_time_seconds subtracts the reads' cost measured in context") {
+  // 100 single intervals of 50 ticks, 100 paired ones of 60: a read costs 10 ticks in context,
+  // a test 40; the run made 400 tests, twice those timed.
+  rayprobe::counts d;
+  d[counter::timed_tests] = 100;
+  d[counter::test_ticks] = 100 * 50;
+  d[counter::paired_tests] = 100;
+  d[counter::paired_test_ticks] = 100 * 60;
+  const double spt = rayprobe::cycle_clock::seconds_per_tick();
+  CHECK(rayprobe::test_time_seconds(d, 400) == Approx(400 * 40 * spt));
+  d[counter::paired_tests] = 0;  // one kind of interval missing: no estimate
+  CHECK(rayprobe::test_time_seconds(d, 400) < 0);
 }
 
 TEST_CASE("counts arithmetic and names") {

@@ -8,9 +8,10 @@
 ///
 /// T_IT by one of two estimators (experiment_settings::t_it_estimator):
 ///   per-call   — the RSA's own tests timed inside a run of its own by per-call cycle-counter
-///                timers (test_timing_counts.hpp), the read cost subtracted, scaled by the
-///                counted run's tests over the tests timed; the RSA's own mix of tests. Needs
-///                the RSA's tests to reach its Counts (the reference RSAs, embree-bvh).
+///                timers (test_timing_counts.hpp), the reads' cost measured in context and
+///                subtracted, scaled by the counted run's tests over the tests timed; the RSA's
+///                own mix of tests. Needs the RSA's tests to reach its Counts (the reference
+///                RSAs, embree-bvh).
 ///   cost-model — N_succ·C_succ + N_fail·C_fail: C_succ is TMIN_RSA per replayed test (every
 ///                replayed closest-hit test succeeds); C_fail is the time of a failing test,
 ///                re-timed in a batch on the recorded rays against other objects of the scene
@@ -281,12 +282,8 @@ inline experiment_result run_spd_experiment(const scene::scene& s,
     if (!tit_fallback) {
       const counts_since window;
       (void)trace_spd(s, *built.test_timed, quiet);
-      const counts d = window.elapsed();
-      const double timed = static_cast<double>(d[counter::timed_tests]);
-      if (timed > 0) {
-        const double ticks = std::max(0.0, static_cast<double>(d[counter::test_ticks]) - timed * cycle_pair_ticks());
-        return ticks * cycle_clock::seconds_per_tick() * (tests / timed);
-      }
+      const double t = test_time_seconds(window.elapsed(), tests);
+      if (t >= 0) return t;
       tit_fallback = true;
     }
     return cost_model(c, tmin);
