@@ -4,12 +4,22 @@
 
 #include <vector>
 
-TEST_CASE("an SPD experiment gives every figure, replayed in lockstep") {
-  const auto s = rayprobe::scene::spd::generate("balls", 1);
-  const auto p = std::make_shared<const rayprobe::scene::prepared_scene>(s);
+#include "rsa_check.hpp"
+
+namespace {
+// Settings of a quick experiment: a 24² image, two repeats.
+rayprobe::tp::experiment_settings small_settings() {
   rayprobe::tp::experiment_settings st;
   st.tp.resolution = 24;
   st.repeats = 2;
+  return st;
+}
+}  // namespace
+
+TEST_CASE("an SPD experiment gives every figure, replayed in lockstep") {
+  const auto s = rayprobe::scene::spd::generate("balls", 1);
+  const auto p = std::make_shared<const rayprobe::scene::prepared_scene>(s);
+  auto st = small_settings();
   std::vector<std::string> phases;
   st.progress = [&](const char* phase, int, int) { phases.push_back(phase); };
   for (const char* est : {"per-call", "sampled:3", "batch", "difference"}) {
@@ -75,11 +85,10 @@ struct silent_rsa {
 }  // namespace
 
 TEST_CASE("T_IT by per-call timers of the RSA's own tests, or by the cost model") {
-  const auto s = rayprobe::scene::spd::generate("balls", 1);
-  const auto p = std::make_shared<const rayprobe::scene::prepared_scene>(s);
-  rayprobe::tp::experiment_settings st;
-  st.tp.resolution = 24;
-  st.repeats = 2;
+  const auto tc = rsa_check::spd_case("balls", 1);
+  const auto& s = tc.source;
+  const auto& p = tc.prepared;
+  auto st = small_settings();
   for (const char* tit : {"per-call", "cost-model"}) {
     st.t_it_estimator = tit;
     const auto out = rayprobe::tp::run_spd_experiment(s, p, "kdtree", st);
