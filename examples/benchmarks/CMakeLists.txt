@@ -19,5 +19,9 @@ if(TARGET rayprobe_benchmark)
     # Build and trace throughput (objects/s, queries/s on 1 and 2 threads) of the reference RSAs.
     add_executable(rayprobe_gbench_throughput gbench_throughput.cpp)
     target_link_libraries(rayprobe_gbench_throughput PRIVATE rayprobe::benchmark rayprobe::testbed)
+
+    # Where the recordings of several RSAs differ (any-hit occluders) and what their replays test.
+    add_executable(replay_answers replay_answers.cpp)
+    target_link_libraries(replay_answers PRIVATE rayprobe::benchmark rayprobe::testbed)
   endif()
 endif()

@@ -1,6 +1,8 @@
 #include <catch2/catch.hpp>
+#include <rayprobe/rsa/capture.hpp>
 #include <rayprobe/rsa/ideal.hpp>
 #include <rayprobe/rsa/registry.hpp>
+#include <rayprobe/tp/spd_tracer.hpp>
 
 #include "rsa_check.hpp"
 
@@ -111,4 +113,45 @@ TEST_CASE("ideal RSA: recorded hits returned with the test still paid") {
   CHECK(ideal.tmin_seconds() > 0);
   CHECK_THROWS_AS(rayprobe::rsa::replay_timing::parse("sampled:0"), rayprobe::usage_error);
   CHECK_THROWS_AS(rayprobe::rsa::replay_timing::parse("fast"), rayprobe::usage_error);
+}
+
+TEST_CASE("ideal RSA: every reference RSA records the same closest-hit answers; any-hit only agrees on occluded") {
+  // TMIN_RSA is the same for every RSA only where the recordings are: closest-hit answers are
+  // (no ties at equal distance on these scenes), any-hit answers name whichever occluder the RSA
+  // met first (examples/benchmarks/replay_answers measures what that does to TMIN_RSA).
+  for (const char* scene : {"gears", "balls", "mount", "rings"}) {
+    const auto t = rsa_check::spd_case(scene, 1);
+    rayprobe::tp::spd_settings st;
+    st.resolution = 32;
+    st.make_image = false;
+    const std::uint32_t units = rayprobe::tp::spd_units(t.source, st);
+    std::vector<std::vector<std::int32_t>> ids;
+    std::vector<rayprobe::rsa::captured_query> first;
+    for (const char* spec : {"grid", "kdtree", "bvh"}) {
+      const auto b = rayprobe::rsa::build(spec, t.prepared, &t.source);
+      rayprobe::recording rec({scene, 0, "test", 0}, units);
+      auto recorder = std::make_shared<rayprobe::rsa::recording_shooter>(b.timed, rec);
+      std::vector<rayprobe::rsa::captured_query> qs;
+      const rayprobe::rsa::capturing_shooter cap(*recorder, qs);
+      (void)rayprobe::tp::trace_spd(t.source, cap, st);
+      std::vector<std::int32_t> v;
+      for (const auto& q : qs) v.push_back(rec.unit(q.key.unit)[q.key.index].id);
+      if (first.empty()) first = qs;
+      ids.push_back(std::move(v));
+    }
+    std::size_t closest = 0;
+    for (std::size_t k = 1; k < ids.size(); ++k) {
+      REQUIRE(ids[k].size() == ids[0].size());
+      for (std::size_t i = 0; i < ids[0].size(); ++i) {
+        INFO(scene << " query " << i << (first[i].any ? " (any-hit)" : " (closest)"));
+        if (first[i].any) {
+          CHECK((ids[k][i] < 0) == (ids[0][i] < 0));
+        } else {
+          CHECK(ids[k][i] == ids[0][i]);
+          closest += k == 1;
+        }
+      }
+    }
+    CHECK(closest > 1000);
+  }
 }

@@ -1,0 +1,122 @@
+// Where the ideal RSA's recordings of several RSAs differ, on SPD scenes under the SPD testing
+// procedure: closest-hit answers (every correct RSA finds the same closest object, ties at equal
+// distance aside) and any-hit answers (any occluder is correct, so each RSA records its own), and
+// what the replayed tests cost in vertices per test (a polygon's test costs with its vertices; a
+// sphere or cone counts 1). Where the replayed occluders differ in cost, TMIN_RSA — and so YAPP —
+// differs between RSAs although TAPP does not.
+//
+//   replay_answers [--rsa SPEC]... [--res N] [scene[:size] ...]
+//
+// Defaults: grid:rule=woo,D=1, kdtree and bvh; --res 256; the ten SPD scenes at the paper's sizes.
+
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include <rayprobe/recording.hpp>
+#include <rayprobe/rsa/capture.hpp>
+#include <rayprobe/rsa/ideal.hpp>
+#include <rayprobe/rsa/registry.hpp>
+#include <rayprobe/scene/spd/spd.hpp>
+#include <rayprobe/tp/spd_tracer.hpp>
+
+#include "bench_common.hpp"
+
+namespace {
+
+int usage(const char* why) {
+  std::fprintf(stderr, "replay_answers: %s\nusage: replay_answers [--rsa SPEC]... [--res N] [scene[:size] ...]\n", why);
+  return 2;
+}
+
+// The recorded id of every query, in the order the procedure asked them, and whether it was any-hit.
+struct answers {
+  std::vector<std::int32_t> id;
+  std::vector<bool> any;
+};
+
+answers record(const rayprobe::scene::scene& s, std::shared_ptr<const rayprobe::scene::prepared_scene> p,
+               const std::string& spec, const rayprobe::tp::spd_settings& st) {
+  const auto b = rayprobe::rsa::build(spec, p, &s);
+  rayprobe::recording rec({s.name, 0, "replay_answers", 0}, rayprobe::tp::spd_units(s, st));
+  auto recorder = std::make_shared<rayprobe::rsa::recording_shooter>(b.timed, rec);
+  std::vector<rayprobe::rsa::captured_query> qs;
+  const rayprobe::rsa::capturing_shooter cap(*recorder, qs);
+  (void)rayprobe::tp::trace_spd(s, cap, st);
+  answers a;
+  for (const auto& q : qs) {
+    a.id.push_back(rec.unit(q.key.unit)[q.key.index].id);
+    a.any.push_back(q.any);
+  }
+  return a;
+}
+
+double vertices(const rayprobe::scene::shape& g) {
+  if (const auto* pg = std::get_if<rayprobe::scene::polygon>(&g)) return static_cast<double>(pg->vertices.size());
+  if (const auto* pp = std::get_if<rayprobe::scene::patch>(&g)) return static_cast<double>(pp->vertices.size());
+  return 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> specs, names;
+  int res = 256;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--rsa" && i + 1 < argc) specs.push_back(argv[++i]);
+    else if (a == "--res" && i + 1 < argc) res = std::atoi(argv[++i]);
+    else if (a == "--help" || a == "-h") return usage("how the ideal RSA's recorded answers differ between RSAs"), 0;
+    else if (!a.empty() && a[0] == '-') return usage(("unknown option " + a).c_str());
+    else names.push_back(a);
+  }
+  if (res < 8 || res > 4096) return usage("--res must be in 8..4096");
+  if (specs.empty()) specs = {"grid:rule=woo,D=1", "kdtree", "bvh"};
+  if (specs.size() < 2) return usage("give two or more RSAs");
+  if (names.empty())
+    for (const auto& e : rayprobe::scene::spd::catalogue()) names.push_back(std::string(e.name) + ":" + std::to_string(e.paper_size));
+  try {
+    std::printf("Recorded answers against %s's, SPD procedure at %dx%d; vertices per replayed test (closest / any-hit)\n",
+                specs[0].c_str(), res, res);
+    for (const std::string& n : names) {
+      const rayprobe::bench::scene_spec sc = rayprobe::bench::parse_scene(n, "replay_answers");
+      const rayprobe::scene::scene s = rayprobe::scene::spd::generate(sc.name, sc.size);
+      const auto p = std::make_shared<const rayprobe::scene::prepared_scene>(s);
+      rayprobe::tp::spd_settings st;
+      st.resolution = res;
+      st.make_image = false;
+      std::vector<answers> all;
+      for (const std::string& spec : specs) all.push_back(record(s, p, spec, st));
+      for (std::size_t k = 0; k < specs.size(); ++k) {
+        const answers& a = all[k];
+        const answers& ref = all[0];
+        if (a.id.size() != ref.id.size()) throw std::runtime_error("the RSAs issued different numbers of queries");
+        std::uint64_t hits[2] = {0, 0}, differ[2] = {0, 0};
+        double verts[2] = {0, 0};
+        for (std::size_t i = 0; i < a.id.size(); ++i) {
+          const int any = a.any[i] ? 1 : 0;
+          differ[any] += a.id[i] != ref.id[i];
+          if (a.id[i] >= 0) {
+            ++hits[any];
+            verts[any] += vertices(s.objects[static_cast<std::size_t>(a.id[i])].geometry);
+          }
+        }
+        std::printf("%-12s %-52s closest: %8llu hits, %7llu differ; any-hit: %8llu occluded, %7llu differ; "
+                    "vertices %.2f / %.2f\n",
+                    s.name.c_str(), specs[k].c_str(), static_cast<unsigned long long>(hits[0]),
+                    static_cast<unsigned long long>(differ[0]), static_cast<unsigned long long>(hits[1]),
+                    static_cast<unsigned long long>(differ[1]), hits[0] ? verts[0] / hits[0] : 0.0,
+                    hits[1] ? verts[1] / hits[1] : 0.0);
+      }
+      std::fflush(stdout);
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "replay_answers: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
