@@ -150,9 +150,7 @@ int main(int argc, char** argv) {
         const capture cap(*recorder, qs);
         (void)rayprobe::tp::trace_spd(s, cap, st);
       }
-      std::vector<std::int32_t> ids;  // the recorded id per captured query, in query order
-      ids.reserve(qs.size());
-      for (const query& q : qs) ids.push_back(rec.unit(q.key.unit)[q.key.index].id);
+      const std::vector<std::int32_t> ids = rayprobe::rsa::recorded_ids(rec, qs);  // in query order
 
       std::vector<double> rec_ratio, loop_ratio, iface_ratio, per_query_ns, tr;
       for (int k = 0; k < repeats; ++k) {

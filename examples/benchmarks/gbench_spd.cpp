@@ -107,6 +107,7 @@ int main(int argc, char** argv) {
   gbench::matrix m;
   try {
     tp::check_estimator(st.estimator);
+    tp::check_t_it_estimator(st.t_it_estimator);
     for (const auto& s : bench::split(scenes)) {
       bench::parse_scene(s, "rayprobe_gbench");  // an unknown scene or a bad size fails here
       m.scenes.push_back(s);
@@ -140,9 +141,7 @@ int main(int argc, char** argv) {
                                              std::to_string(st.repeats) + " replays per cell (medians)");
   benchmark::AddCustomContext("TR, TB", "wall clock (steady_clock) around the run / the build");
   benchmark::AddCustomContext("TMIN_RSA", st.estimator);
-  benchmark::AddCustomContext("T_IT (YRAT)", st.t_it_estimator == "per-call"
-                                                 ? "per-call: the RSA's own tests timed by cycle-counter timers"
-                                                 : "cost model: N_succ*C_succ + N_fail*C_fail");
+  benchmark::AddCustomContext("T_IT (YRAT)", tp::t_it_estimator_text(st.t_it_estimator));
   benchmark::AddCustomContext("machine", cpu_model());
   benchmark::AddCustomContext("compiler", std::string("g++ ") + __VERSION__);
 #ifdef NDEBUG

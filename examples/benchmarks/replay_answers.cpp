@@ -48,10 +48,8 @@ answers record(const rayprobe::scene::scene& s, std::shared_ptr<const rayprobe::
   const rayprobe::rsa::capturing_shooter cap(*recorder, qs);
   (void)rayprobe::tp::trace_spd(s, cap, st);
   answers a;
-  for (const auto& q : qs) {
-    a.id.push_back(rec.unit(q.key.unit)[q.key.index].id);
-    a.any.push_back(q.any);
-  }
+  a.id = rayprobe::rsa::recorded_ids(rec, qs);
+  for (const auto& q : qs) a.any.push_back(q.any);
   return a;
 }
 

@@ -151,14 +151,13 @@ int run_run(const std::vector<std::string>& argv) {
   if (resolution < 0 || resolution > 16384) throw command_line_error("--resolution must be in 1..16384", args.usage());
   if (!(max_cv > 0)) throw command_line_error("--max-cv must be positive", args.usage());
   if (clock != "wall" && clock != "thread-cpu") throw command_line_error("--clock must be wall or thread-cpu", args.usage());
-  if (tit != "per-call" && tit != "cost-model")
-    throw command_line_error("--tit-estimator must be per-call or cost-model", args.usage());
   if (clock == "thread-cpu" && threads != 1)
     throw command_line_error("--clock thread-cpu times runs of one thread: use --threads 1", args.usage());
   output_format fmt;
   try {
     fmt = parse_output_format(format);
     tp::check_estimator(estimator);
+    tp::check_t_it_estimator(tit);
   } catch (const usage_error& e) {
     throw command_line_error(e.message(), args.usage());
   }
@@ -192,8 +191,7 @@ int run_run(const std::vector<std::string>& argv) {
       {"TR, TB", clock == "wall" ? "wall clock (steady_clock) around the run / the build"
                                  : "the run's thread CPU time / wall clock around the build"},
       {"TMIN_RSA", estimator + " (see README: the estimators)"},
-      {"T_IT (YRAT)", tit == "per-call" ? "per-call: the RSA's own tests timed by cycle-counter timers, read cost subtracted"
-                                        : "cost model: N_succ*C_succ + N_fail*C_fail"},
+      {"T_IT (YRAT)", tp::t_it_estimator_text(tit)},
       {"machine", cpu_model() + ", " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads"},
       {"compiler", std::string("g++ ") + __VERSION__},
       {"build", build_kind()},

@@ -134,10 +134,8 @@ TEST_CASE("ideal RSA: every reference RSA records the same closest-hit answers; 
       std::vector<rayprobe::rsa::captured_query> qs;
       const rayprobe::rsa::capturing_shooter cap(*recorder, qs);
       (void)rayprobe::tp::trace_spd(t.source, cap, st);
-      std::vector<std::int32_t> v;
-      for (const auto& q : qs) v.push_back(rec.unit(q.key.unit)[q.key.index].id);
       if (first.empty()) first = qs;
-      ids.push_back(std::move(v));
+      ids.push_back(rayprobe::rsa::recorded_ids(rec, qs));
     }
     std::size_t closest = 0;
     for (std::size_t k = 1; k < ids.size(); ++k) {

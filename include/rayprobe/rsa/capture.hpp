@@ -4,6 +4,7 @@
 /// hit), so a testing procedure's queries can be replayed in a tight loop, e.g. by benchmarks.
 /// Keeping is not thread-safe: capture from a run of one thread.
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -37,5 +38,14 @@ class capturing_shooter final : public shooter {
   const shooter& inner_;
   std::vector<captured_query>& out_;
 };
+
+/// The id `rec` recorded for each captured query (no_id for none), in the order they were asked.
+inline std::vector<std::int32_t> recorded_ids(const rayprobe::recording& rec,
+                                              const std::vector<captured_query>& qs) {
+  std::vector<std::int32_t> ids;
+  ids.reserve(qs.size());
+  for (const captured_query& q : qs) ids.push_back(rec.unit(q.key.unit)[q.key.index].id);
+  return ids;
+}
 
 }  // namespace rayprobe::rsa

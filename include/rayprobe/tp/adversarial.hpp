@@ -16,22 +16,21 @@
 ///   within δt, a hit within δt of tmin or tmax where naive has none (or a farther one), an
 ///   any-hit answer consistent with a closest hit so explained, or the RSA's answer is naive's
 ///   answer for the ray moved by δ (the interval widened or narrowed by δt, or the origin moved
-///   by ±δ along an axis), or a hit at that answer's distance within δt; or, object by object, every object naive hits before the RSA's answer
-///   (more than δt before it, or anywhere for a miss) fails its exact test on one of those moved
-///   rays, and the object the RSA names passes it on the ray or on one of them, or its surface
-///   lies within δ of the RSA's hit point (the point at the RSA's distance, give or take δt) —
-///   the rounding of an RSA whose tests are its own (a float test across a shared edge or
-///   vertex); an any-hit occluder whose exact test fails on the ray and on every moved ray is a
-///   tie when the ray, over its interval widened by δt, passes within δ of its surface (spheres,
-///   polygons and patches are measured; cones, which every RSA here tests exactly, are not);
-///   a closest hit on a face whose plane holds the ray (within tol in angle and δ in offset) is
-///   a tie when the ray passes within δ of the face before naive's first hit on an object that
-///   is not missable (see above) — its distance is not
-///   checked, since a float test's distance on such a ray is a ratio of rounding errors), and
-///   such a face counts as missable. δ = tol·(D +
-///   M), D the scene diagonal, M the origin's largest coordinate magnitude; δt = δ/|dir| +
-///   tol·|t|. tol is per RSA: 1e-9 for RSAs in double precision, 1e-4 for Embree's native float
-///   mode;
+///   by ±δ along an axis), or a hit at that answer's distance within δt; or, object by object,
+///   every object naive hits before the RSA's answer (more than δt before it, or anywhere for a
+///   miss) fails its exact test on one of those moved rays, and the object the RSA names passes
+///   it on the ray or on one of them, or its surface lies within δ of the RSA's hit point (the
+///   point at the RSA's distance, give or take δt) — the rounding of an RSA whose tests are its
+///   own (a float test across a shared edge or vertex); an any-hit occluder whose exact test
+///   fails on the ray and on every moved ray is a tie when the ray, over its interval widened by
+///   δt, passes within δ of its surface (spheres, polygons and patches are measured; cones,
+///   which every RSA here tests exactly, are not); a closest hit on a face whose plane holds the
+///   ray (within tol in angle and δ in offset) is a tie when the ray passes within δ of the face
+///   before naive's first hit on an object that is not missable (its distance is not checked,
+///   since a float test's distance on such a ray is a ratio of rounding errors), and such a face
+///   counts as missable. δ = tol·(D + M), D the scene diagonal, M the origin's largest
+///   coordinate magnitude; δt = δ/|dir| + tol·|t|. tol is per RSA: 1e-9 for RSAs in double
+///   precision, 1e-4 for Embree's native float mode;
 /// * invalid — a query with a NaN or infinite origin or direction component, a zero direction,
 ///   or a NaN interval bound: every RSA, naive included, must answer "no hit" (or throw
 ///   rayprobe::error, a rejection) to both queries;
@@ -340,8 +339,7 @@ class adv_judge {
     // A face whose plane the ray lies in, which the ray passes within δ of before the first
     // object naive hits that no moved ray misses: the face may be met first, and a float test's
     // distance on such a ray is not a measurement.
-    if (got.found() && shapes_ && got.id < shapes_->size() &&
-        in_face_plane((*shapes_)[got.id], r_, tol, delta(tol)) &&
+    if (got.found() && in_plane(got.id, tol) &&
         near(got.id, r_.tmin - dt, first_unmissable(tol) + dt, tol))
       return adv_outcome::tie;
     return adv_outcome::disagree;
@@ -378,8 +376,7 @@ class adv_judge {
   /// Whether the object's exact test fails on one of the moved rays.
   bool missable(std::uint32_t id, double tol) {
     // A face whose plane holds the ray: a hit on it is a matter of rounding either way.
-    if (shapes_ && id < shapes_->size() && in_face_plane((*shapes_)[id], r_, tol, delta(tol)))
-      return true;
+    if (in_plane(id, tol)) return true;
     moved(tol);
     for (const scene::ray& q : moved_rays_)
       if (!s_.occludes(id, q)) return true;
@@ -396,8 +393,17 @@ class adv_judge {
   /// Whether the ray passes within δ of object id's surface over [t0, t1] (cones are not
   /// measured; see passes_near).
   bool near(std::uint32_t id, double t0, double t1, double tol) const {
-    if (!shapes_ || id >= shapes_->size()) return false;
-    return passes_near((*shapes_)[id], s_.bounds(id), r_, t0, t1, delta(tol));
+    const scene::shape* g = shape(id);
+    return g && passes_near(*g, s_.bounds(id), r_, t0, t1, delta(tol));
+  }
+  /// Whether object id is a face whose plane holds the ray (in_face_plane).
+  bool in_plane(std::uint32_t id, double tol) const {
+    const scene::shape* g = shape(id);
+    return g && in_face_plane(*g, r_, tol, delta(tol));
+  }
+  /// Object id's shape, or null without shapes.
+  const scene::shape* shape(std::uint32_t id) const {
+    return shapes_ && id < shapes_->size() ? &(*shapes_)[id] : nullptr;
   }
   /// Whether the RSA's hit point (its distance give or take dt, inside the interval widened by
   /// dt) lies within δ of the named object's surface.

@@ -96,6 +96,19 @@ inline void check_estimator(const std::string& e) {
     RAYPROBE_THROW(usage_error("rayprobe.experiment", "'" + e + "' is not an estimator of TMIN_RSA (expected per-call, sampled:K, batch or difference)"));
 }
 
+/// Checks a T_IT estimator name: per-call or cost-model.
+inline void check_t_it_estimator(const std::string& e) {
+  if (e != "per-call" && e != "cost-model")
+    RAYPROBE_THROW(usage_error("rayprobe.experiment", "unknown T_IT estimator '" + e +
+                                                          "' (expected per-call or cost-model)"));
+}
+
+/// How a T_IT estimator works, for a report's settings.
+inline std::string t_it_estimator_text(const std::string& e) {
+  return e == "per-call" ? "per-call: the RSA's own tests timed by cycle-counter timers, read cost subtracted"
+                         : "cost model: N_succ*C_succ + N_fail*C_fail";
+}
+
 namespace detail {
 
 /// Seconds per failing test: the kept rays against other objects, keeping the tests that fail.
@@ -141,9 +154,7 @@ inline experiment_result run_spd_experiment(const scene::scene& s,
     if (st.progress) st.progress(phase, i, n);
   };
   check_estimator(st.estimator);
-  if (st.t_it_estimator != "per-call" && st.t_it_estimator != "cost-model")
-    RAYPROBE_THROW(usage_error("rayprobe.experiment", "unknown T_IT estimator '" + st.t_it_estimator +
-                                                          "' (expected per-call or cost-model)"));
+  check_t_it_estimator(st.t_it_estimator);
   const bool difference = st.estimator == "difference";
   const rsa::replay_timing timing = rsa::replay_timing::parse(difference ? "skip" : st.estimator);
   if (st.clock != "wall" && st.clock != "thread-cpu")

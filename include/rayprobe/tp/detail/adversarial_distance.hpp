@@ -49,17 +49,13 @@ inline double segment_distance2(const vec3& p0, const vec3& p1, const vec3& q0, 
   return best;
 }
 
-/// Whether the point q of a polygon's plane lies inside the polygon `v` (even-odd rule, in the
-/// plane's projection along its dominant axis `drop`).
+/// Whether the point q of a polygon's plane lies inside the polygon `v`: the scene's crossings
+/// test in the plane's projection along its dominant axis `drop`.
 inline bool inside_polygon(const vec3& q, const std::vector<vec3>& v, int drop) {
   const int i0 = drop == 0 ? 1 : 0, i1 = drop == 2 ? 1 : 2;
-  bool in = false;
-  const std::size_t n = v.size();
-  for (std::size_t k = 0, j = n - 1; k < n; j = k++) {
-    const double xk = v[k][i0], yk = v[k][i1], xj = v[j][i0], yj = v[j][i1];
-    if ((yk > q[i1]) != (yj > q[i1]) && q[i0] < xj + (q[i1] - yj) / (yk - yj) * (xk - xj)) in = !in;
-  }
-  return in;
+  return scene::detail::crossings_inside(
+      v.size(), [&](std::size_t i) { return v[i][i0]; }, [&](std::size_t i) { return v[i][i1]; },
+      q[i0], q[i1]);
 }
 
 /// Distance between the segment [p0, p1] and the planar polygon `v` (its face, not only its
