@@ -142,6 +142,7 @@ int main(int argc, char** argv) {
   benchmark::AddCustomContext("TR, TB", "wall clock (steady_clock) around the run / the build");
   benchmark::AddCustomContext("TMIN_RSA", st.estimator);
   benchmark::AddCustomContext("T_IT (YRAT)", tp::t_it_estimator_text(st.t_it_estimator));
+  benchmark::AddCustomContext("shadow replays", tp::occluder_text(st.nearest_occluder));
   benchmark::AddCustomContext("machine", cpu_model());
   benchmark::AddCustomContext("compiler", std::string("g++ ") + __VERSION__);
 #ifdef NDEBUG

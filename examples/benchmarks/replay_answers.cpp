@@ -3,11 +3,13 @@
 // distance aside) and any-hit answers (any occluder is correct, so each RSA records its own), and
 // what the replayed tests cost in vertices per test (a polygon's test costs with its vertices; a
 // sphere or cone counts 1). Where the replayed occluders differ in cost, TMIN_RSA — and so YAPP —
-// differs between RSAs although TAPP does not.
+// differs between RSAs although TAPP does not. With --occluder nearest, each occluded query records
+// the nearest object on its ray instead (as the experiments do): then the any-hit answers agree too.
 //
-//   replay_answers [--rsa SPEC]... [--res N] [scene[:size] ...]
+//   replay_answers [--rsa SPEC]... [--res N] [--occluder found|nearest] [scene[:size] ...]
 //
-// Defaults: grid:rule=woo,D=1, kdtree and bvh; --res 256; the ten SPD scenes at the paper's sizes.
+// Defaults: grid:rule=woo,D=1, kdtree and bvh; --res 256; --occluder found; the ten SPD scenes at
+// the paper's sizes.
 
 #include <cstdio>
 #include <cstdlib>
@@ -29,7 +31,7 @@
 namespace {
 
 int usage(const char* why) {
-  std::fprintf(stderr, "replay_answers: %s\nusage: replay_answers [--rsa SPEC]... [--res N] [scene[:size] ...]\n", why);
+  std::fprintf(stderr, "replay_answers: %s\nusage: replay_answers [--rsa SPEC]... [--res N] [--occluder found|nearest] [scene[:size] ...]\n", why);
   return 2;
 }
 
@@ -40,10 +42,10 @@ struct answers {
 };
 
 answers record(const rayprobe::scene::scene& s, std::shared_ptr<const rayprobe::scene::prepared_scene> p,
-               const std::string& spec, const rayprobe::tp::spd_settings& st) {
+               const std::string& spec, const rayprobe::tp::spd_settings& st, bool nearest) {
   const auto b = rayprobe::rsa::build(spec, p, &s);
   rayprobe::recording rec({s.name, 0, "replay_answers", 0}, rayprobe::tp::spd_units(s, st));
-  auto recorder = std::make_shared<rayprobe::rsa::recording_shooter>(b.timed, rec);
+  auto recorder = std::make_shared<rayprobe::rsa::recording_shooter>(b.timed, rec, nearest ? b.timed : nullptr);
   std::vector<rayprobe::rsa::captured_query> qs;
   const rayprobe::rsa::capturing_shooter cap(*recorder, qs);
   (void)rayprobe::tp::trace_spd(s, cap, st);
@@ -64,22 +66,25 @@ double vertices(const rayprobe::scene::shape& g) {
 int main(int argc, char** argv) {
   std::vector<std::string> specs, names;
   int res = 256;
+  std::string occluder = "found";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--rsa" && i + 1 < argc) specs.push_back(argv[++i]);
     else if (a == "--res" && i + 1 < argc) res = std::atoi(argv[++i]);
+    else if (a == "--occluder" && i + 1 < argc) occluder = argv[++i];
     else if (a == "--help" || a == "-h") return usage("how the ideal RSA's recorded answers differ between RSAs"), 0;
     else if (!a.empty() && a[0] == '-') return usage(("unknown option " + a).c_str());
     else names.push_back(a);
   }
   if (res < 8 || res > 4096) return usage("--res must be in 8..4096");
+  if (occluder != "found" && occluder != "nearest") return usage("--occluder must be found or nearest");
   if (specs.empty()) specs = {"grid:rule=woo,D=1", "kdtree", "bvh"};
   if (specs.size() < 2) return usage("give two or more RSAs");
   if (names.empty())
     for (const auto& e : rayprobe::scene::spd::catalogue()) names.push_back(std::string(e.name) + ":" + std::to_string(e.paper_size));
   try {
-    std::printf("Recorded answers against %s's, SPD procedure at %dx%d; vertices per replayed test (closest / any-hit)\n",
-                specs[0].c_str(), res, res);
+    std::printf("Recorded answers against %s's, SPD procedure at %dx%d, occluder %s; vertices per replayed test (closest / any-hit)\n",
+                specs[0].c_str(), res, res, occluder.c_str());
     for (const std::string& n : names) {
       const rayprobe::bench::scene_spec sc = rayprobe::bench::parse_scene(n, "replay_answers");
       const rayprobe::scene::scene s = rayprobe::scene::spd::generate(sc.name, sc.size);
@@ -88,7 +93,7 @@ int main(int argc, char** argv) {
       st.resolution = res;
       st.make_image = false;
       std::vector<answers> all;
-      for (const std::string& spec : specs) all.push_back(record(s, p, spec, st));
+      for (const std::string& spec : specs) all.push_back(record(s, p, spec, st, occluder == "nearest"));
       for (std::size_t k = 0; k < specs.size(); ++k) {
         const answers& a = all[k];
         const answers& ref = all[0];

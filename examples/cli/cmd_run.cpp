@@ -104,11 +104,12 @@ void print_fit(const cost_fit& f, std::ostream& out) {
 int run_run(const std::vector<std::string>& argv) {
   std::string scenes = paper_scene_list(), rsas = "grid,kdtree,bvh", estimator = "batch", tit = "per-call";
   std::string json, csv, markdown, latex, image_dir, format = "text", recordings, compare_pair, clock = "wall";
+  std::string occluder = "nearest";
   int threads = 1, repeats = 5, resolution = 0;
   double max_cv = 0.05;
   arg_parser args(
       "rayprobe run [--scenes LIST] [--rsa LIST] [--threads N] [--repeats K] [--resolution R]\n"
-      "             [--estimator E] [--tit-estimator E] [--json FILE] [--csv FILE] [--markdown FILE] [--latex FILE]\n"
+      "             [--estimator E] [--tit-estimator E] [--occluder nearest|found] [--json FILE] [--csv FILE] [--markdown FILE] [--latex FILE]\n"
       "             [--clock wall|thread-cpu] [--image DIR] [--recordings DIR] [--compare A/B] [--format text|markdown|csv|json|latex]",
       "Measures RSAs on scenes by the method of Havran & Purgathofer: for each scene and RSA, the\n"
       "build (TB), a counted run that records the ideal RSA, then K timed runs (TR) interleaved\n"
@@ -132,6 +133,7 @@ int run_run(const std::vector<std::string>& argv) {
       .option("resolution", 'r', "R", "image side in pixels (default: the scene's, 512 for SPD)", &resolution)
       .option("estimator", 'e', "E", "TMIN_RSA estimator: batch (default), per-call, sampled:K or difference", &estimator)
       .option("tit-estimator", 0, "E", "T_IT estimator: per-call (default) or cost-model", &tit)
+      .option("occluder", 0, "O", "shadow replays test the nearest object on the ray (default: the same for every RSA) or the occluder the RSA found", &occluder)
       .option("clock", 0, "C", "TR and TR_MIN by the wall clock (default) or thread-cpu (one thread only)", &clock)
       .option("max-cv", 0, "CV", "flag time figures whose spread over repeats exceeds CV (default 0.05)", &max_cv)
       .option("json", 0, "FILE", "write every row as JSON", &json)
@@ -150,6 +152,7 @@ int run_run(const std::vector<std::string>& argv) {
   if (repeats < 1 || repeats > 1000) throw command_line_error("--repeats must be in 1..1000", args.usage());
   if (resolution < 0 || resolution > 16384) throw command_line_error("--resolution must be in 1..16384", args.usage());
   if (!(max_cv > 0)) throw command_line_error("--max-cv must be positive", args.usage());
+  if (occluder != "nearest" && occluder != "found") throw command_line_error("--occluder must be nearest or found", args.usage());
   if (clock != "wall" && clock != "thread-cpu") throw command_line_error("--clock must be wall or thread-cpu", args.usage());
   if (clock == "thread-cpu" && threads != 1)
     throw command_line_error("--clock thread-cpu times runs of one thread: use --threads 1", args.usage());
@@ -181,6 +184,7 @@ int run_run(const std::vector<std::string>& argv) {
   st.repeats = repeats;
   st.estimator = estimator;
   st.t_it_estimator = tit;
+  st.nearest_occluder = occluder == "nearest";
   st.max_cv = max_cv;
   st.clock = clock;
 
@@ -192,6 +196,7 @@ int run_run(const std::vector<std::string>& argv) {
                                  : "the run's thread CPU time / wall clock around the build"},
       {"TMIN_RSA", estimator + " (see README: the estimators)"},
       {"T_IT (YRAT)", tp::t_it_estimator_text(tit)},
+      {"shadow replays", tp::occluder_text(st.nearest_occluder)},
       {"machine", cpu_model() + ", " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads"},
       {"compiler", std::string("g++ ") + __VERSION__},
       {"build", build_kind()},

@@ -130,6 +130,31 @@ TEST_CASE("experiments of two RSAs on one scene agree on the invariants and the 
   CHECK(b.row.rITM.value() > a.row.rITM.value());  // naive tests everything
 }
 
+TEST_CASE("shadow replays of the nearest occluder leave the counted run's counts alone") {
+  // The nearest object of each occluded shadow ray is found by the uncounted shooter: the D subset
+  // and the TP's invariants are the counted RSA's own either way, and the replays stay in lockstep.
+  const auto s = rayprobe::scene::spd::generate("gears", 1);
+  const auto p = std::make_shared<const rayprobe::scene::prepared_scene>(s);
+  auto st = small_settings();
+  st.repeats = 1;
+  const auto nearest = rayprobe::tp::run_spd_experiment(s, p, "kdtree", st);
+  st.nearest_occluder = false;
+  const auto found = rayprobe::tp::run_spd_experiment(s, p, "kdtree", st);
+  CHECK(nearest.counted.counts == found.counted.counts);
+  CHECK(nearest.counted.picture.rgb == found.counted.picture.rgb);
+  CHECK(nearest.row.rITM.value() == found.row.rITM.value());
+  CHECK(nearest.row.NTS.value() == found.row.NTS.value());
+  CHECK(nearest.row.NEETS.value() == found.row.NEETS.value());
+  CHECK(nearest.replays == found.replays);
+  auto has_note = [](const rayprobe::tp::experiment_result& r, const std::string& what) {
+    for (const auto& n : r.row.notes)
+      if (n.find(what) != std::string::npos) return true;
+    return false;
+  };
+  CHECK_FALSE(has_note(nearest, "met first"));
+  CHECK(has_note(found, "met first"));
+}
+
 TEST_CASE("an SPD experiment with its recording on disk streams the replays from the file") {
   const auto s = rayprobe::scene::spd::generate("tetra", 2);
   const auto p = std::make_shared<const rayprobe::scene::prepared_scene>(s);

@@ -115,41 +115,53 @@ TEST_CASE("ideal RSA: recorded hits returned with the test still paid") {
   CHECK_THROWS_AS(rayprobe::rsa::replay_timing::parse("fast"), rayprobe::usage_error);
 }
 
-TEST_CASE("ideal RSA: every reference RSA records the same closest-hit answers; any-hit only agrees on occluded") {
+TEST_CASE("ideal RSA: every reference RSA records the same closest-hit answers, and with the nearest occluder the same any-hit answers") {
   // TMIN_RSA is the same for every RSA only where the recordings are: closest-hit answers are
-  // (no ties at equal distance on these scenes), any-hit answers name whichever occluder the RSA
-  // met first (examples/benchmarks/replay_answers measures what that does to TMIN_RSA).
+  // (no ties at equal distance on these scenes); any-hit answers name whichever occluder the RSA
+  // met first unless the recorder asks for the nearest object on the shadow ray
+  // (examples/benchmarks/replay_answers measures what the difference does to TMIN_RSA).
+  std::size_t any_differ = 0;
   for (const char* scene : {"gears", "balls", "mount", "rings"}) {
     const auto t = rsa_check::spd_case(scene, 1);
     rayprobe::tp::spd_settings st;
     st.resolution = 32;
     st.make_image = false;
     const std::uint32_t units = rayprobe::tp::spd_units(t.source, st);
-    std::vector<std::vector<std::int32_t>> ids;
+    std::vector<std::vector<std::int32_t>> found, nearest;
     std::vector<rayprobe::rsa::captured_query> first;
     for (const char* spec : {"grid", "kdtree", "bvh"}) {
       const auto b = rayprobe::rsa::build(spec, t.prepared, &t.source);
-      rayprobe::recording rec({scene, 0, "test", 0}, units);
-      auto recorder = std::make_shared<rayprobe::rsa::recording_shooter>(b.timed, rec);
-      std::vector<rayprobe::rsa::captured_query> qs;
-      const rayprobe::rsa::capturing_shooter cap(*recorder, qs);
-      (void)rayprobe::tp::trace_spd(t.source, cap, st);
-      if (first.empty()) first = qs;
-      ids.push_back(rayprobe::rsa::recorded_ids(rec, qs));
+      for (const bool near : {false, true}) {
+        rayprobe::recording rec({scene, 0, "test", 0}, units);
+        auto recorder = std::make_shared<rayprobe::rsa::recording_shooter>(b.timed, rec, near ? b.timed : nullptr);
+        std::vector<rayprobe::rsa::captured_query> qs;
+        const rayprobe::rsa::capturing_shooter cap(*recorder, qs);
+        (void)rayprobe::tp::trace_spd(t.source, cap, st);
+        CHECK(recorder->unconfirmed_occluders() == 0);
+        if (first.empty()) first = qs;
+        (near ? nearest : found).push_back(rayprobe::rsa::recorded_ids(rec, qs));
+      }
     }
-    std::size_t closest = 0;
-    for (std::size_t k = 1; k < ids.size(); ++k) {
-      REQUIRE(ids[k].size() == ids[0].size());
-      for (std::size_t i = 0; i < ids[0].size(); ++i) {
+    std::size_t closest = 0, occluded = 0;
+    for (std::size_t k = 1; k < found.size(); ++k) {
+      REQUIRE(found[k].size() == found[0].size());
+      REQUIRE(nearest[k].size() == found[0].size());
+      for (std::size_t i = 0; i < found[0].size(); ++i) {
         INFO(scene << " query " << i << (first[i].any ? " (any-hit)" : " (closest)"));
+        CHECK(nearest[k][i] == nearest[0][i]);
+        CHECK((found[k][i] < 0) == (nearest[k][i] < 0));
         if (first[i].any) {
-          CHECK((ids[k][i] < 0) == (ids[0][i] < 0));
+          any_differ += found[k][i] != found[0][i];
+          occluded += k == 1 && found[0][i] >= 0;
         } else {
-          CHECK(ids[k][i] == ids[0][i]);
+          CHECK(found[k][i] == found[0][i]);
+          CHECK(nearest[k][i] == found[k][i]);
           closest += k == 1;
         }
       }
     }
     CHECK(closest > 1000);
+    CHECK(occluded > 100);
   }
+  CHECK(any_differ > 0);  // without the nearest occluder, the RSAs' recordings do differ
 }

@@ -64,10 +64,19 @@ inline hit unpack_hit(const unsigned char* in) {
 
 /// Run 1: answers with another shooter and records each answer (and, if the recording has a
 /// payload, the hit).
+///
+/// An any-hit query may be answered by any occluder, and RSAs meet different ones first; their
+/// single tests then cost differently, and TMIN_RSA would depend on the RSA. With `nearest`, an
+/// occluded query records (and answers) instead the nearest object on its ray, found by a
+/// closest-hit query of `nearest` — the occluder every correct RSA agrees on. `nearest` must be an
+/// uncounted shooter (a counted run's counts must not see its queries). Where it finds nothing
+/// (a grazing ray that one test meets and the other misses), the occluder found is kept and
+/// counted (unconfirmed_occluders()).
 class recording_shooter final : public shooter {
  public:
-  recording_shooter(std::shared_ptr<const shooter> inner, rayprobe::recording& rec)
-      : inner_(std::move(inner)), rec_(rec) {
+  recording_shooter(std::shared_ptr<const shooter> inner, rayprobe::recording& rec,
+                    std::shared_ptr<const shooter> nearest = nullptr)
+      : inner_(std::move(inner)), rec_(rec), nearest_(std::move(nearest)) {
     const std::uint32_t p = rec.info().payload_bytes;
     if (p != 0 && p != hit_payload_bytes)
       RAYPROBE_THROW(usage_error("rayprobe.record", "a testbed recording holds no payload or a hit (" +
@@ -87,7 +96,12 @@ class recording_shooter final : public shooter {
     return h;
   }
   std::uint32_t occluded(const ray& r, query_kind kind, const query_key& key) const override {
-    const std::uint32_t id = inner_->occluded(r, kind, key);
+    std::uint32_t id = inner_->occluded(r, kind, key);
+    if (nearest_ && id != no_object) {
+      const closest_hit h = nearest_->closest(r, kind, key);
+      if (h.found()) id = h.id;
+      else unconfirmed_.fetch_add(1, std::memory_order_relaxed);
+    }
     const rayprobe::record rec{id != no_object ? static_cast<std::int32_t>(id) : rayprobe::no_id,
                                query_fingerprint(r, kind)};
     if (rec_.info().payload_bytes) {
@@ -99,10 +113,14 @@ class recording_shooter final : public shooter {
     return id;
   }
   std::string name() const override { return inner_->name() + "+record"; }
+  /// Occluded queries on whose ray `nearest` found no object (their own occluder is recorded).
+  std::uint64_t unconfirmed_occluders() const { return unconfirmed_.load(); }
 
  private:
   std::shared_ptr<const shooter> inner_;
   rayprobe::recording& rec_;
+  std::shared_ptr<const shooter> nearest_;
+  mutable std::atomic<std::uint64_t> unconfirmed_{0};
 };
 
 /// How a replay shooter times its single tests.

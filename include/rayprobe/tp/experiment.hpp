@@ -17,6 +17,10 @@
 ///                re-timed in a batch on the recorded rays against other objects of the scene
 ///                (the scene's mix of object kinds, not the RSA's own mix of failing tests).
 /// per-call falls back to cost-model, saying so in a note, for an RSA whose tests it cannot time.
+///
+/// A shadow query is recorded with the nearest object on its ray, not the occluder the RSA met
+/// first (experiment_settings::nearest_occluder; rsa::recording_shooter), so the replayed tests,
+/// and with them TMIN_RSA and YAPP, are the same for every RSA on a scene.
 
 #include <algorithm>
 #include <cstdint>
@@ -57,6 +61,9 @@ struct experiment_settings {
   /// every replay streams it unit by unit; the seconds spent reading blocks are subtracted from
   /// TR_MIN (divided by the threads, which read in parallel).
   std::string recording_file;
+  /// Any-hit replays test the nearest object on the shadow ray (true: the same occluder for every
+  /// RSA, so TMIN_RSA and YAPP do not depend on it) or the occluder the RSA met first (false).
+  bool nearest_occluder = true;
   /// Told before each phase ("build", "counted", "timed", "replay") with the repeat and repeats.
   std::function<void(const char*, int, int)> progress;
 };
@@ -107,6 +114,12 @@ inline void check_t_it_estimator(const std::string& e) {
 inline std::string t_it_estimator_text(const std::string& e) {
   return e == "per-call" ? "per-call: the RSA's own tests timed by cycle-counter timers, read cost subtracted"
                          : "cost model: N_succ*C_succ + N_fail*C_fail";
+}
+
+/// What the shadow replays test, for a report's settings.
+inline std::string occluder_text(bool nearest) {
+  return nearest ? "the nearest object on the shadow ray (the same occluder for every RSA)"
+                 : "the occluder the RSA met first (TMIN_RSA may differ between RSAs)";
 }
 
 namespace detail {
@@ -200,10 +213,13 @@ inline experiment_result run_spd_experiment(const scene::scene& s,
   std::uint64_t timed_tests = ~0ull;  // fewest tests timed one by one in a replay (per-call, sampled)
   double probe_seconds = 0;          // a cycle-counter read pair (per-call, sampled)
   double c_fail = -1;                // seconds per failing test, measured once
+  std::uint64_t unconfirmed = 0;     // occluded shadow rays without a nearest object
 
   e.counted_run = [&] {
-    auto recorder = std::make_shared<rsa::recording_shooter>(built.counted, rec);
+    auto recorder = std::make_shared<rsa::recording_shooter>(built.counted, rec,
+                                                             st.nearest_occluder ? built.timed : nullptr);
     out.counted = trace_spd(s, *recorder, st.tp);
+    unconfirmed = recorder->unconfirmed_occluders();
     for (std::uint32_t u = 0; u < rec.units(); ++u)
       for (const auto& x : rec.unit(u)) replayed_tests += x.id >= 0;
     out.recorded_queries = rec.queries();
@@ -322,6 +338,11 @@ inline experiment_result run_spd_experiment(const scene::scene& s,
   if (tit_fallback)
     out.row.notes.push_back("T_IT by the cost model: per-call timers saw none of the RSA's tests (they do not reach its Counts)");
   out.row.notes.push_back("TP " + out.counted.settings + ", " + std::to_string(st.tp.threads) + " thread(s)");
+  if (st.nearest_occluder && unconfirmed)
+    out.row.notes.push_back(std::to_string(unconfirmed) +
+                            " occluded shadow ray(s) with no nearest object found: their replays test the occluder the RSA met");
+  if (!st.nearest_occluder)
+    out.row.notes.push_back("shadow replays test the occluder the RSA met first: TMIN_RSA may differ between RSAs");
   if (recorded_hits)
     out.row.notes.push_back("replay returns the recorded hits (the RSA's tests round differently from the exact ones)");
   if (file)
