@@ -1,31 +1,34 @@
 // The ideal RSA's own costs, side by side in one run, on SPD scenes with the SPD testing
 // procedure and an RSA of the registry:
 //   recording overhead  TR of the RSA's uncounted shooter wrapped by the recorder, against TR of
-//                       the same shooter unwrapped (target: at most 2% of TR);
+//                       the same shooter unwrapped (target: at most 2% of TR), and per query;
 //   replay loop         the recorded queries replayed through the ideal RSA's shooter (untimed,
 //                       fingerprints not checked, as in the timed replays) against an oracle
 //                       shooter that looks each answer up in a flat table and makes the same
-//                       test, in units of the bare tests (the same tests on the same rays with
+//                       test, both asked through the shooter interface as the TP asks (a call
+//                       the compiler can neither resolve nor inline), in units of the bare tests (the same tests on the same rays with
 //                       nothing around them; target: at most 5% of TMIN_RSA); the oracle's own
 //                       excess over the bare tests is the shooter interface's (the call and the
 //                       answer), which every RSA's run pays alike;
 //   bytes per query     of the recording in memory and of its file.
-// Each pair is timed interleaved, --repeats times; the table gives medians of the per-repeat
-// ratios, with their min and max.
+// Each figure is the fastest of three runs in the thread's CPU time; the variants are timed in
+// turns, --repeats times, and the table gives medians of the per-repeat ratios, with their min
+// and max.
 //
 //   bench_replay [--rsa SPEC] [--res N] [--repeats K] [scene[:size] ...]
 //
 // Defaults: --rsa kdtree, --res 256, --repeats 7, the ten SPD scenes at the paper's sizes.
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include <rayprobe/clock.hpp>
 #include <rayprobe/recording.hpp>
 #include <rayprobe/recording_file.hpp>
 #include <rayprobe/rsa/ideal.hpp>
@@ -77,8 +80,9 @@ class oracle final : public shooter {
   std::vector<std::uint32_t> first_;
 };
 
-double now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+std::uint64_t cpu_now() { return rayprobe::thread_cpu_clock::now(); }
+double cpu_seconds_since(std::uint64_t t0) {
+  return static_cast<double>(cpu_now() - t0) * rayprobe::thread_cpu_clock::seconds_per_tick();
 }
 
 struct stat {
@@ -120,10 +124,10 @@ int main(int argc, char** argv) {
     for (const auto& e : rayprobe::scene::spd::catalogue()) names.push_back(std::string(e.name) + ":" + std::to_string(e.paper_size));
 
   try {
-    std::printf("Ideal RSA costs: %s, SPD procedure at %dx%d, one thread, medians of %d interleaved repeats [min, max]\n",
+    std::printf("Ideal RSA costs: %s, SPD procedure at %dx%d, one thread, CPU time, fastest of 3 runs, medians of %d repeats in turns [min, max]\n",
                 rsa_spec.c_str(), res, res, repeats);
-    std::printf("%-12s %9s %10s %24s %24s %9s %24s %7s %8s\n", "scene", "queries", "TR [ms]", "recording overhead",
-                "replayer overhead", "[ns/q]", "interface (any RSA)", "B/q mem", "B/q file");
+    std::printf("%-12s %9s %10s %24s %7s %24s %7s %24s %7s %8s\n", "scene", "queries", "TR [ms]", "recording overhead",
+                "[ns/q]", "replayer overhead", "[ns/q]", "interface (any RSA)", "B/q mem", "B/q file");
     std::vector<double> all_rec, all_loop, all_iface;
     for (const std::string& n : names) {
       const auto colon = n.find(':');
@@ -152,65 +156,88 @@ int main(int argc, char** argv) {
       }
       const std::vector<std::int32_t> ids = rayprobe::rsa::recorded_ids(rec, qs);  // in query order
 
-      std::vector<double> rec_ratio, loop_ratio, iface_ratio, per_query_ns, tr;
+      // Each figure of a repeat is the fastest of `passes` runs in this thread's CPU time (a
+      // preemption of the shared machine is nobody's cost); the loops' order turns with the repeat.
+      const int passes = 3;
+      auto fastest = [&](auto&& run) {
+        double best = 0;
+        for (int i = 0; i < passes; ++i) {
+          const double t = run();
+          if (i == 0 || t < best) best = t;
+        }
+        return best;
+      };
+      std::uint64_t sink = 0;
+      auto run_plain = [&] { return rayprobe::tp::trace_spd(s, *b.timed, st).cpu_seconds; };
+      auto run_recorded = [&] {
+        rayprobe::recording r2(info, units);
+        const auto recorder = std::make_shared<rayprobe::rsa::recording_shooter>(b.timed, r2);
+        return rayprobe::tp::trace_spd(s, *recorder, st).cpu_seconds;
+      };
+      auto run_bare = [&] {
+        const std::uint64_t t0 = cpu_now();
+        for (std::size_t i = 0; i < qs.size(); ++i) {
+          if (ids[i] < 0) continue;
+          const auto id = static_cast<std::uint32_t>(ids[i]);
+          if (qs[i].any) {
+            sink += p->occludes(id, qs[i].r);
+          } else {
+            rayprobe::scene::hit h;
+            sink += p->intersect(id, qs[i].r, h);
+          }
+        }
+        return cpu_seconds_since(t0);
+      };
+      // The oracle and the ideal RSA are asked through the shooter interface, as the TP asks
+      // (a call the compiler cannot resolve or inline).
+      auto ask_all = [&](const shooter& s) {
+        const shooter* volatile opaque = &s;
+        const shooter& via = *opaque;
+        const std::uint64_t t0 = cpu_now();
+        for (const query& q : qs) {
+          if (q.any) sink += via.occluded(q.r, q.kind, q.key);
+          else sink += via.closest(q.r, q.kind, q.key).id;
+        }
+        return cpu_seconds_since(t0);
+      };
+      const oracle o(p, rec);
+      auto run_oracle = [&] { return ask_all(o); };
+      auto run_replay = [&] {
+        rayprobe::replayer rp(rec);
+        const rayprobe::rsa::replay_shooter ideal(p, rp, {}, false, units, false);
+        const double t = ask_all(ideal);
+        rp.finish();
+        return t;
+      };
+
+      std::vector<double> rec_ratio, rec_ns, loop_ratio, iface_ratio, per_query_ns, tr;
       for (int k = 0; k < repeats; ++k) {
         // TR with and without the recorder (alternating which goes first).
         double plain = 0, recorded = 0;
-        for (int order = 0; order < 2; ++order) {
-          if ((order == 0) == (k % 2 == 0)) {
-            plain = rayprobe::tp::trace_spd(s, *b.timed, st).seconds;
-          } else {
-            rayprobe::recording r2(info, units);
-            const auto recorder = std::make_shared<rayprobe::rsa::recording_shooter>(b.timed, r2);
-            recorded = rayprobe::tp::trace_spd(s, *recorder, st).seconds;
-          }
+        if (k % 2 == 0) {
+          plain = fastest(run_plain);
+          recorded = fastest(run_recorded);
+        } else {
+          recorded = fastest(run_recorded);
+          plain = fastest(run_plain);
         }
         tr.push_back(plain);
         rec_ratio.push_back(recorded / plain - 1);
+        rec_ns.push_back((recorded - plain) / static_cast<double>(qs.size()) * 1e9);
 
-        // The replay loop against the bare single tests, and the oracle between them.
-        double loop = 0, bare = 0, known = 0;
-        std::uint64_t sink = 0;
-        {
-          const oracle o(p, rec);
-          const double t0 = now();
-          for (const query& q : qs) {
-            if (q.any) sink += o.occluded(q.r, q.kind, q.key);
-            else sink += o.closest(q.r, q.kind, q.key).id;
-          }
-          known = now() - t0;
+        // The replay loop against the bare single tests, and the oracle between them, in turns.
+        double t[3];
+        for (int j = 0; j < 3; ++j) {
+          const int which = (j + k) % 3;
+          t[which] = fastest(which == 0 ? std::function<double()>(run_bare)
+                                        : which == 1 ? std::function<double()>(run_oracle) : std::function<double()>(run_replay));
         }
-        for (int order = 0; order < 2; ++order) {
-          if ((order == 0) == (k % 2 == 0)) {
-            rayprobe::replayer rp(rec);
-            const rayprobe::rsa::replay_shooter ideal(p, rp, {}, false, units, false);
-            const double t0 = now();
-            for (const query& q : qs) {
-              if (q.any) sink += ideal.occluded(q.r, q.kind, q.key);
-              else sink += ideal.closest(q.r, q.kind, q.key).id;
-            }
-            loop = now() - t0;
-            rp.finish();
-          } else {
-            const double t0 = now();
-            for (std::size_t i = 0; i < qs.size(); ++i) {
-              if (ids[i] < 0) continue;
-              const auto id = static_cast<std::uint32_t>(ids[i]);
-              if (qs[i].any) {
-                sink += p->occludes(id, qs[i].r);
-              } else {
-                rayprobe::scene::hit h;
-                sink += p->intersect(id, qs[i].r, h);
-              }
-            }
-            bare = now() - t0;
-          }
-        }
-        if (sink == 42) std::printf(" ");  // keeps the loops
+        const double bare = t[0], known = t[1], loop = t[2];
         loop_ratio.push_back((loop - known) / bare);
         iface_ratio.push_back((known - bare) / bare);
         per_query_ns.push_back((loop - known) / static_cast<double>(qs.size()) * 1e9);
       }
+      if (sink == 42) std::printf(" ");  // keeps the loops
 
       const std::string path = (std::filesystem::temp_directory_path() / ("bench_replay_" + name + ".rprec")).string();
       rayprobe::write_recording(rec, path);
@@ -218,7 +245,7 @@ int main(int argc, char** argv) {
       std::filesystem::remove(path);
 
       const stat r = summary(rec_ratio), l = summary(loop_ratio), t = summary(tr), f = summary(iface_ratio),
-                 ns = summary(per_query_ns);
+                 ns = summary(per_query_ns), rn = summary(rec_ns);
       all_rec.push_back(r.median);
       all_loop.push_back(l.median);
       all_iface.push_back(f.median);
@@ -226,8 +253,8 @@ int main(int argc, char** argv) {
       std::snprintf(rc, sizeof rc, "%+.2f%% [%+.1f, %+.1f]", r.median * 100, r.lo * 100, r.hi * 100);
       std::snprintf(lc, sizeof lc, "%+.2f%% [%+.1f, %+.1f]", l.median * 100, l.lo * 100, l.hi * 100);
       std::snprintf(fc, sizeof fc, "%+.1f%% [%+.1f, %+.1f]", f.median * 100, f.lo * 100, f.hi * 100);
-      std::printf("%-12s %9llu %10.2f %24s %24s %9.2f %24s %7.2f %8.2f\n", s.name.c_str(),
-                  static_cast<unsigned long long>(rec.queries()), t.median * 1e3, rc, lc, ns.median, fc,
+      std::printf("%-12s %9llu %10.2f %24s %7.2f %24s %7.2f %24s %7.2f %8.2f\n", s.name.c_str(),
+                  static_cast<unsigned long long>(rec.queries()), t.median * 1e3, rc, rn.median, lc, ns.median, fc,
                   static_cast<double>(sizeof(rayprobe::record)), file_bytes);
       std::fflush(stdout);
     }

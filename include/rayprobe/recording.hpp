@@ -35,15 +35,22 @@ inline constexpr std::int32_t no_id = -1;
 
 /// A compact fingerprint of a query, from its ray (quantised to float) and, e.g., its ray-tree
 /// depth: replay compares it to detect a run that no longer issues the recorded queries.
+///
+/// Numbers go in as floats (so the last bits of double noise do not matter; +0 and -0 alike),
+/// best two at a time (one conversion for the pair). Word n (a float's bits, or an integer) adds
+/// (w ^ k_n) * m_n to a 32-bit sum, with constants k_n and odd m_n of its position: each term is
+/// a bijection of its word, so a change in any one word always changes the sum, and value() is a
+/// bijective mix of the sum. The terms are independent (no chain of multiplies) and branch-free,
+/// a few cycles per query.
 class fingerprint {
  public:
-  /// Adds a number, quantised to float (so the last bits of double noise do not matter).
-  fingerprint& add(double v) {
-    float f = static_cast<float>(v);
-    if (f == 0.0f) f = 0.0f;  // +0 and -0 alike
-    std::uint32_t bits;
-    std::memcpy(&bits, &f, sizeof bits);
-    return add_bits(bits);
+  /// Adds a number, quantised to float.
+  fingerprint& add(double v) { return add_bits(static_cast<std::uint32_t>(detail::float_bits(v))); }
+  /// Adds two numbers, quantised to float: the same as add(a).add(b), in one conversion.
+  fingerprint& add(double a, double b) {
+    const std::uint64_t w = detail::float_pair_bits(a, b);
+    add_bits(static_cast<std::uint32_t>(w));
+    return add_bits(static_cast<std::uint32_t>(w >> 32));
   }
   /// Adds an integer (a depth, a kind).
   fingerprint& add_int(std::uint32_t v) { return add_bits(v ^ 0x9E3779B9u); }
@@ -59,15 +66,10 @@ class fingerprint {
   }
 
  private:
-  // Each word is mixed on its own by a bijection that depends on its position (xor a position
-  // constant, multiply by an odd constant, xorshift), and the mixes are summed. The words' chains
-  // are independent, so the recorder pays a few cycles of latency per query rather than a chain
-  // of one multiply per word; a change in any one word changes its term, and so the sum, and
-  // value() is a bijection of the sum.
   fingerprint& add_bits(std::uint32_t bits) {
-    std::uint32_t x = (bits ^ (n_ * 0x9E3779B1u + 0x7F4A7C15u)) * 0x85EBCA77u;
-    x ^= x >> 15;
-    h_ += x;
+    const std::uint32_t k = n_ * 0x9E3779B1u + 0x7F4A7C15u;
+    const std::uint32_t m = 0x85EBCA77u + n_ * 0x27D4EB2Eu;  // odd
+    h_ += (bits ^ k) * m;
     ++n_;
     return *this;
   }
@@ -95,7 +97,7 @@ struct recording_info {
 class recording {
  public:
   recording(recording_info info, std::uint32_t units)
-      : info_(std::move(info)), units_(units) {}
+      : info_(std::move(info)), units_(units), unit_count_(units) {}
 
   const recording_info& info() const { return info_; }
   /// Number of work units.
@@ -109,7 +111,7 @@ class recording {
 
   /// Appends the record of query k; k.index must be the unit's next index.
   void append(const query_key& k, const record& r, const void* payload = nullptr) {
-    if (RAYPROBE_UNLIKELY(k.unit >= units_.size())) bad_unit(k);
+    if (RAYPROBE_UNLIKELY(k.unit >= unit_count_)) bad_unit(k);
     unit_data& u = units_[k.unit];
     if (RAYPROBE_UNLIKELY(k.index != u.records.size())) bad_index(k, u.records.size());
     u.records.push_back(r);
@@ -152,6 +154,7 @@ class recording {
   }
   recording_info info_;
   std::vector<unit_data> units_;
+  std::uint32_t unit_count_;
 };
 
 /// Whether a replay stops at the first mismatch (strict) or counts mismatches and goes on with
@@ -186,6 +189,7 @@ class replayer {
     for (std::uint32_t u = 0; u < r.units(); ++u) {
       view_[u].records = r.unit(u).data();
       view_[u].size = static_cast<std::uint32_t>(r.unit(u).size());
+      view_[u].ready = view_[u].size;
       view_[u].payload = r.unit_payload(u).data();
     }
   }
@@ -245,6 +249,7 @@ class replayer {
     const unsigned char* payload = nullptr;
     std::uint32_t size = 0;
     std::uint32_t next = 0;  ///< the next query index to replay
+    std::uint32_t ready = 0; ///< size while the records are in memory, else 0
   };
   struct unit_buffer {
     std::vector<record> records;
@@ -263,9 +268,9 @@ class replayer {
   // The record of query k: one bounds test of the unit and one of the index (the unit's next,
   // inside the unit) on the way of every query; loading and errors out of line.
   const record& at(const query_key& k) {
-    if (RAYPROBE_UNLIKELY(k.unit >= view_.size())) out_of_order(k);
+    if (RAYPROBE_UNLIKELY(k.unit >= unit_count_)) out_of_order(k);
     unit_view& v = view_[k.unit];
-    if (RAYPROBE_UNLIKELY(k.index != v.next || v.next >= v.size || !v.records)) return at_slow(k);
+    if (RAYPROBE_UNLIKELY(k.index != v.next || k.index >= v.ready)) return at_slow(k);
     v.next = k.index + 1;
     return v.records[k.index];
   }
@@ -286,6 +291,7 @@ class replayer {
       if (b.held && b.owner == me && view_[i].next == view_[i].size) {
         view_[i].records = nullptr;  // its size and progress stay
         view_[i].payload = nullptr;
+        view_[i].ready = 0;
         std::vector<record>().swap(b.records);
         std::vector<unsigned char>().swap(b.payload);
         b.held = false;
@@ -305,9 +311,10 @@ class replayer {
     view_[u].records = b.records.data();
     view_[u].payload = b.payload.data();
     view_[u].size = static_cast<std::uint32_t>(b.records.size());
+    view_[u].ready = view_[u].size;
     load_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
-  [[noreturn]] void out_of_order(const query_key& k) const {
+  [[noreturn]] RAYPROBE_COLD void out_of_order(const query_key& k) const {
     std::string what;
     if (k.unit >= units())
       what = "unit " + std::to_string(k.unit) + " was not recorded (the recording has " +
@@ -320,7 +327,7 @@ class replayer {
              " asked out of order (next is " + std::to_string(view_[k.unit].next) + ")";
     RAYPROBE_THROW(divergence_error("rayprobe.replay", what + ": the run does not match the recording"));
   }
-  void mismatch(const query_key& k, std::uint32_t want, std::uint32_t got) {
+  RAYPROBE_COLD void mismatch(const query_key& k, std::uint32_t want, std::uint32_t got) {
     ++mismatches_;
     if (mode_ == replay_mode::checking) return;
     char buf[160];
@@ -335,6 +342,7 @@ class replayer {
   replay_mode mode_;
   unit_source* source_ = nullptr;
   std::vector<unit_view> view_;
+  std::uint32_t unit_count_ = static_cast<std::uint32_t>(view_.size());
   std::vector<unit_buffer> loaded_;
   mutable std::mutex load_mutex_;
   double load_seconds_ = 0;

@@ -2,7 +2,7 @@
 /// \file recording_file.hpp
 /// Recordings on disk, streamed per unit so a recording larger than memory can be replayed.
 ///
-/// Format, version 3 (versions 1 and 2 had other query fingerprints), little-endian:
+/// Format, version 4 (versions 1 to 3 had other query fingerprints), little-endian:
 ///   header  "RPRBREC\0", u32 version, u32 payload_bytes, u64 scene_fingerprint, u32 units,
 ///           u64 queries, u32 len + scene name, u32 len + TP, u32 CRC-32 of the header so far
 ///   blocks  per unit in order: "UNIT", u32 unit, u32 count, u32 CRC-32 of the data, then count
@@ -27,7 +27,7 @@
 namespace rayprobe {
 
 /// The version this build writes and reads.
-inline constexpr std::uint32_t recording_version = 3;
+inline constexpr std::uint32_t recording_version = 4;
 
 namespace detail {
 

@@ -37,6 +37,7 @@ struct test_timing_counts {
   std::uint64_t ticks = 0;         ///< ticks of the timed single-read intervals
   std::uint64_t paired_ticks = 0;  ///< ticks of the timed intervals with an extra read
   std::uint32_t timed = 0, paired = 0;
+  std::uint32_t dropped = 0;       ///< intervals over max_test_ticks (not timed)
   bool pair = false;               ///< whether this node's intervals hold an extra read
   std::uint64_t sink = 0;          ///< keeps the extra reads
 
@@ -47,8 +48,10 @@ struct test_timing_counts {
   RAYPROBE_ALWAYS_INLINE void inner() {}
   RAYPROBE_ALWAYS_INLINE void test(bool) {
     const std::uint64_t now = cycle_clock::now();
-    if (last != 0 && now - last < max_test_ticks) {
-      if (pair) {
+    if (last != 0) {
+      if (RAYPROBE_UNLIKELY(now - last >= max_test_ticks)) {
+        ++dropped;
+      } else if (pair) {
         paired_ticks += now - last;
         ++paired;
       } else {

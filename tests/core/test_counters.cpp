@@ -130,16 +130,20 @@ TEST_CASE("test_timing_counts times the tests after a leaf, half the leaves with
   int single_leaves = 0, paired_leaves = 0;
   for (int leaf = 0; leaf < 64; ++leaf) {
     t.leaf(3);
-    const std::uint32_t before = t.paired;
+    const std::uint32_t timed = t.timed, paired = t.paired, dropped = t.dropped;
     for (int k = 0; k < 3; ++k) {
       for (int i = 0; i < 200; ++i) sink = sink + 1.0;  // a "test" that takes time
       t.test(k == 0);
     }
-    // A leaf's tests are all single or all paired.
-    CHECK((t.paired - before == 0 || t.paired - before == 3));
-    (t.paired - before ? paired_leaves : single_leaves) += 1;
+    // A leaf's tests are all single or all paired; each is timed, or dropped when the thread
+    // was preempted inside it (this machine is shared).
+    CHECK(((t.paired == paired) || (t.timed == timed)));
+    CHECK((t.timed - timed) + (t.paired - paired) + (t.dropped - dropped) == 3);
+    if (t.paired != paired) ++paired_leaves;
+    else if (t.timed != timed) ++single_leaves;
   }
-  CHECK(t.timed + t.paired == 64 * 3);
+  CHECK(t.timed + t.paired + t.dropped == 64 * 3);
+  CHECK(t.dropped < 16);
   CHECK(single_leaves > 8);  // the coin lands both ways
   CHECK(paired_leaves > 8);
   CHECK(t.ticks > 0);
@@ -151,9 +155,9 @@ TEST_CASE("test_timing_counts times the tests after a leaf, half the leaves with
   const std::uint64_t ticks = t.ticks, paired = t.paired_ticks;
   rayprobe::commit(query_kind::shadow, false, t);
   const auto c = window.elapsed();
-  CHECK(c[counter::timed_tests] == static_cast<std::uint64_t>(3 * single_leaves));
+  CHECK(c[counter::timed_tests] == t.timed);
   CHECK(c[counter::test_ticks] == ticks);
-  CHECK(c[counter::paired_tests] == static_cast<std::uint64_t>(3 * paired_leaves));
+  CHECK(c[counter::paired_tests] == t.paired);
   CHECK(c[counter::paired_test_ticks] == paired);
   CHECK(c[counter::tests] == 0);  // no D figure
   CHECK(c.issued(query_kind::shadow) == 0);

@@ -1,4 +1,5 @@
 #include <catch2/catch.hpp>
+#include <limits>
 #include <rayprobe/recording.hpp>
 #include <rayprobe/recording_file.hpp>
 
@@ -58,6 +59,18 @@ TEST_CASE("fingerprints: float quantisation, signed zero, order") {
   CHECK(fingerprint().add(0.0).value() == fingerprint().add(-0.0).value());
   CHECK(fingerprint().add(1.0).add(2.0).value() != fingerprint().add(2.0).add(1.0).value());
   CHECK(fingerprint().add(1.0).add_int(2).value() != fingerprint().add(1.0).add_int(3).value());
+  // A pair is two numbers, converted at once: the same value, and the same bits as the portable
+  // conversion, on ordinary, signed-zero, subnormal, huge (to infinity) and NaN inputs.
+  const double values[] = {0.0, -0.0, 1.0, -2.5, 1e-40, -1e-310, 3.4e38, 1e300, -1e300,
+                           std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN(),
+                           0.1, 123456.789, -7e-8};
+  for (const double a : values)
+    for (const double b : values) {
+      CAPTURE(a, b);
+      CHECK(rayprobe::detail::float_pair_bits(a, b) == rayprobe::detail::float_pair_bits_portable(a, b));
+      CHECK(fingerprint().add(a, b).add_int(1).value() == fingerprint().add(a).add(b).add_int(1).value());
+    }
+  CHECK(rayprobe::detail::float_pair_bits(-0.0, 0.0) == 0);
 }
 
 TEST_CASE("fingerprints: a query changed in any one value always changes its fingerprint") {
@@ -230,7 +243,7 @@ TEST_CASE("hostile recording files are refused, never replayed") {
     auto old = good;
     old[8] = 0;  // version 0 (the header checksum would also fail; the version is reported first)
     spit(bad, old);
-    CHECK_THROWS_WITH(rayprobe::read_recording(bad, info()), Catch::Contains("format version 0, this build reads version 3"));
+    CHECK_THROWS_WITH(rayprobe::read_recording(bad, info()), Catch::Contains("format version 0, this build reads version 4"));
     spit(bad, std::vector<unsigned char>{'h', 'e', 'l', 'l', 'o', ' ', 'w', 'o', 'r', 'l', 'd'});
     CHECK_THROWS_WITH(rayprobe::read_recording(bad, info()), Catch::Contains("not a rayprobe recording"));
     CHECK_THROWS_AS(rayprobe::read_recording(std::string(RAYPROBE_TEST_OUT) + "/no/such.rec", info()),

@@ -34,9 +34,8 @@ namespace rayprobe::rsa {
 /// The fingerprint of a query: its ray (quantised to float) and its kind.
 inline std::uint32_t query_fingerprint(const ray& r, query_kind kind) {
   return rayprobe::fingerprint()
-      .add(r.origin.x).add(r.origin.y).add(r.origin.z)
-      .add(r.dir.x).add(r.dir.y).add(r.dir.z)
-      .add(r.tmin).add(r.tmax)
+      .add(r.origin.x, r.origin.y).add(r.origin.z, r.dir.x).add(r.dir.y, r.dir.z)
+      .add(r.tmin, r.tmax)
       .add_int(static_cast<std::uint32_t>(kind))
       .value();
 }
@@ -174,41 +173,32 @@ class replay_shooter final : public shooter {
                  replay_timing timing = {}, bool return_recorded = false, std::uint32_t units = 0,
                  bool check = true)
       : scene_(std::move(scene)), rp_(rp), timing_(timing), recorded_(return_recorded), check_(check),
-        batch_(units) {
+        plain_(timing.how == replay_timing::kind::none && !return_recorded), batch_(units) {
     if (timing_.how == replay_timing::kind::per_call || timing_.how == replay_timing::kind::sampled)
       overhead_ = cycle_pair_ticks();
   }
 
   closest_hit closest(const ray& r, query_kind kind, const query_key& key) const override {
-    const std::int32_t id = check_ ? rp_.next(key, query_fingerprint(r, kind)) : rp_.next_unchecked(key);
-    if (id < 0) return {};
     closest_hit h;
+    const std::int32_t id = recorded_id(r, kind, key);
+    if (id < 0) return h;
     h.id = static_cast<std::uint32_t>(id);
-    if (timing_.how == replay_timing::kind::skip) {
-      const unsigned char* p = rp_.payload(key);
-      if (!p) RAYPROBE_THROW(usage_error("rayprobe.replay", "a replay without tests needs a recording with hit payloads"));
-      h.hit = detail::unpack_hit(p);
-      return h;
-    }
-    bool ok;
-    if (timing_.how == replay_timing::kind::none) {
-      ok = scene_->intersect(h.id, r, h.hit);
+    if (RAYPROBE_LIKELY(plain_)) {  // the replay that gives TR_MIN: nothing but the test
+      if (RAYPROBE_UNLIKELY(!scene_->intersect(h.id, r, h.hit))) lost(key, h.id);
     } else {
-      ok = timed(key, r, h.id, [&] { return scene_->intersect(h.id, r, h.hit); });
-    }
-    if (RAYPROBE_UNLIKELY(!ok) && !recorded_) lost(key, h.id);
-    if (recorded_) {
-      const unsigned char* p = rp_.payload(key);
-      if (!p) RAYPROBE_THROW(usage_error("rayprobe.replay", "return_recorded needs a recording with hit payloads"));
-      h.hit = detail::unpack_hit(p);
+      closest_other(r, key, h);
     }
     return h;
   }
 
   std::uint32_t occluded(const ray& r, query_kind kind, const query_key& key) const override {
-    const std::int32_t id = check_ ? rp_.next(key, query_fingerprint(r, kind)) : rp_.next_unchecked(key);
+    const std::int32_t id = recorded_id(r, kind, key);
     if (id < 0) return no_object;
     const auto oid = static_cast<std::uint32_t>(id);
+    if (RAYPROBE_LIKELY(plain_)) {
+      if (RAYPROBE_UNLIKELY(!scene_->occludes(oid, r))) lost(key, oid);
+      return oid;
+    }
     if (timing_.how == replay_timing::kind::skip) return oid;
     bool ok;
     if (timing_.how == replay_timing::kind::none) ok = scene_->occludes(oid, r);
@@ -266,6 +256,31 @@ class replay_shooter final : public shooter {
 
  private:
   using item = kept_test;
+
+  std::int32_t recorded_id(const ray& r, query_kind kind, const query_key& key) const {
+    return check_ ? rp_.next(key, query_fingerprint(r, kind)) : rp_.next_unchecked(key);
+  }
+  // A closest-hit replay with a timer, without a test, or returning the recorded hit.
+  void closest_other(const ray& r, const query_key& key, closest_hit& h) const {
+    if (timing_.how == replay_timing::kind::skip) {
+      const unsigned char* p = rp_.payload(key);
+      if (!p) RAYPROBE_THROW(usage_error("rayprobe.replay", "a replay without tests needs a recording with hit payloads"));
+      h.hit = detail::unpack_hit(p);
+      return;
+    }
+    bool ok;
+    if (timing_.how == replay_timing::kind::none) {
+      ok = scene_->intersect(h.id, r, h.hit);
+    } else {
+      ok = timed(key, r, h.id, [&] { return scene_->intersect(h.id, r, h.hit); });
+    }
+    if (RAYPROBE_UNLIKELY(!ok) && !recorded_) lost(key, h.id);
+    if (recorded_) {
+      const unsigned char* p = rp_.payload(key);
+      if (!p) RAYPROBE_THROW(usage_error("rayprobe.replay", "return_recorded needs a recording with hit payloads"));
+      h.hit = detail::unpack_hit(p);
+    }
+  }
 
   template <class Test>
   bool timed(const query_key& key, const ray& r, std::uint32_t id, Test&& test, bool any = false) const {
@@ -328,7 +343,7 @@ class replay_shooter final : public shooter {
     }
     return best;
   }
-  [[noreturn]] void lost(const query_key& key, std::uint32_t id) const {
+  [[noreturn]] RAYPROBE_COLD void lost(const query_key& key, std::uint32_t id) const {
     RAYPROBE_THROW(divergence_error("rayprobe.replay",
                                     "unit " + std::to_string(key.unit) + ", query " + std::to_string(key.index) +
                                         ": the recorded object " + std::to_string(id) +
@@ -340,6 +355,7 @@ class replay_shooter final : public shooter {
   replay_timing timing_;
   bool recorded_;
   bool check_;
+  bool plain_;  ///< no timer, a test, the test's own hit: the replay that gives TR_MIN
   double overhead_ = 0;
   counts base_ = rayprobe::totals();
   mutable std::atomic<std::uint64_t> calls_{0};
