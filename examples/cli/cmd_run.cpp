@@ -17,6 +17,7 @@
 #include <vector>
 
 #include <rayprobe/compare.hpp>
+#include <rayprobe/consistency.hpp>
 #include <rayprobe/detail/grid.hpp>
 #include <rayprobe/detail/machine.hpp>
 #include <rayprobe/performance_model.hpp>
@@ -297,23 +298,14 @@ int run_run(const std::vector<std::string>& argv) {
     }
     if (!first_counts && !inexact_rows.empty()) invariants.emplace_back(s.name, inexact_rows.front().second);
     // YAPP must agree between RSAs on one scene (TAPP and TMIN_RSA do not depend on the RSA).
-    double lo = 0, hi = 0;
-    bool any = false;
-    for (std::size_t i : rows_here)
-      if (all.rows[i].YAPP.has_value()) {
-        const double v = all.rows[i].YAPP.value();
-        lo = any ? std::min(lo, v) : v;
-        hi = any ? std::max(hi, v) : v;
-        any = true;
-      }
-    if (any && rows_here.size() > 1 && lo > 0 && hi / lo - 1 > 0.05) {
-      char buf[160];
-      std::snprintf(buf, sizeof buf, "YAPP differs by %.1f%% between the RSAs on this scene (target: within 5%%)",
-                    (hi / lo - 1) * 100);
-      for (std::size_t i : rows_here) all.rows[i].YAPP.with_flag(buf);
+    std::vector<const figure*> yapps;
+    for (std::size_t i : rows_here) yapps.push_back(&all.rows[i].YAPP);
+    const std::string flag = yapp_disagreement(yapps);
+    if (!flag.empty()) {
+      for (std::size_t i : rows_here) all.rows[i].YAPP.with_flag(flag);
       for (auto& [spec, t] : by_rsa)
         for (auto& row : t.rows)
-          if (row.scene == s.name) row.YAPP.with_flag(buf);
+          if (row.scene == s.name) row.YAPP.with_flag(flag);
     }
   }
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

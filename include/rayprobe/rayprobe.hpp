@@ -7,6 +7,7 @@
 #include "clock.hpp"
 #include "compare.hpp"
 #include "config.hpp"
+#include "consistency.hpp"
 #include "counters.hpp"
 #include "decorators.hpp"
 #include "error.hpp"

@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 #include <rayprobe/compare.hpp>
+#include <rayprobe/consistency.hpp>
 #include <rayprobe/minimum_test_output.hpp>
 #include <rayprobe/report.hpp>
 
@@ -265,4 +266,26 @@ TEST_CASE("output format names") {
   CHECK(rayprobe::parse_output_format("latex") == output_format::latex);
   CHECK_THROWS_WITH(rayprobe::parse_output_format("xml"),
                     "[rayprobe.report] unknown output format 'xml' (expected text, markdown, csv, json or latex)");
+}
+
+TEST_CASE("YAPP of RSAs on one scene: agreement, disagreement beyond the repeats' spread, and a run too noisy to check") {
+  using rayprobe::figure;
+  using rayprobe::yapp_disagreement;
+  const figure a = figure::of_samples({2.00, 2.02, 2.04});
+  const figure close = figure::of_samples({2.05, 2.07, 2.09});   // median 2.5% above a's
+  const figure apart = figure::of_samples({2.30, 2.32, 2.35});   // 14.9% above, ranges disjoint
+  const figure noisy = figure::of_samples({1.90, 2.40, 2.60});   // 18.8% above, range overlaps a's
+  CHECK(yapp_disagreement({&a, &close}).empty());
+  CHECK(yapp_disagreement({&a}).empty());
+  const std::string beyond = yapp_disagreement({&a, &close, &apart});
+  CHECK(beyond.find("differs by 14.9%") != std::string::npos);
+  CHECK(beyond.find("beyond the spread") != std::string::npos);
+  const std::string within = yapp_disagreement({&noisy, &a});
+  CHECK(within.find("differs by 18.8%") != std::string::npos);
+  CHECK(within.find("too noisy to check") != std::string::npos);
+  const figure one = figure::of(2.02), other = figure::of(2.40);
+  CHECK(yapp_disagreement({&one, &other}).find("no spread to judge by") != std::string::npos);
+  const figure none = figure::undefined("no query hits an object");
+  CHECK(yapp_disagreement({&none, &a}).empty());
+  CHECK(yapp_disagreement({&a, &close}, 0.01).find("beyond the spread of the repeats (target: within 1%)") != std::string::npos);
 }
