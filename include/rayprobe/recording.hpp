@@ -84,6 +84,22 @@ struct record {
 };
 static_assert(sizeof(record) == 8, "a record is 8 bytes");
 
+namespace detail {
+/// A copy of r made in a register: its two halves are read as they were written and joined, so
+/// the 8-byte store does not wait on a load that two 4-byte stores just before cannot forward
+/// (the record a caller has just built on its stack).
+inline record repacked(const record& r) {
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+  const std::uint64_t bits = static_cast<std::uint32_t>(r.id) | std::uint64_t{r.fingerprint} << 32;
+  record out;
+  std::memcpy(&out, &bits, sizeof out);
+  return out;
+#else
+  return r;
+#endif
+}
+}  // namespace detail
+
 /// What a recording belongs to: a replay of another scene or TP is refused.
 struct recording_info {
   std::string scene;                ///< e.g. "balls:4"
@@ -114,7 +130,7 @@ class recording {
     if (RAYPROBE_UNLIKELY(k.unit >= unit_count_)) bad_unit(k);
     unit_data& u = units_[k.unit];
     if (RAYPROBE_UNLIKELY(k.index != u.records.size())) bad_index(k, u.records.size());
-    u.records.push_back(r);
+    u.records.push_back(detail::repacked(r));
     if (info_.payload_bytes) {
       const auto* p = static_cast<const unsigned char*>(payload);
       if (RAYPROBE_UNLIKELY(!p)) no_payload();
