@@ -11,13 +11,15 @@
 //                       excess over the bare tests is the shooter interface's (the call and the
 //                       answer), which every RSA's run pays alike;
 //   bytes per query     of the recording in memory and of its file.
-// Each figure is the fastest of three runs in the thread's CPU time; the variants are timed in
+// Each figure is the fastest of --passes runs in the thread's CPU time; the variants are timed in
 // turns, --repeats times, and the table gives medians of the per-repeat ratios, with their min
 // and max.
 //
-//   bench_replay [--rsa SPEC] [--res N] [--repeats K] [scene[:size] ...]
+//   bench_replay [--rsa SPEC] [--res N] [--repeats K] [--passes P] [scene[:size] ...]
 //
-// Defaults: --rsa kdtree, --res 256, --repeats 7, the ten SPD scenes at the paper's sizes.
+// Defaults: --rsa kdtree, --res 256, --repeats 7, --passes 3 (runs per figure), the ten SPD
+// scenes at the paper's sizes. scripts/replay-instructions.sh counts the same costs in
+// instructions under callgrind (one repeat, one pass), which a busy machine does not disturb.
 
 #include <algorithm>
 #include <cstdio>
@@ -95,7 +97,7 @@ stat summary(std::vector<double> v) {
 }
 
 int usage(const char* why) {
-  std::fprintf(stderr, "bench_replay: %s\nusage: bench_replay [--rsa SPEC] [--res N] [--repeats K] [scene[:size] ...]\n", why);
+  std::fprintf(stderr, "bench_replay: %s\nusage: bench_replay [--rsa SPEC] [--res N] [--repeats K] [--passes P] [scene[:size] ...]\n", why);
   return 2;
 }
 
@@ -103,7 +105,7 @@ int usage(const char* why) {
 
 int main(int argc, char** argv) {
   std::string rsa_spec = "kdtree";
-  int res = 256, repeats = 7;
+  int res = 256, repeats = 7, passes = 3;
   std::vector<std::string> names;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -114,18 +116,20 @@ int main(int argc, char** argv) {
     if (a == "--rsa") rsa_spec = value();
     else if (a == "--res") res = std::atoi(value().c_str());
     else if (a == "--repeats") repeats = std::atoi(value().c_str());
+    else if (a == "--passes") passes = std::atoi(value().c_str());
     else if (a == "--help" || a == "-h") return usage("the ideal RSA's recording and replay costs"), 0;
     else if (!a.empty() && a[0] == '-') return usage(("unknown option " + a).c_str());
     else names.push_back(a);
   }
   if (res < 8 || res > 4096) return usage("--res must be in 8..4096");
   if (repeats < 1 || repeats > 100) return usage("--repeats must be in 1..100");
+  if (passes < 1 || passes > 100) return usage("--passes must be in 1..100");
   if (names.empty())
     for (const auto& e : rayprobe::scene::spd::catalogue()) names.push_back(std::string(e.name) + ":" + std::to_string(e.paper_size));
 
   try {
-    std::printf("Ideal RSA costs: %s, SPD procedure at %dx%d, one thread, CPU time, fastest of 3 runs, medians of %d repeats in turns [min, max]\n",
-                rsa_spec.c_str(), res, res, repeats);
+    std::printf("Ideal RSA costs: %s, SPD procedure at %dx%d, one thread, CPU time, fastest of %d runs, medians of %d repeats in turns [min, max]\n",
+                rsa_spec.c_str(), res, res, passes, repeats);
     std::printf("%-12s %9s %10s %24s %7s %24s %7s %24s %7s %8s\n", "scene", "queries", "TR [ms]", "recording overhead",
                 "[ns/q]", "replayer overhead", "[ns/q]", "interface (any RSA)", "B/q mem", "B/q file");
     std::vector<double> all_rec, all_loop, all_iface;
@@ -158,7 +162,6 @@ int main(int argc, char** argv) {
 
       // Each figure of a repeat is the fastest of `passes` runs in this thread's CPU time (a
       // preemption of the shared machine is nobody's cost); the loops' order turns with the repeat.
-      const int passes = 3;
       auto fastest = [&](auto&& run) {
         double best = 0;
         for (int i = 0; i < passes; ++i) {

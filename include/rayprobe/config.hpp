@@ -15,11 +15,13 @@
 #if defined(__GNUC__) || defined(__clang__)
 #define RAYPROBE_ALWAYS_INLINE inline __attribute__((always_inline))
 #define RAYPROBE_COLD __attribute__((noinline, cold))
+#define RAYPROBE_NOINLINE __attribute__((noinline))
 #define RAYPROBE_LIKELY(x) __builtin_expect(!!(x), 1)
 #define RAYPROBE_UNLIKELY(x) __builtin_expect(!!(x), 0)
 #else
 #define RAYPROBE_ALWAYS_INLINE inline
 #define RAYPROBE_COLD
+#define RAYPROBE_NOINLINE
 #define RAYPROBE_LIKELY(x) (x)
 #define RAYPROBE_UNLIKELY(x) (x)
 #endif

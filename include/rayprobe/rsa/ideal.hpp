@@ -257,8 +257,14 @@ class replay_shooter final : public shooter {
  private:
   using item = kept_test;
 
+  // The recorded id; the checked replay (untimed) hashes the query out of line, so the timed
+  // replays' path keeps few registers.
   std::int32_t recorded_id(const ray& r, query_kind kind, const query_key& key) const {
-    return check_ ? rp_.next(key, query_fingerprint(r, kind)) : rp_.next_unchecked(key);
+    if (RAYPROBE_UNLIKELY(check_)) return checked_id(r, kind, key);
+    return rp_.next_unchecked(key);
+  }
+  RAYPROBE_NOINLINE std::int32_t checked_id(const ray& r, query_kind kind, const query_key& key) const {
+    return rp_.next(key, query_fingerprint(r, kind));
   }
   // A closest-hit replay with a timer, without a test, or returning the recorded hit.
   void closest_other(const ray& r, const query_key& key, closest_hit& h) const {
