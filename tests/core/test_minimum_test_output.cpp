@@ -287,5 +287,9 @@ TEST_CASE("YAPP of RSAs on one scene: agreement, disagreement beyond the repeats
   CHECK(yapp_disagreement({&one, &other}).find("no spread to judge by") != std::string::npos);
   const figure none = figure::undefined("no query hits an object");
   CHECK(yapp_disagreement({&none, &a}).empty());
-  CHECK(yapp_disagreement({&a, &close}, 0.01).find("beyond the spread of the repeats (target: within 1%)") != std::string::npos);
+  const std::string strict = yapp_disagreement({&a, &close}, 0.01);
+  CHECK(strict.find("differs by 2.5%") != std::string::npos);
+  CHECK(strict.find("beyond the spread of the repeats (a difference between the RSAs' replays, or the machine's speed drifting") !=
+        std::string::npos);
+  CHECK(strict.find("(target: within 1%)") != std::string::npos);
 }
