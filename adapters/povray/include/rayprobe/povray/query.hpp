@@ -101,7 +101,7 @@ class query_scope {
     RAYPROBE_QUERY_BEGIN(kind_);
     if (s.mode() == run_mode::record || s.mode() == run_mode::replay) {
       fingerprint f;
-      f.add(o[0]).add(o[1]).add(o[2]).add(d[0]).add(d[1]).add(d[2]);
+      f.add(o[0], o[1]).add(o[2], d[0]).add(d[1], d[2]);  // pairs: one conversion each
       f.add_int(static_cast<std::uint32_t>(kind_)).add_int(depth);
       fp_ = f.value();
       keyed_ = s.next_key(key_);
