@@ -193,8 +193,8 @@ int main(int argc, char** argv) {
       };
       // The oracle and the ideal RSA are asked through the shooter interface, as the TP asks
       // (a call the compiler cannot resolve or inline).
-      auto ask_all = [&](const shooter& s) {
-        const shooter* volatile opaque = &s;
+      auto ask_all = [&](const shooter& asked) {
+        const shooter* volatile opaque = &asked;
         const shooter& via = *opaque;
         const std::uint64_t t0 = cpu_now();
         for (const query& q : qs) {

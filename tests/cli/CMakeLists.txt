@@ -153,3 +153,21 @@ rayprobe_cli_test(compare_needs_choice EXIT 2 ARGS compare ${cli_out}/run.json $
   STDERR "holds 2 RSAs.*choose one with --a" REQUIRES cli_run_json)
 rayprobe_cli_test(compare_not_json EXIT 1 ARGS compare ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt ${cli_out}/run.json
   STDERR "\\[rayprobe.cli\\].*not valid JSON" REQUIRES cli_run_json)
+rayprobe_cli_test(run_occluder_found EXIT 0
+  ARGS run --scenes tetra:1 --rsa bvh,kdtree --repeats 1 --resolution 16 --occluder found
+  STDOUT "shadow replays: the occluder the RSA met first")
+rayprobe_cli_test(run_occluder_bad EXIT 2 ARGS run --scenes tetra:1 --occluder any STDERR "--occluder must be nearest or found")
+
+# The ideal RSA's cost programs run to the end (their figures are for a quiet machine; here only
+# that they run, and that with the nearest occluder every RSA records the same answers).
+if(TARGET bench_replay)
+  add_test(NAME cli/bench_replay_runs COMMAND bench_replay --repeats 1 --passes 1 --res 16 tetra:1 balls:1)
+  set_tests_properties(cli/bench_replay_runs PROPERTIES
+    PASS_REGULAR_EXPRESSION "balls:1 [^\n]* 8\\.00 [^\n]*\nmedian over scenes: recording overhead")
+endif()
+if(TARGET replay_answers)
+  add_test(NAME cli/replay_answers_nearest COMMAND replay_answers --occluder nearest --res 32 gears:1 rings:1)
+  set_tests_properties(cli/replay_answers_nearest PROPERTIES
+    PASS_REGULAR_EXPRESSION "occluder nearest.*rings:1 +bvh +closest: +[1-9][0-9]* hits, +0 differ; any-hit: +[1-9][0-9]* occluded, +0 differ"
+    FAIL_REGULAR_EXPRESSION " [1-9][0-9]* differ")
+endif()
