@@ -229,11 +229,11 @@ int main(int argc, char** argv) {
         rec_ns.push_back((recorded - plain) / static_cast<double>(qs.size()) * 1e9);
 
         // The replay loop against the bare single tests, and the oracle between them, in turns.
+        const std::function<double()> variants[3] = {run_bare, run_oracle, run_replay};
         double t[3];
         for (int j = 0; j < 3; ++j) {
           const int which = (j + k) % 3;
-          t[which] = fastest(which == 0 ? std::function<double()>(run_bare)
-                                        : which == 1 ? std::function<double()>(run_oracle) : std::function<double()>(run_replay));
+          t[which] = fastest(variants[which]);
         }
         const double bare = t[0], known = t[1], loop = t[2];
         loop_ratio.push_back((loop - known) / bare);

@@ -45,7 +45,7 @@ inline constexpr std::int32_t no_id = -1;
 class fingerprint {
  public:
   /// Adds a number, quantised to float.
-  fingerprint& add(double v) { return add_bits(static_cast<std::uint32_t>(detail::float_bits(v))); }
+  fingerprint& add(double v) { return add_bits(detail::float_bits(v)); }
   /// Adds two numbers, quantised to float: the same as add(a).add(b), in one conversion.
   fingerprint& add(double a, double b) {
     const std::uint64_t w = detail::float_pair_bits(a, b);
@@ -113,7 +113,7 @@ struct recording_info {
 class recording {
  public:
   recording(recording_info info, std::uint32_t units)
-      : info_(std::move(info)), units_(units), unit_count_(units) {}
+      : info_(std::move(info)), units_(units) {}
 
   const recording_info& info() const { return info_; }
   /// Number of work units.
@@ -127,7 +127,7 @@ class recording {
 
   /// Appends the record of query k; k.index must be the unit's next index.
   void append(const query_key& k, const record& r, const void* payload = nullptr) {
-    if (RAYPROBE_UNLIKELY(k.unit >= unit_count_)) bad_unit(k);
+    if (RAYPROBE_UNLIKELY(k.unit >= units_.size())) bad_unit(k);
     unit_data& u = units_[k.unit];
     if (RAYPROBE_UNLIKELY(k.index != u.records.size())) bad_index(k, u.records.size());
     u.records.push_back(detail::repacked(r));
@@ -170,7 +170,6 @@ class recording {
   }
   recording_info info_;
   std::vector<unit_data> units_;
-  std::uint32_t unit_count_;
 };
 
 /// Whether a replay stops at the first mismatch (strict) or counts mismatches and goes on with
@@ -284,7 +283,7 @@ class replayer {
   // The record of query k: one bounds test of the unit and one of the index (the unit's next,
   // inside the unit) on the way of every query; loading and errors out of line.
   const record& at(const query_key& k) {
-    if (RAYPROBE_UNLIKELY(k.unit >= unit_count_)) out_of_order(k);
+    if (RAYPROBE_UNLIKELY(k.unit >= view_.size())) out_of_order(k);
     unit_view& v = view_[k.unit];
     if (RAYPROBE_UNLIKELY(k.index != v.next || k.index >= v.ready)) return at_slow(k);
     v.next = k.index + 1;
@@ -358,7 +357,6 @@ class replayer {
   replay_mode mode_;
   unit_source* source_ = nullptr;
   std::vector<unit_view> view_;
-  std::uint32_t unit_count_ = static_cast<std::uint32_t>(view_.size());
   std::vector<unit_buffer> loaded_;
   mutable std::mutex load_mutex_;
   double load_seconds_ = 0;

@@ -45,7 +45,7 @@ inline std::uint32_t crc32(const void* data, std::size_t n, std::uint32_t crc = 
 
 /// The bits of v as a float, with -0 as +0 (adding +0 turns -0 into +0 and leaves every other
 /// value as it is).
-inline std::uint64_t float_bits(double v) {
+inline std::uint32_t float_bits(double v) {
   const float f = static_cast<float>(v) + 0.0f;
   std::uint32_t bits;
   std::memcpy(&bits, &f, sizeof bits);
@@ -54,7 +54,7 @@ inline std::uint64_t float_bits(double v) {
 
 /// float_bits(a) | float_bits(b) << 32, portably.
 inline std::uint64_t float_pair_bits_portable(double a, double b) {
-  return float_bits(a) | float_bits(b) << 32;
+  return float_bits(a) | std::uint64_t{float_bits(b)} << 32;
 }
 
 /// float_bits(a) | float_bits(b) << 32, in one conversion of the pair where SSE2 has it (the

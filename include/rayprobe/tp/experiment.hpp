@@ -342,7 +342,7 @@ inline experiment_result run_spd_experiment(const scene::scene& s,
     out.row.notes.push_back(std::to_string(unconfirmed) +
                             " occluded shadow ray(s) with no nearest object found: their replays test the occluder the RSA met");
   if (!st.nearest_occluder)
-    out.row.notes.push_back("shadow replays test the occluder the RSA met first: TMIN_RSA may differ between RSAs");
+    out.row.notes.push_back("shadow replays test " + occluder_text(false));
   if (recorded_hits)
     out.row.notes.push_back("replay returns the recorded hits (the RSA's tests round differently from the exact ones)");
   if (file)
