@@ -33,6 +33,21 @@ struct query_key {
 /// The id recorded for a query that found no object.
 inline constexpr std::int32_t no_id = -1;
 
+namespace detail {
+/// The constants of a fingerprint's word n.
+constexpr std::uint32_t fingerprint_key(std::uint32_t n) { return n * 0x9E3779B1u + 0x7F4A7C15u; }
+constexpr std::uint32_t fingerprint_multiplier(std::uint32_t n) { return 0x85EBCA77u + n * 0x27D4EB2Eu; }  // odd
+struct fingerprint_constants8 {
+  std::uint32_t k[8], m[8];
+};
+/// Those of words 0..7.
+inline constexpr fingerprint_constants8 fingerprint_first8{
+    {fingerprint_key(0), fingerprint_key(1), fingerprint_key(2), fingerprint_key(3), fingerprint_key(4),
+     fingerprint_key(5), fingerprint_key(6), fingerprint_key(7)},
+    {fingerprint_multiplier(0), fingerprint_multiplier(1), fingerprint_multiplier(2), fingerprint_multiplier(3),
+     fingerprint_multiplier(4), fingerprint_multiplier(5), fingerprint_multiplier(6), fingerprint_multiplier(7)}};
+}  // namespace detail
+
 /// A compact fingerprint of a query, from its ray (quantised to float) and, e.g., its ray-tree
 /// depth: replay compares it to detect a run that no longer issues the recorded queries.
 ///
@@ -52,6 +67,17 @@ class fingerprint {
     add_bits(static_cast<std::uint32_t>(w));
     return add_bits(static_cast<std::uint32_t>(w >> 32));
   }
+  /// Adds eight numbers, quantised to float: the same as add(v[0]) ... add(v[7]), as the first
+  /// words in four conversions and four vector multiplies.
+  fingerprint& add8(const double (&v)[8]) {
+    if (n_ != 0) {
+      for (double x : v) add(x);
+      return *this;
+    }
+    h_ += detail::float_terms8(v, detail::fingerprint_first8.k, detail::fingerprint_first8.m);
+    n_ = 8;
+    return *this;
+  }
   /// Adds an integer (a depth, a kind).
   fingerprint& add_int(std::uint32_t v) { return add_bits(v ^ 0x9E3779B9u); }
   /// The 32-bit value.
@@ -67,9 +93,7 @@ class fingerprint {
 
  private:
   fingerprint& add_bits(std::uint32_t bits) {
-    const std::uint32_t k = n_ * 0x9E3779B1u + 0x7F4A7C15u;
-    const std::uint32_t m = 0x85EBCA77u + n_ * 0x27D4EB2Eu;  // odd
-    h_ += (bits ^ k) * m;
+    h_ += (bits ^ detail::fingerprint_key(n_)) * detail::fingerprint_multiplier(n_);
     ++n_;
     return *this;
   }

@@ -71,6 +71,20 @@ TEST_CASE("fingerprints: float quantisation, signed zero, order") {
       CHECK(fingerprint().add(a, b).add_int(1).value() == fingerprint().add(a).add(b).add_int(1).value());
     }
   CHECK(rayprobe::detail::float_pair_bits(-0.0, 0.0) == 0);
+  // Eight at once: the same value as one by one, from the first word and from a later one.
+  for (std::size_t i = 0; i < std::size(values); ++i) {
+    double eight[8];
+    for (std::size_t j = 0; j < 8; ++j) eight[j] = values[(i + 3 * j) % std::size(values)];
+    CAPTURE(i);
+    fingerprint one;
+    for (double x : eight) one.add(x);
+    CHECK(fingerprint().add8(eight).add_int(2).value() == one.add_int(2).value());
+    fingerprint later, later_one;
+    later.add_int(5).add8(eight);
+    later_one.add_int(5);
+    for (double x : eight) later_one.add(x);
+    CHECK(later.value() == later_one.value());
+  }
 }
 
 TEST_CASE("fingerprints: a query changed in any one value always changes its fingerprint") {

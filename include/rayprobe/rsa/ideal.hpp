@@ -33,11 +33,8 @@ namespace rayprobe::rsa {
 
 /// The fingerprint of a query: its ray (quantised to float) and its kind.
 inline std::uint32_t query_fingerprint(const ray& r, query_kind kind) {
-  return rayprobe::fingerprint()
-      .add(r.origin.x, r.origin.y).add(r.origin.z, r.dir.x).add(r.dir.y, r.dir.z)
-      .add(r.tmin, r.tmax)
-      .add_int(static_cast<std::uint32_t>(kind))
-      .value();
+  const double v[8] = {r.origin.x, r.origin.y, r.origin.z, r.dir.x, r.dir.y, r.dir.z, r.tmin, r.tmax};
+  return rayprobe::fingerprint().add8(v).add_int(static_cast<std::uint32_t>(kind)).value();
 }
 
 /// Bytes of the hit payload a recording keeps per query when the replay must return the recorded
