@@ -105,12 +105,13 @@ void print_fit(const cost_fit& f, std::ostream& out) {
 int run_run(const std::vector<std::string>& argv) {
   std::string scenes = paper_scene_list(), rsas = "grid,kdtree,bvh", estimator = "batch", tit = "per-call";
   std::string json, csv, markdown, latex, image_dir, format = "text", recordings, compare_pair, clock = "wall";
-  std::string occluder = "nearest";
+  std::string occluder = "nearest", summary = "median";
   int threads = 1, repeats = 5, resolution = 0;
   double max_cv = 0.05;
   arg_parser args(
       "rayprobe run [--scenes LIST] [--rsa LIST] [--threads N] [--repeats K] [--resolution R]\n"
-      "             [--estimator E] [--tit-estimator E] [--occluder nearest|found] [--json FILE] [--csv FILE] [--markdown FILE] [--latex FILE]\n"
+      "             [--estimator E] [--tit-estimator E] [--occluder nearest|found] [--summary median|fastest]\n"
+      "             [--json FILE] [--csv FILE] [--markdown FILE] [--latex FILE]\n"
       "             [--clock wall|thread-cpu] [--image DIR] [--recordings DIR] [--compare A/B] [--format text|markdown|csv|json|latex]",
       "Measures RSAs on scenes by the method of Havran & Purgathofer: for each scene and RSA, the\n"
       "build (TB), a counted run that records the ideal RSA, then K timed runs (TR) interleaved\n"
@@ -135,6 +136,7 @@ int run_run(const std::vector<std::string>& argv) {
       .option("estimator", 'e', "E", "TMIN_RSA estimator: batch (default), per-call, sampled:K or difference", &estimator)
       .option("tit-estimator", 0, "E", "T_IT estimator: per-call (default) or cost-model", &tit)
       .option("occluder", 0, "O", "shadow replays test the nearest object on the ray (default: the same for every RSA) or the occluder the RSA found", &occluder)
+      .option("summary", 0, "S", "each time figure's value: the median of its repeats (default) or the fastest repeat", &summary)
       .option("clock", 0, "C", "TR and TR_MIN by the wall clock (default) or thread-cpu (one thread only)", &clock)
       .option("max-cv", 0, "CV", "flag time figures whose spread over repeats exceeds CV (default 0.05)", &max_cv)
       .option("json", 0, "FILE", "write every row as JSON", &json)
@@ -154,6 +156,7 @@ int run_run(const std::vector<std::string>& argv) {
   if (resolution < 0 || resolution > 16384) throw command_line_error("--resolution must be in 1..16384", args.usage());
   if (!(max_cv > 0)) throw command_line_error("--max-cv must be positive", args.usage());
   if (occluder != "nearest" && occluder != "found") throw command_line_error("--occluder must be nearest or found", args.usage());
+  if (summary != "median" && summary != "fastest") throw command_line_error("--summary must be median or fastest", args.usage());
   if (clock != "wall" && clock != "thread-cpu") throw command_line_error("--clock must be wall or thread-cpu", args.usage());
   if (clock == "thread-cpu" && threads != 1)
     throw command_line_error("--clock thread-cpu times runs of one thread: use --threads 1", args.usage());
@@ -187,12 +190,16 @@ int run_run(const std::vector<std::string>& argv) {
   st.t_it_estimator = tit;
   st.nearest_occluder = occluder == "nearest";
   st.max_cv = max_cv;
+  st.summary = summary == "fastest" ? repeat_summary::fastest : repeat_summary::median;
   st.clock = clock;
 
   std::vector<std::pair<std::string, std::string>> settings = {
       {"testing procedure", "SPD ray tracer (METHOD.md §6): corner rays, depth 5, Whitted shading"},
       {"threads", std::to_string(threads == 0 ? std::thread::hardware_concurrency() : static_cast<unsigned>(threads))},
-      {"repeats", std::to_string(repeats) + " timed runs and " + std::to_string(repeats) + " replays (medians)"},
+      {"repeats", std::to_string(repeats) + " timed runs and " + std::to_string(repeats) + " replays; " +
+                      (st.summary == repeat_summary::fastest
+                           ? "each time its fastest repeat, TAPP and the ratios from those"
+                           : "each figure the median of its repeats")},
       {"TR, TB", clock == "wall" ? "wall clock (steady_clock) around the run / the build"
                                  : "the run's thread CPU time / wall clock around the build"},
       {"TMIN_RSA", estimator + " (see README: the estimators)"},

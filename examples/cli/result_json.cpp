@@ -25,6 +25,7 @@ figure read_figure(const nlohmann::json& row, const std::string& key) {
   if (row.contains(key + "_spread")) {
     const auto& s = row.at(key + "_spread");
     f.with_spread(spread{s.value("min", 0.0), s.value("max", 0.0), s.value("cv", 0.0), s.value("repeats", 0)});
+    if (s.contains("samples")) f.with_samples(s.at("samples").get<std::vector<double>>());
   }
   if (row.contains(key + "_flag")) f.with_flag(row.at(key + "_flag").get<std::string>());
   return f;

@@ -19,6 +19,15 @@ enum class figure_state : unsigned char {
   not_observable  ///< the RSA does not expose what the figure needs (a black box's NG)
 };
 
+/// Which value summarises a time figure's repeats: their median, or the fastest repeat (on a
+/// shared machine, interference only ever adds time, so the fastest repeat is the one least
+/// disturbed). Figures derived from times (TAPP, YAPP, YRUN, YRAT) are, for `median`, the median
+/// of their per-repeat values, and for `fastest`, computed from the fastest repeat of each time.
+enum class repeat_summary : unsigned char { median, fastest };
+
+/// The summary's name: "median" or "fastest".
+inline const char* name(repeat_summary s) { return s == repeat_summary::fastest ? "fastest" : "median"; }
+
 /// Spread of a figure over repeated runs.
 struct spread {
   double min = 0;     ///< smallest repeat
@@ -55,22 +64,33 @@ class figure {
   /// The median of repeated samples, with their spread.
   static figure of_samples(const std::vector<double>& samples, std::string estimator = {}) {
     if (samples.empty()) return undefined("no samples");
-    std::vector<double> s = samples;
-    std::sort(s.begin(), s.end());
-    const std::size_t n = s.size();
-    const double med = n % 2 ? s[n / 2] : 0.5 * (s[n / 2 - 1] + s[n / 2]);
-    figure f = of(med);
+    return summarised(median_of(samples), samples, std::move(estimator));
+  }
+  /// A value summarising repeated samples (their median, their fastest, or one computed from
+  /// other figures' summaries), with the samples' spread; the samples are kept in repeat order.
+  static figure summarised(double value, const std::vector<double>& samples, std::string estimator = {}) {
+    if (samples.empty()) return undefined("no samples");
+    figure f = of(value);
+    const std::size_t n = samples.size();
     double mean = 0;
-    for (double x : s) mean += x;
+    for (double x : samples) mean += x;
     mean /= static_cast<double>(n);
     double var = 0;
-    for (double x : s) var += (x - mean) * (x - mean);
+    for (double x : samples) var += (x - mean) * (x - mean);
     var = n > 1 ? var / static_cast<double>(n - 1) : 0.0;
-    f.spread_ = spread{s.front(), s.back(), mean != 0 ? std::sqrt(var) / std::fabs(mean) : 0.0,
-                       static_cast<int>(n)};
+    const auto [lo, hi] = std::minmax_element(samples.begin(), samples.end());
+    f.spread_ = spread{*lo, *hi, mean != 0 ? std::sqrt(var) / std::fabs(mean) : 0.0, static_cast<int>(n)};
     f.has_spread_ = true;
+    f.samples_ = samples;
     f.estimator_ = std::move(estimator);
     return f;
+  }
+  /// The median of samples (NaN for none).
+  static double median_of(std::vector<double> s) {
+    if (s.empty()) return std::nan("");
+    std::sort(s.begin(), s.end());
+    const std::size_t n = s.size();
+    return n % 2 ? s[n / 2] : 0.5 * (s[n / 2 - 1] + s[n / 2]);
   }
 
   figure_state state() const { return state_; }
@@ -95,6 +115,12 @@ class figure {
     has_spread_ = true;
     return *this;
   }
+  /// The repeats' samples in repeat order (empty when not kept, e.g. read from an older file).
+  const std::vector<double>& samples() const { return samples_; }
+  figure& with_samples(std::vector<double> s) {
+    samples_ = std::move(s);
+    return *this;
+  }
 
   /// Whether the figure is flagged as too uncertain (or otherwise suspect), and why.
   bool flagged() const { return !flag_.empty(); }
@@ -112,6 +138,7 @@ class figure {
   std::string estimator_;
   rayprobe::spread spread_{};
   bool has_spread_ = false;
+  std::vector<double> samples_;
   std::string flag_;
 };
 

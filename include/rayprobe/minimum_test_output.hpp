@@ -3,7 +3,9 @@
 /// The result model: one row of the minimum test output (N, NRAYS, rSI, the 13 figures, TMIN_RSA
 /// and TAPP) and its computation from what a run observed (METHOD.md §2).
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -95,6 +97,8 @@ struct observations {
 
   /// A time figure whose coefficient of variation over repeats exceeds this is flagged.
   double max_cv = 0.05;
+  /// The value that summarises the repeats.
+  repeat_summary summary = repeat_summary::median;
 
   std::map<std::string, std::uint64_t> events;
   std::vector<std::string> notes;
@@ -135,10 +139,28 @@ inline void flag_spread(figure& f, double max_cv) {
   }
 }
 
+/// The fastest of samples (NaN for none).
+inline double fastest_of(const std::vector<double>& v) {
+  return v.empty() ? std::nan("") : *std::min_element(v.begin(), v.end());
+}
+
+/// A time figure from its repeats, summarised by sm, flagged when their spread exceeds max_cv.
 inline figure time_figure(const std::vector<double>& samples, const std::string& estimator,
-                          double max_cv) {
+                          double max_cv, repeat_summary sm = repeat_summary::median) {
   if (samples.empty()) return figure::undefined("not measured");
-  figure f = figure::of_samples(samples, estimator);
+  figure f = figure::summarised(sm == repeat_summary::fastest ? fastest_of(samples) : figure::median_of(samples),
+                                samples, estimator);
+  flag_spread(f, max_cv);
+  return f;
+}
+
+/// A figure derived from times, with its per-repeat samples: their median, or for `fastest` the
+/// value computed from the times' fastest repeats.
+inline figure derived_figure(const std::vector<double>& samples, double from_fastest,
+                             const std::string& estimator, double max_cv, repeat_summary sm) {
+  if (samples.empty()) return figure::undefined("not measured");
+  figure f = figure::summarised(sm == repeat_summary::fastest ? from_fastest : figure::median_of(samples),
+                                samples, estimator);
   flag_spread(f, max_cv);
   return f;
 }
@@ -184,16 +206,20 @@ inline minimum_test_output compute(const observations& o) {
   r.NETS = per_query(counter::elementary_steps);
   r.NEETS = per_query(counter::empty_steps);
 
-  r.TB = detail::time_figure(o.TB, o.TB_estimator, o.max_cv);
-  r.TR = detail::time_figure(o.TR, o.TR_estimator, o.max_cv);
+  const repeat_summary sm = o.summary;
+  r.TB = detail::time_figure(o.TB, o.TB_estimator, o.max_cv, sm);
+  r.TR = detail::time_figure(o.TR, o.TR_estimator, o.max_cv, sm);
   // Without a hit the ideal RSA makes no test: TMIN_RSA = C_succ · NRAYS · rSI = 0 by definition,
   // whatever an estimator measured (an empty batch's clock reads, a difference's noise).
   const std::vector<double> tmin = hits == 0 && !o.TMIN_RSA.empty() ? std::vector<double>(o.TMIN_RSA.size(), 0.0)
                                                                     : o.TMIN_RSA;
-  r.TMIN_RSA = detail::time_figure(tmin, o.TMIN_estimator, o.max_cv);
+  r.TMIN_RSA = detail::time_figure(tmin, o.TMIN_estimator, o.max_cv, sm);
+  // The fastest repeat of each time, from which `fastest` derives TAPP and the ratios.
+  const double tr_f = detail::fastest_of(o.TR), tmin_f = detail::fastest_of(tmin),
+               tapp_f = detail::fastest_of(o.TR_MIN) - tmin_f, rsa_f = tr_f - tapp_f;
 
   const auto tapp = detail::pairwise(o.TR_MIN, tmin, [](double a, double b) { return a - b; });
-  r.TAPP = detail::time_figure(tapp, o.TMIN_estimator, o.max_cv);
+  r.TAPP = detail::derived_figure(tapp, tapp_f, o.TMIN_estimator, o.max_cv, sm);
   if (r.TAPP.has_value() && r.TAPP.value() < 0)
     r.TAPP.with_flag("negative: TR_MIN < TMIN_RSA, the estimator overstates TMIN_RSA");
 
@@ -212,11 +238,11 @@ inline minimum_test_output compute(const observations& o) {
   } else {
     const auto yapp = detail::pairwise(tapp, tmin, [](double a, double b) { return a / b; });
     r.YAPP = yapp.empty() ? figure::undefined("TR_MIN not measured")
-                          : detail::time_figure(yapp, o.TMIN_estimator, o.max_cv);
+                          : detail::derived_figure(yapp, tapp_f / tmin_f, o.TMIN_estimator, o.max_cv, sm);
     const auto yrun =
         detail::pairwise(rsa_time, tmin, [](double a, double b) { return a / b; });
     r.YRUN = yrun.empty() ? figure::undefined("TR or TR_MIN not measured")
-                          : detail::time_figure(yrun, o.TMIN_estimator, o.max_cv);
+                          : detail::derived_figure(yrun, rsa_f / tmin_f, o.TMIN_estimator, o.max_cv, sm);
   }
 
   if (!o.tests_observable) {
@@ -227,7 +253,7 @@ inline minimum_test_output compute(const observations& o) {
     r.YRAT = figure::undefined("TR or TR_MIN not measured");
   } else {
     const auto yrat = detail::pairwise(o.T_IT, rsa_time, [](double a, double b) { return a / b; });
-    r.YRAT = detail::time_figure(yrat, o.T_IT_estimator, o.max_cv);
+    r.YRAT = detail::derived_figure(yrat, detail::fastest_of(o.T_IT) / rsa_f, o.T_IT_estimator, o.max_cv, sm);
     if (r.YRAT.has_value() && (r.YRAT.value() <= 0 || r.YRAT.value() > 1))
       r.YRAT.with_flag("outside (0, 1]: T_IT and TR - TAPP disagree");
   }

@@ -65,6 +65,8 @@ struct experiment {
 struct protocol_settings {
   int repeats = 5;
   double max_cv = 0.05;
+  /// The value that summarises each time figure's repeats.
+  repeat_summary summary = repeat_summary::median;
   /// Called before each phase: (phase, repeat, repeats); phase is "counted", "timed" or "replay".
   std::function<void(const char*, int, int)> progress;
 };
@@ -109,6 +111,7 @@ inline minimum_test_output run_experiment(const experiment& e, const protocol_se
   o.TMIN_estimator = e.TMIN_estimator;
   o.T_IT_estimator = e.T_IT_estimator;
   o.max_cv = p.max_cv;
+  o.summary = p.summary;
   note("counted", 0);
   counts_since window;
   const counts tp_invariants = e.counted_run();

@@ -244,6 +244,11 @@ inline void json_figure(json_writer& w, const char* key, const figure& f, bool t
       const auto& s = f.spread_of();
       w.key(k + "_spread").begin_object();
       w.key("min").value(s.min).key("max").value(s.max).key("cv").value(s.cv).key("repeats").value(s.repeats);
+      if (!f.samples().empty()) {
+        w.key("samples").begin_array();
+        for (double v : f.samples()) w.value(v);
+        w.end_array();
+      }
       w.end_object();
     }
   }

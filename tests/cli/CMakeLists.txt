@@ -157,6 +157,15 @@ rayprobe_cli_test(run_occluder_found EXIT 0
   ARGS run --scenes tetra:1 --rsa bvh,kdtree --repeats 1 --resolution 16 --occluder found
   STDOUT "shadow replays: the occluder the RSA met first")
 rayprobe_cli_test(run_occluder_bad EXIT 2 ARGS run --scenes tetra:1 --occluder any STDERR "--occluder must be nearest or found")
+rayprobe_cli_test(run_summary_fastest EXIT 0
+  ARGS run --scenes tetra:1 --rsa bvh --repeats 3 --resolution 16 --summary fastest --json ${cli_out}/fastest.json
+  STDOUT "repeats: 3 timed runs and 3 replays; each time its fastest repeat"
+  REMOVE ${cli_out}/fastest.json FILE_EXISTS ${cli_out}/fastest.json
+  FILE_REGEX "\"TR_spread\": {[^}]*\"repeats\": 3,[^}]*\"samples\"" SETUP cli_fastest_json)
+# A file with samples reads back.
+rayprobe_cli_test(compare_fastest EXIT 0 ARGS compare ${cli_out}/fastest.json ${cli_out}/fastest.json
+  STDOUT "tetra:1: A = bvh.*B = bvh" REQUIRES cli_fastest_json)
+rayprobe_cli_test(run_summary_bad EXIT 2 ARGS run --scenes tetra:1 --summary mean STDERR "--summary must be median or fastest")
 
 # The ideal RSA's cost programs run to the end (their figures are for a quiet machine; here only
 # that they run, and that with the nearest occluder every RSA records the same answers).

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 using rayprobe::counter;
 using rayprobe::figure_state;
@@ -188,6 +189,46 @@ TEST_CASE("repeats give spreads, paired Y figures, and flags when too uncertain"
   o.T_IT = {30.0};
   r = rayprobe::compute(o);
   CHECK(r.YRAT.flagged());
+}
+
+TEST_CASE("the fastest repeat summarises each time, and TAPP and the ratios come from the fastest times") {
+  auto o = hand_made();
+  o.TR = {21.0, 20.0, 26.0};    // fastest 20
+  o.TR_MIN = {5.5, 7.0, 5.0};   // fastest 5
+  o.TMIN_RSA = {0.6, 0.5, 0.9}; // fastest 0.5
+  o.T_IT = {8.0, 7.75, 9.0};    // fastest 7.75
+  const auto med = rayprobe::compute(o);
+  o.summary = rayprobe::repeat_summary::fastest;
+  const auto fast = rayprobe::compute(o);
+  // From the fastest times: the hand-made row's figures.
+  CHECK(fast.TR.value() == 20);
+  CHECK(fast.TMIN_RSA.value() == Approx(0.5));
+  CHECK(fast.TAPP.value() == Approx(4.5));
+  CHECK(fast.YAPP.value() == Approx(9));
+  CHECK(fast.YRUN.value() == Approx(31));
+  CHECK(fast.YRAT.value() == Approx(0.5));
+  // The median of each figure's own repeats: TAPP per repeat 4.9, 6.5, 4.1; YAPP 8.17, 13, 4.56.
+  CHECK(med.TR.value() == 21);
+  CHECK(med.TMIN_RSA.value() == Approx(0.6));
+  CHECK(med.TAPP.value() == Approx(4.9));
+  CHECK(med.YAPP.value() == Approx(4.9 / 0.6));
+  // Both keep the per-repeat samples in repeat order, and so the same spreads.
+  CHECK(fast.TR.samples() == std::vector<double>{21.0, 20.0, 26.0});
+  REQUIRE(fast.TAPP.samples().size() == 3);
+  CHECK(fast.TAPP.samples()[1] == Approx(6.5));
+  CHECK(fast.TAPP.spread_of().min == Approx(4.1));
+  CHECK(fast.TAPP.spread_of().max == Approx(6.5));
+  for (auto m : {&rayprobe::minimum_test_output::TR, &rayprobe::minimum_test_output::TAPP,
+                 &rayprobe::minimum_test_output::YAPP, &rayprobe::minimum_test_output::YRUN,
+                 &rayprobe::minimum_test_output::YRAT}) {
+    CHECK((fast.*m).spread_of().cv == Approx((med.*m).spread_of().cv));
+    CHECK((fast.*m).samples() == (med.*m).samples());
+    CHECK((fast.*m).flagged() == (med.*m).flagged());
+  }
+  // The JSON carries the samples.
+  const std::string json = rayprobe::render(rayprobe::result_table{"t", {}, {fast}}, output_format::json);
+  CHECK(json.find("\"samples\"") != std::string::npos);
+  CHECK(std::string(rayprobe::name(rayprobe::repeat_summary::fastest)) == "fastest");
 }
 
 TEST_CASE("every renderer's output for the hand-made table (golden files)") {

@@ -54,6 +54,8 @@ struct experiment_settings {
   /// T_IT: per-call (default: docs/estimators.md) or cost-model (see the file comment).
   std::string t_it_estimator = "per-call";
   double max_cv = 0.05;              ///< flag time figures whose spread exceeds this
+  /// The value that summarises each time figure's repeats (the median, or the fastest repeat).
+  repeat_summary summary = repeat_summary::median;
   /// TR and TR_MIN: "wall" (steady clock) or "thread-cpu" (the run's CPU time; one thread only —
   /// on a shared machine a preemption then costs the run nothing).
   std::string clock = "wall";
@@ -321,6 +323,7 @@ inline experiment_result run_spd_experiment(const scene::scene& s,
   protocol_settings p;
   p.repeats = st.repeats;
   p.max_cv = st.max_cv;
+  p.summary = st.summary;
   p.progress = st.progress;
   out.row = run_experiment(e, p);
   // Where per-call or sampled timing cannot be trusted, say so on TMIN_RSA (docs/estimators.md).
