@@ -228,10 +228,12 @@ int run_run(const std::vector<std::string>& argv) {
   const std::size_t total = scene_list.size() * rsa_list.size();
   std::size_t done = 0;
   const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::string> same_recordings, other_recordings;  // scenes, by whether the RSAs' recordings agree
   for (const scene_spec& ss : scene_list) {
     const scene::scene s = load_scene_spec(ss);
     const auto prepared = std::make_shared<const scene::prepared_scene>(s);
     std::vector<std::size_t> rows_here;
+    std::vector<std::uint64_t> digests;  // of each row's recording
     // The invariants of the first RSA with exact tests are the scene's; every exact RSA must give
     // them, an RSA with float tests (native Embree) may differ on rare grazing rays, which its row
     // then says. Rows of such RSAs met before an exact one wait for the comparison.
@@ -288,6 +290,7 @@ int run_run(const std::vector<std::string>& argv) {
       const std::size_t row = all.rows.size();
       by_rsa[spec].rows.push_back(r.row);
       rows_here.push_back(row);
+      digests.push_back(r.recording_digest);
       all.rows.push_back(std::move(r.row));
       if (!exact) {
         if (first_counts) note_inexact(row, r.counted.counts);
@@ -307,7 +310,21 @@ int run_run(const std::vector<std::string>& argv) {
     // YAPP must agree between RSAs on one scene (TAPP and TMIN_RSA do not depend on the RSA).
     std::vector<const figure*> yapps;
     for (std::size_t i : rows_here) yapps.push_back(&all.rows[i].YAPP);
-    const std::string flag = yapp_disagreement(yapps);
+    // Identical recordings make identical replays: then only the machine can part the YAPPs.
+    replays_known replays = replays_known::unknown;
+    if (digests.size() > 1) {
+      const bool same = std::all_of(digests.begin(), digests.end(), [&](std::uint64_t d) { return d == digests.front(); });
+      replays = same ? replays_known::same : replays_known::differ;
+      (same ? same_recordings : other_recordings).push_back(s.name);
+      if (!same) {
+        const std::string what = "the RSAs' recordings differ on this scene: their replays test other objects on some queries";
+        for (std::size_t i : rows_here) all.rows[i].notes.push_back(what);
+        for (auto& [spec, t] : by_rsa)
+          for (auto& row : t.rows)
+            if (row.scene == s.name) row.notes.push_back(what);
+      }
+    }
+    const std::string flag = yapp_disagreement(yapps, 0.05, replays);
     if (!flag.empty()) {
       for (std::size_t i : rows_here) all.rows[i].YAPP.with_flag(flag);
       for (auto& [spec, t] : by_rsa)
@@ -326,6 +343,16 @@ int run_run(const std::vector<std::string>& argv) {
     std::cout << "\n";
   }
   print_invariants(invariants, std::cout);
+  if (!same_recordings.empty() || !other_recordings.empty()) {
+    std::cout << "\nIdeal RSA: the RSAs' recordings are identical on " << same_recordings.size() << " of "
+              << same_recordings.size() + other_recordings.size()
+              << " scenes (their replays make the same tests, so their YAPPs differ only by the machine's noise)";
+    if (!other_recordings.empty()) {
+      std::cout << "; they differ on";
+      for (const std::string& n : other_recordings) std::cout << " " << n;
+    }
+    std::cout << "\n";
+  }
   if (!compare_a.empty()) {
     std::vector<comparison> cs;
     const auto& ta = by_rsa[compare_a].rows;

@@ -15,9 +15,18 @@
 
 namespace rayprobe {
 
+/// What is known of the RSAs' replays on the scene.
+enum class replays_known : unsigned char {
+  unknown,  ///< the recordings were not compared
+  same,     ///< the recordings are identical: every replay makes the same tests
+  differ    ///< the recordings differ: the replays test other objects on some queries
+};
+
 /// The flag for the YAPPs of several RSAs on one scene, or an empty string when they agree within
-/// `tolerance` (relative, largest over smallest) or fewer than two of them have a value.
-inline std::string yapp_disagreement(const std::vector<const figure*>& yapps, double tolerance = 0.05) {
+/// `tolerance` (relative, largest over smallest) or fewer than two of them have a value. With
+/// identical recordings, a disagreement beyond the spreads can only be the machine's.
+inline std::string yapp_disagreement(const std::vector<const figure*>& yapps, double tolerance = 0.05,
+                                     replays_known replays = replays_known::unknown) {
   const figure* lo = nullptr;
   const figure* hi = nullptr;
   for (const figure* f : yapps) {
@@ -28,16 +37,26 @@ inline std::string yapp_disagreement(const std::vector<const figure*>& yapps, do
   if (!lo || lo == hi || !(lo->value() > 0)) return {};
   const double d = hi->value() / lo->value() - 1;
   if (d <= tolerance) return {};
-  char buf[320];
-  const char* judged = "one run each, no spread to judge by";
-  if (lo->has_spread() && hi->has_spread())
-    judged = hi->spread_of().min <= lo->spread_of().max
-                 ? "within the spread of the repeats: too noisy to check"
-                 : "beyond the spread of the repeats (a difference between the RSAs' replays, or the "
-                   "machine's speed drifting between their experiments)";
-  std::snprintf(buf, sizeof buf, "YAPP differs by %.1f%% between the RSAs on this scene, %s (target: within %.0f%%)",
-                d * 100, judged, tolerance * 100);
-  return buf;
+  const bool same = replays == replays_known::same;
+  std::string judged = "one run each, no spread to judge by";
+  if (lo->has_spread() && hi->has_spread()) {
+    if (hi->spread_of().min <= lo->spread_of().max)
+      judged = "within the spread of the repeats: too noisy to check";
+    else if (same)
+      judged = "beyond the spread of the repeats: the machine's speed drifted between their experiments";
+    else if (replays == replays_known::differ)
+      judged = "beyond the spread of the repeats (their recordings differ, so their replays test other "
+               "objects; or the machine's speed drifted between their experiments)";
+    else
+      judged = "beyond the spread of the repeats (a difference between the RSAs' replays, or the "
+               "machine's speed drifting between their experiments)";
+  }
+  if (same) judged += "; their recordings are identical, so every replay makes the same tests";
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "YAPP differs by %.1f%% between the RSAs on this scene, ", d * 100);
+  char tail[32];
+  std::snprintf(tail, sizeof tail, " (target: within %.0f%%)", tolerance * 100);
+  return buf + judged + tail;
 }
 
 }  // namespace rayprobe

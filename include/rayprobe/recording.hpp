@@ -164,6 +164,21 @@ class recording {
 
   /// The records of one unit.
   const std::vector<record>& unit(std::uint32_t u) const { return units_.at(u).records; }
+  /// A 64-bit hash of every unit's records (size, then ids and fingerprints) in unit order: two
+  /// recordings of one scene and TP with equal digests name the same object for every query, so
+  /// their replays make the same tests (barring a 2^-64 collision). Payloads are left out.
+  std::uint64_t digest() const {
+    std::uint64_t h = detail::fnv1a64(nullptr, 0);
+    for (const auto& u : units_) {
+      const std::uint64_t n = u.records.size();
+      h = detail::fnv1a64(&n, sizeof n, h);
+      for (const record& r : u.records) {
+        const std::uint32_t w[2] = {static_cast<std::uint32_t>(r.id), r.fingerprint};
+        h = detail::fnv1a64(w, sizeof w, h);
+      }
+    }
+    return h;
+  }
   /// The payloads of one unit (payload_bytes per record).
   const std::vector<unsigned char>& unit_payload(std::uint32_t u) const { return units_.at(u).payload; }
   /// Replaces a unit's records (used by the file reader).

@@ -165,6 +165,9 @@ rayprobe_cli_test(run_summary_fastest EXIT 0
 # A file with samples reads back.
 rayprobe_cli_test(compare_fastest EXIT 0 ARGS compare ${cli_out}/fastest.json ${cli_out}/fastest.json
   STDOUT "tetra:1: A = bvh.*B = bvh" REQUIRES cli_fastest_json)
+rayprobe_cli_test(run_identical_recordings EXIT 0
+  ARGS run --scenes tetra:1,balls:1 --rsa bvh,kdtree --repeats 1 --resolution 16
+  STDOUT "Ideal RSA: the RSAs' recordings are identical on 2 of 2 scenes")
 rayprobe_cli_test(run_summary_bad EXIT 2 ARGS run --scenes tetra:1 --summary mean STDERR "--summary must be median or fastest")
 
 # The ideal RSA's cost programs run to the end (their figures are for a quiet machine; here only

@@ -333,4 +333,15 @@ TEST_CASE("YAPP of RSAs on one scene: agreement, disagreement beyond the repeats
   CHECK(strict.find("beyond the spread of the repeats (a difference between the RSAs' replays, or the machine's speed drifting") !=
         std::string::npos);
   CHECK(strict.find("(target: within 1%)") != std::string::npos);
+  // Identical recordings leave only the machine beyond the spreads; differing ones name themselves.
+  using rayprobe::replays_known;
+  const std::string same = yapp_disagreement({&a, &apart}, 0.05, replays_known::same);
+  CHECK(same.find("beyond the spread of the repeats: the machine's speed drifted between their experiments") != std::string::npos);
+  CHECK(same.find("their recordings are identical, so every replay makes the same tests") != std::string::npos);
+  CHECK(same.find("a difference between the RSAs' replays") == std::string::npos);
+  const std::string noisy_same = yapp_disagreement({&noisy, &a}, 0.05, replays_known::same);
+  CHECK(noisy_same.find("too noisy to check; their recordings are identical") != std::string::npos);
+  const std::string differ = yapp_disagreement({&a, &apart}, 0.05, replays_known::differ);
+  CHECK(differ.find("their recordings differ, so their replays test other objects") != std::string::npos);
+  CHECK(yapp_disagreement({&a, &close}, 0.05, replays_known::same).empty());
 }

@@ -87,6 +87,23 @@ TEST_CASE("fingerprints: float quantisation, signed zero, order") {
   }
 }
 
+TEST_CASE("a recording's digest: equal for equal records, changed by an id, a fingerprint or a unit boundary") {
+  const rayprobe::recording a = record_with(1, 9), b = record_with(2, 9);
+  CHECK(a.digest() == b.digest());  // another thread count, the same records
+  auto with = [](std::uint32_t u0, std::vector<rayprobe::record> r0, std::vector<rayprobe::record> r1) {
+    rayprobe::recording r(info(), 2);
+    for (std::uint32_t i = 0; i < r0.size(); ++i) r.append({u0, i}, r0[i]);
+    for (std::uint32_t i = 0; i < r1.size(); ++i) r.append({1 - u0, i}, r1[i]);
+    return r.digest();
+  };
+  const std::uint64_t base = with(0, {{1, 10}, {2, 20}}, {{3, 30}});
+  CHECK(with(0, {{1, 10}, {2, 20}}, {{3, 30}}) == base);
+  CHECK(with(0, {{1, 10}, {5, 20}}, {{3, 30}}) != base);             // an id
+  CHECK(with(0, {{1, 10}, {2, 21}}, {{3, 30}}) != base);             // a fingerprint
+  CHECK(with(0, {{1, 10}}, {{2, 20}, {3, 30}}) != base);             // a record moved to the next unit
+  CHECK(with(0, {{1, 10}, {rayprobe::no_id, 20}}, {{3, 30}}) != base);  // a hit become a miss
+}
+
 TEST_CASE("fingerprints: a query changed in any one value always changes its fingerprint") {
   // Every step is a bijection of the state for a given word, so two queries that differ in one
   // quantised value never share a fingerprint.

@@ -153,6 +153,15 @@ TEST_CASE("shadow replays of the nearest occluder leave the counted run's counts
   };
   CHECK_FALSE(has_note(nearest, "met first"));
   CHECK(has_note(found, "met first"));
+  // With the nearest occluder another RSA records the very same answers (equal digests); with the
+  // occluders each RSA meets first, the grid's and the kd-tree's recordings of gears differ.
+  st.nearest_occluder = true;
+  const auto grid_nearest = rayprobe::tp::run_spd_experiment(s, p, "grid", st);
+  CHECK(grid_nearest.recording_digest == nearest.recording_digest);
+  st.nearest_occluder = false;
+  const auto grid_found = rayprobe::tp::run_spd_experiment(s, p, "grid", st);
+  CHECK(grid_found.recording_digest != found.recording_digest);
+  CHECK(found.recording_digest != nearest.recording_digest);
 }
 
 TEST_CASE("an SPD experiment with its recording on disk streams the replays from the file") {

@@ -77,6 +77,7 @@ struct experiment_result {
   std::uint64_t replays = 0;   ///< replay runs checked in lockstep (image and invariants)
   std::uint64_t recording_bytes = 0;  ///< size of the recording file (0: kept in memory)
   std::uint64_t recorded_queries = 0;
+  std::uint64_t recording_digest = 0;  ///< recording::digest() of the counted run's recording
   double load_seconds = 0;     ///< seconds spent reading recording blocks over all replays
 };
 
@@ -225,6 +226,7 @@ inline experiment_result run_spd_experiment(const scene::scene& s,
     for (std::uint32_t u = 0; u < rec.units(); ++u)
       for (const auto& x : rec.unit(u)) replayed_tests += x.id >= 0;
     out.recorded_queries = rec.queries();
+    out.recording_digest = rec.digest();
     if (!st.recording_file.empty()) {  // to disk, then out of memory: replays stream the file
       write_recording(rec, st.recording_file);
       for (std::uint32_t u = 0; u < rec.units(); ++u) rec.set_unit(u, {}, {});
