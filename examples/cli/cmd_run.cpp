@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -33,6 +34,7 @@
 #include "commands.hpp"
 #include "rsa_build.hpp"
 #include "run_specs.hpp"
+#include "turns.hpp"
 
 namespace rayprobe::cli {
 
@@ -105,13 +107,13 @@ void print_fit(const cost_fit& f, std::ostream& out) {
 int run_run(const std::vector<std::string>& argv) {
   std::string scenes = paper_scene_list(), rsas = "grid,kdtree,bvh", estimator = "batch", tit = "per-call";
   std::string json, csv, markdown, latex, image_dir, format = "text", recordings, compare_pair, clock = "wall";
-  std::string occluder = "nearest", summary = "median";
+  std::string occluder = "nearest", summary = "median", order_name = "turns";
   int threads = 1, repeats = 5, resolution = 0;
   double max_cv = 0.05;
   arg_parser args(
       "rayprobe run [--scenes LIST] [--rsa LIST] [--threads N] [--repeats K] [--resolution R]\n"
       "             [--estimator E] [--tit-estimator E] [--occluder nearest|found] [--summary median|fastest]\n"
-      "             [--json FILE] [--csv FILE] [--markdown FILE] [--latex FILE]\n"
+      "             [--order turns|sequence] [--json FILE] [--csv FILE] [--markdown FILE] [--latex FILE]\n"
       "             [--clock wall|thread-cpu] [--image DIR] [--recordings DIR] [--compare A/B] [--format text|markdown|csv|json|latex]",
       "Measures RSAs on scenes by the method of Havran & Purgathofer: for each scene and RSA, the\n"
       "build (TB), a counted run that records the ideal RSA, then K timed runs (TR) interleaved\n"
@@ -137,6 +139,7 @@ int run_run(const std::vector<std::string>& argv) {
       .option("tit-estimator", 0, "E", "T_IT estimator: per-call (default) or cost-model", &tit)
       .option("occluder", 0, "O", "shadow replays test the nearest object on the ray (default: the same for every RSA) or the occluder the RSA found", &occluder)
       .option("summary", 0, "S", "each time figure's value: the median of its repeats (default) or the fastest repeat", &summary)
+      .option("order", 0, "O", "on each scene the RSAs' repeats take turns (default: a slow spell of the machine falls on all alike) or each RSA's experiment runs whole, one after another", &order_name)
       .option("clock", 0, "C", "TR and TR_MIN by the wall clock (default) or thread-cpu (one thread only)", &clock)
       .option("max-cv", 0, "CV", "flag time figures whose spread over repeats exceeds CV (default 0.05)", &max_cv)
       .option("json", 0, "FILE", "write every row as JSON", &json)
@@ -156,6 +159,8 @@ int run_run(const std::vector<std::string>& argv) {
   if (resolution < 0 || resolution > 16384) throw command_line_error("--resolution must be in 1..16384", args.usage());
   if (!(max_cv > 0)) throw command_line_error("--max-cv must be positive", args.usage());
   if (occluder != "nearest" && occluder != "found") throw command_line_error("--occluder must be nearest or found", args.usage());
+  if (order_name != "turns" && order_name != "sequence") throw command_line_error("--order must be turns or sequence", args.usage());
+  const bool interleave = order_name == "turns";
   if (summary != "median" && summary != "fastest") throw command_line_error("--summary must be median or fastest", args.usage());
   if (clock != "wall" && clock != "thread-cpu") throw command_line_error("--clock must be wall or thread-cpu", args.usage());
   if (clock == "thread-cpu" && threads != 1)
@@ -200,6 +205,8 @@ int run_run(const std::vector<std::string>& argv) {
                       (st.summary == repeat_summary::fastest
                            ? "each time its fastest repeat, TAPP and the ratios from those"
                            : "each figure the median of its repeats")},
+      {"order", interleave ? "on each scene the RSAs take turns, one repeat each (a slow spell of the machine falls on all alike)"
+                           : "each RSA's experiment whole, one after another"},
       {"TR, TB", clock == "wall" ? "wall clock (steady_clock) around the run / the build"
                                  : "the run's thread CPU time / wall clock around the build"},
       {"TMIN_RSA", estimator + " (see README: the estimators)"},
@@ -251,32 +258,68 @@ int run_run(const std::vector<std::string>& argv) {
           if (row2.scene == s.name && row2.rsa == all.rows[row].rsa) row2.notes.push_back(what);
       std::fprintf(stderr, "  note: %s %s: %s\n", s.name.c_str(), all.rows[row].rsa.c_str(), what.c_str());
     };
-    for (const std::string& spec : rsa_list) {
-      const auto e0 = std::chrono::steady_clock::now();
-      const bool tty = tp::stderr_is_terminal();
-      st.progress = [&](const char* phase, int i, int n) {
+    // The scene's experiments: in turns (each on a thread of its own, one running at a time), or
+    // one after another.
+    const std::size_t nr = rsa_list.size();
+    const bool tty = tp::stderr_is_terminal();
+    std::vector<tp::experiment_result> results(nr);
+    std::vector<std::string> files(nr);
+    std::vector<char> exacts(nr, 1);
+    std::vector<double> seconds(nr, 0);
+    std::vector<std::exception_ptr> errors(nr);
+    turns order(nr);
+    auto run_one = [&](std::size_t j) {
+      const std::string& spec = rsa_list[j];
+      tp::experiment_settings sj = st;
+      sj.progress = [&, j](const char* phase, int i, int n) {
+        if (interleave) order.take(j, std::string(phase) == "build" || std::string(phase) == "counted" ? 0 : i + 1);
         if (tty)
-          std::fprintf(stderr, "\r[%zu/%zu] %s %s: %s %d/%d        ", done + 1, total, s.name.c_str(),
+          std::fprintf(stderr, "\r[%zu/%zu] %s %s: %s %d/%d        ", done + j + 1, total, s.name.c_str(),
                        spec.c_str(), phase, i + 1, n);
       };
-      st.recording_file = recordings.empty() ? std::string() : recordings + "/" + file_stem(s.name) + "_" + file_stem(spec) + ".rprec";
-      bool exact = true;
-      tp::experiment_result r = tp::run_spd_experiment(
-          s, prepared,
-          [&] {
-            tp::rsa_under_test u = build_rsa(spec, s, prepared, st.tp.threads);
-            exact = u.exact_tests;
-            return u;
-          },
-          st);
+      sj.recording_file = files[j] =
+          recordings.empty() ? std::string() : recordings + "/" + file_stem(s.name) + "_" + file_stem(spec) + ".rprec";
+      const auto e0 = std::chrono::steady_clock::now();
+      try {
+        results[j] = tp::run_spd_experiment(
+            s, prepared,
+            [&] {
+              tp::rsa_under_test u = build_rsa(spec, s, prepared, sj.tp.threads);
+              exacts[j] = u.exact_tests;
+              return u;
+            },
+            sj);
+      } catch (...) {
+        errors[j] = std::current_exception();
+      }
+      if (interleave) {
+        order.finish(j);
+        seconds[j] = order.seconds(j);
+      } else {
+        seconds[j] = std::chrono::duration<double>(std::chrono::steady_clock::now() - e0).count();
+      }
+    };
+    if (interleave && nr > 1) {
+      std::vector<std::thread> threads_here;
+      for (std::size_t j = 0; j < nr; ++j) threads_here.emplace_back(run_one, j);
+      for (auto& t : threads_here) t.join();
+    } else {
+      for (std::size_t j = 0; j < nr; ++j) run_one(j);
+    }
+    for (const auto& e : errors)
+      if (e) std::rethrow_exception(e);
+    for (std::size_t j = 0; j < nr; ++j) {
+      const std::string& spec = rsa_list[j];
+      tp::experiment_result& r = results[j];
+      const bool exact = exacts[j];
+      const double secs = seconds[j];
       ++done;
-      const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - e0).count();
       std::string rec_note;
       if (r.recording_bytes) {
         char buf[160];
         std::snprintf(buf, sizeof buf, ", recording %.2f bytes/query in %s (blocks read in %.3f s)",
                       static_cast<double>(r.recording_bytes) / static_cast<double>(std::max<std::uint64_t>(1, r.recorded_queries)),
-                      st.recording_file.c_str(), r.load_seconds);
+                      files[j].c_str(), r.load_seconds);
         rec_note = buf;
       }
       std::fprintf(stderr, "%s[%zu/%zu] %s %s: %.1f s, %llu queries%s\n", tty ? "\r" : "", done, total,

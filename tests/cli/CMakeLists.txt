@@ -91,7 +91,7 @@ rayprobe_cli_test(info_with_other_options EXIT 2 ARGS scene tetra --info ${cli_o
   STDERR "--info takes only the file to describe")
 
 # ---- the argument parser itself -----------------------------------------------------------------
-add_executable(cli_args_tests test_args.cpp ${PROJECT_SOURCE_DIR}/examples/cli/args.cpp)
+add_executable(cli_args_tests test_args.cpp test_turns.cpp ${PROJECT_SOURCE_DIR}/examples/cli/args.cpp)
 target_include_directories(cli_args_tests PRIVATE ${PROJECT_SOURCE_DIR}/examples/cli)
 target_link_libraries(cli_args_tests PRIVATE rayprobe_catch_main rayprobe::core)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
@@ -167,7 +167,11 @@ rayprobe_cli_test(compare_fastest EXIT 0 ARGS compare ${cli_out}/fastest.json ${
   STDOUT "tetra:1: A = bvh.*B = bvh" REQUIRES cli_fastest_json)
 rayprobe_cli_test(run_identical_recordings EXIT 0
   ARGS run --scenes tetra:1,balls:1 --rsa bvh,kdtree --repeats 1 --resolution 16
-  STDOUT "Ideal RSA: the RSAs' recordings are identical on 2 of 2 scenes")
+  STDOUT "order: on each scene the RSAs take turns.*Ideal RSA: the RSAs' recordings are identical on 2 of 2 scenes")
+rayprobe_cli_test(run_order_sequence EXIT 0
+  ARGS run --scenes tetra:1 --rsa bvh,kdtree --repeats 2 --resolution 16 --order sequence
+  STDOUT "order: each RSA's experiment whole, one after another")
+rayprobe_cli_test(run_order_bad EXIT 2 ARGS run --scenes tetra:1 --order random STDERR "--order must be turns or sequence")
 rayprobe_cli_test(run_summary_bad EXIT 2 ARGS run --scenes tetra:1 --summary mean STDERR "--summary must be median or fastest")
 
 # The ideal RSA's cost programs run to the end (their figures are for a quiet machine; here only
