@@ -19,14 +19,11 @@ enum class figure_state : unsigned char {
   not_observable  ///< the RSA does not expose what the figure needs (a black box's NG)
 };
 
-/// Which value summarises a time figure's repeats: their median, or the fastest repeat (on a
-/// shared machine, interference only ever adds time, so the fastest repeat is the one least
-/// disturbed). Figures derived from times (TAPP, YAPP, YRUN, YRAT) are, for `median`, the median
+/// Which value summarises a time figure's repeats: their median, or the fastest repeat (the one
+/// least disturbed where interference only adds time; where the machine's speed also varies the
+/// other way, the median is the safer). Figures derived from times (TAPP, YAPP, YRUN, YRAT) are, for `median`, the median
 /// of their per-repeat values, and for `fastest`, computed from the fastest repeat of each time.
 enum class repeat_summary : unsigned char { median, fastest };
-
-/// The summary's name: "median" or "fastest".
-inline const char* name(repeat_summary s) { return s == repeat_summary::fastest ? "fastest" : "median"; }
 
 /// Spread of a figure over repeated runs.
 struct spread {

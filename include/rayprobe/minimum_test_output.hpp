@@ -144,18 +144,8 @@ inline double fastest_of(const std::vector<double>& v) {
   return v.empty() ? std::nan("") : *std::min_element(v.begin(), v.end());
 }
 
-/// A time figure from its repeats, summarised by sm, flagged when their spread exceeds max_cv.
-inline figure time_figure(const std::vector<double>& samples, const std::string& estimator,
-                          double max_cv, repeat_summary sm = repeat_summary::median) {
-  if (samples.empty()) return figure::undefined("not measured");
-  figure f = figure::summarised(sm == repeat_summary::fastest ? fastest_of(samples) : figure::median_of(samples),
-                                samples, estimator);
-  flag_spread(f, max_cv);
-  return f;
-}
-
 /// A figure derived from times, with its per-repeat samples: their median, or for `fastest` the
-/// value computed from the times' fastest repeats.
+/// value computed from the times' fastest repeats; flagged when their spread exceeds max_cv.
 inline figure derived_figure(const std::vector<double>& samples, double from_fastest,
                              const std::string& estimator, double max_cv, repeat_summary sm) {
   if (samples.empty()) return figure::undefined("not measured");
@@ -163,6 +153,12 @@ inline figure derived_figure(const std::vector<double>& samples, double from_fas
                                 samples, estimator);
   flag_spread(f, max_cv);
   return f;
+}
+
+/// A time figure from its repeats: their median, or their fastest.
+inline figure time_figure(const std::vector<double>& samples, const std::string& estimator,
+                          double max_cv, repeat_summary sm = repeat_summary::median) {
+  return derived_figure(samples, fastest_of(samples), estimator, max_cv, sm);
 }
 
 }  // namespace detail

@@ -228,7 +228,6 @@ TEST_CASE("the fastest repeat summarises each time, and TAPP and the ratios come
   // The JSON carries the samples.
   const std::string json = rayprobe::render(rayprobe::result_table{"t", {}, {fast}}, output_format::json);
   CHECK(json.find("\"samples\"") != std::string::npos);
-  CHECK(std::string(rayprobe::name(rayprobe::repeat_summary::fastest)) == "fastest");
 }
 
 TEST_CASE("every renderer's output for the hand-made table (golden files)") {
