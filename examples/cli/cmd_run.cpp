@@ -241,6 +241,13 @@ int run_run(const std::vector<std::string>& argv) {
     const auto prepared = std::make_shared<const scene::prepared_scene>(s);
     std::vector<std::size_t> rows_here;
     std::vector<std::uint64_t> digests;  // of each row's recording
+    // Applies fn to each of this scene's rows, in the table of all rows and in each RSA's table.
+    auto each_scene_row = [&](auto&& fn) {
+      for (std::size_t i : rows_here) fn(all.rows[i]);
+      for (auto& [spec, t] : by_rsa)
+        for (auto& row : t.rows)
+          if (row.scene == s.name) fn(row);
+    };
     // The invariants of the first RSA with exact tests are the scene's; every exact RSA must give
     // them, an RSA with float tests (native Embree) may differ on rare grazing rays, which its row
     // then says. Rows of such RSAs met before an exact one wait for the comparison.
@@ -359,21 +366,13 @@ int run_run(const std::vector<std::string>& argv) {
       const bool same = std::all_of(digests.begin(), digests.end(), [&](std::uint64_t d) { return d == digests.front(); });
       replays = same ? replays_known::same : replays_known::differ;
       (same ? same_recordings : other_recordings).push_back(s.name);
-      if (!same) {
-        const std::string what = "the RSAs' recordings differ on this scene: their replays test other objects on some queries";
-        for (std::size_t i : rows_here) all.rows[i].notes.push_back(what);
-        for (auto& [spec, t] : by_rsa)
-          for (auto& row : t.rows)
-            if (row.scene == s.name) row.notes.push_back(what);
-      }
+      if (!same)
+        each_scene_row([](minimum_test_output& row) {
+          row.notes.push_back("the RSAs' recordings differ on this scene: their replays test other objects on some queries");
+        });
     }
     const std::string flag = yapp_disagreement(yapps, 0.05, replays);
-    if (!flag.empty()) {
-      for (std::size_t i : rows_here) all.rows[i].YAPP.with_flag(flag);
-      for (auto& [spec, t] : by_rsa)
-        for (auto& row : t.rows)
-          if (row.scene == s.name) row.YAPP.with_flag(flag);
-    }
+    if (!flag.empty()) each_scene_row([&](minimum_test_output& row) { row.YAPP.with_flag(flag); });
   }
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 

@@ -7,10 +7,10 @@
 /// beyond them it is a difference between the RSAs' replays or a drift of the machine's speed
 /// between their experiments (which run one after another), and the flag names both.
 
-#include <cstdio>
 #include <string>
 #include <vector>
 
+#include "detail/number.hpp"
 #include "figure.hpp"
 
 namespace rayprobe {
@@ -52,11 +52,8 @@ inline std::string yapp_disagreement(const std::vector<const figure*>& yapps, do
                "machine's speed drifting between their experiments)";
   }
   if (same) judged += "; their recordings are identical, so every replay makes the same tests";
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "YAPP differs by %.1f%% between the RSAs on this scene, ", d * 100);
-  char tail[32];
-  std::snprintf(tail, sizeof tail, " (target: within %.0f%%)", tolerance * 100);
-  return buf + judged + tail;
+  return "YAPP differs by " + detail::fixed(d * 100, 1) + "% between the RSAs on this scene, " + judged +
+         " (target: within " + detail::fixed(tolerance * 100, 0) + "%)";
 }
 
 }  // namespace rayprobe

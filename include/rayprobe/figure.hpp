@@ -21,8 +21,9 @@ enum class figure_state : unsigned char {
 
 /// Which value summarises a time figure's repeats: their median, or the fastest repeat (the one
 /// least disturbed where interference only adds time; where the machine's speed also varies the
-/// other way, the median is the safer). Figures derived from times (TAPP, YAPP, YRUN, YRAT) are, for `median`, the median
-/// of their per-repeat values, and for `fastest`, computed from the fastest repeat of each time.
+/// other way, the median is the safer). Figures derived from times (TAPP, YAPP, YRUN, YRAT) are,
+/// for `median`, the median of their per-repeat values, and for `fastest`, computed from the
+/// fastest repeat of each time.
 enum class repeat_summary : unsigned char { median, fastest };
 
 /// Spread of a figure over repeated runs.

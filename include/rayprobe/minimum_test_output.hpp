@@ -126,7 +126,7 @@ inline std::vector<double> pairwise(const std::vector<double>& a, const std::vec
   if (a.size() == b.size()) {
     for (std::size_t i = 0; i < a.size(); ++i) r.push_back(op(a[i], b[i]));
   } else {  // unpaired repeats: combine the medians only
-    r.push_back(op(figure::of_samples(a).value(), figure::of_samples(b).value()));
+    r.push_back(op(figure::median_of(a), figure::median_of(b)));
   }
   return r;
 }

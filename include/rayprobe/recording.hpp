@@ -40,12 +40,16 @@ constexpr std::uint32_t fingerprint_multiplier(std::uint32_t n) { return 0x85EBC
 struct fingerprint_constants8 {
   std::uint32_t k[8], m[8];
 };
+constexpr fingerprint_constants8 fingerprint_constants_from(std::uint32_t first) {
+  fingerprint_constants8 c{};
+  for (std::uint32_t i = 0; i < 8; ++i) {
+    c.k[i] = fingerprint_key(first + i);
+    c.m[i] = fingerprint_multiplier(first + i);
+  }
+  return c;
+}
 /// Those of words 0..7.
-inline constexpr fingerprint_constants8 fingerprint_first8{
-    {fingerprint_key(0), fingerprint_key(1), fingerprint_key(2), fingerprint_key(3), fingerprint_key(4),
-     fingerprint_key(5), fingerprint_key(6), fingerprint_key(7)},
-    {fingerprint_multiplier(0), fingerprint_multiplier(1), fingerprint_multiplier(2), fingerprint_multiplier(3),
-     fingerprint_multiplier(4), fingerprint_multiplier(5), fingerprint_multiplier(6), fingerprint_multiplier(7)}};
+inline constexpr fingerprint_constants8 fingerprint_first8 = fingerprint_constants_from(0);
 }  // namespace detail
 
 /// A compact fingerprint of a query, from its ray (quantised to float) and, e.g., its ray-tree
@@ -172,10 +176,7 @@ class recording {
     for (const auto& u : units_) {
       const std::uint64_t n = u.records.size();
       h = detail::fnv1a64(&n, sizeof n, h);
-      for (const record& r : u.records) {
-        const std::uint32_t w[2] = {static_cast<std::uint32_t>(r.id), r.fingerprint};
-        h = detail::fnv1a64(w, sizeof w, h);
-      }
+      h = detail::fnv1a64(u.records.data(), n * sizeof(record), h);  // id, fingerprint: 8 bytes each
     }
     return h;
   }
