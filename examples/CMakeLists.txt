@@ -35,7 +35,7 @@ endif()
 # Further programs, each in its own directory with its own CMakeLists.txt: the POV-Ray-style
 # tracer, and (RAYPROBE_BUILD_BENCHMARKS) the benchmarks, the estimator study and the
 # adversarial-ray check.
-set(dirs povray_style)
+set(dirs povray_style path_tracer)
 if(RAYPROBE_BUILD_BENCHMARKS)
   list(APPEND dirs benchmarks estimator_study adversarial)
 endif()

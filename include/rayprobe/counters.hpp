@@ -156,6 +156,19 @@ struct query_counts {
   static constexpr bool counting = true;  ///< this type counts
 };
 
+namespace detail {
+/// Whether hooks, decorators and switched_counts count: a run-time switch, on at start; the
+/// probe (probe.hpp) turns it off for its timed runs and replays.
+inline std::atomic<bool> hooks_flag{true};
+RAYPROBE_ALWAYS_INLINE bool hooks_live() { return hooks_flag.load(std::memory_order_relaxed); }
+}  // namespace detail
+
+/// Turns every hook, counting decorator and switched_counts of the program on or off at run time
+/// (on at start). Set it only between runs, while no query is open.
+inline void set_hooks_active(bool on) { detail::hooks_flag.store(on, std::memory_order_relaxed); }
+/// Whether the hooks count.
+inline bool hooks_active() { return detail::hooks_live(); }
+
 /// The same interface as query_counts, doing nothing: instantiate a traversal with it for runs
 /// whose counters must be compiled out.
 struct no_counts {
@@ -164,6 +177,28 @@ struct no_counts {
   RAYPROBE_ALWAYS_INLINE void inner() {}
   RAYPROBE_ALWAYS_INLINE void test(bool) {}
   static constexpr bool counting = false;  ///< this type does not count
+};
+
+/// query_counts behind the run-time switch (set_hooks_active): one traversal, instantiated once,
+/// counts in a counted run and costs a predictable branch per hook in a timed one — the probe's
+/// way, in which no traversal is compiled twice. The switch is read once per query.
+struct switched_counts {
+  query_counts q;
+  bool live = detail::hooks_live();
+
+  RAYPROBE_ALWAYS_INLINE void step(step_kind k) {
+    if (RAYPROBE_UNLIKELY(live)) q.step(k);
+  }
+  RAYPROBE_ALWAYS_INLINE void leaf(std::size_t refs) {
+    if (RAYPROBE_UNLIKELY(live)) q.leaf(refs);
+  }
+  RAYPROBE_ALWAYS_INLINE void inner() {
+    if (RAYPROBE_UNLIKELY(live)) q.inner();
+  }
+  RAYPROBE_ALWAYS_INLINE void test(bool success) {
+    if (RAYPROBE_UNLIKELY(live)) q.test(success);
+  }
+  static constexpr bool counting = true;  ///< this type counts (when the switch is on)
 };
 
 namespace detail {
@@ -311,6 +346,11 @@ inline void commit(query_kind k, bool hit, const query_counts& q) {
   b.add(counter::empty_steps, q.empty_steps);
   b.add(counter::tests, q.tests);
   b.add(counter::successes, q.successes);
+}
+
+/// Commits one query instantiated with switched_counts, if its switch was on.
+inline void commit(query_kind k, bool hit, const switched_counts& c) {
+  if (c.live) commit(k, hit, c.q);
 }
 
 /// Commits one query instantiated with no_counts: nothing to do.

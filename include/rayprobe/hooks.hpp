@@ -1,7 +1,9 @@
 #pragma once
 /// \file hooks.hpp
 /// Macros for intrusive instrumentation of a traversal; with RAYPROBE_ENABLE=0 each is ((void)0)
-/// and its arguments are not evaluated.
+/// and its arguments are not evaluated. With RAYPROBE_ENABLE=1 each counts while the run-time
+/// switch is on (set_hooks_active, which the probe sets by its phase) and is one predictable
+/// branch otherwise, so one compilation serves the counted and the timed runs.
 ///
 ///     RAYPROBE_QUERY_BEGIN(rayprobe::query_kind::primary);
 ///     while (node) {
@@ -19,27 +21,33 @@
 
 namespace rayprobe::detail {
 
+// Each hook counts only while the run-time switch is on (set_hooks_active; the probe's phase).
 RAYPROBE_ALWAYS_INLINE void hook_step(step_kind k) {
+  if (RAYPROBE_LIKELY(!hooks_live())) return;  // laid out for the timed runs
   pending_counts& p = pending;
   ++p.steps;
   p.elementary_steps += k != step_kind::generic;
   p.empty_steps += k == step_kind::empty_elementary;
 }
 RAYPROBE_ALWAYS_INLINE void hook_leaf(std::size_t refs) {
+  if (RAYPROBE_LIKELY(!hooks_live())) return;  // laid out for the timed runs
   pending_counts& p = pending;
   ++p.steps;
   ++p.elementary_steps;
   p.empty_steps += refs == 0;
 }
 RAYPROBE_ALWAYS_INLINE void hook_test(bool success) {
+  if (RAYPROBE_LIKELY(!hooks_live())) return;  // laid out for the timed runs
   pending_counts& p = pending;
   ++p.tests;
   p.successes += success;
 }
 RAYPROBE_ALWAYS_INLINE void hook_begin(query_kind k) { pending.kind = k; }
-RAYPROBE_ALWAYS_INLINE void hook_end(bool hit) { end_query(pending.kind, hit); }
-RAYPROBE_ALWAYS_INLINE void hook_node_new() { ++pending.nodes_created; }
-RAYPROBE_ALWAYS_INLINE void hook_node_delete() { ++pending.nodes_deleted; }
+RAYPROBE_ALWAYS_INLINE void hook_end(bool hit) {
+  if (RAYPROBE_UNLIKELY(hooks_live())) end_query(pending.kind, hit);
+}
+RAYPROBE_ALWAYS_INLINE void hook_node_new() { pending.nodes_created += hooks_live(); }
+RAYPROBE_ALWAYS_INLINE void hook_node_delete() { pending.nodes_deleted += hooks_live(); }
 
 }  // namespace rayprobe::detail
 

@@ -56,6 +56,11 @@ struct experiment {
   /// repeat's replay, when timed_run does not measure T_IT.
   std::function<double(const counts&, double)> t_it_model;
 
+  /// The counted run must count at least one traversal step (when steps are observable) and one
+  /// test (when tests are): a renderer's probe sets it, where zero means hooks compiled out or a
+  /// traversal compiled twice (see observe).
+  bool expect_counts = false;
+
   std::string TB_estimator = "wall";
   std::string TR_estimator = "wall";
   std::string TMIN_estimator;
@@ -85,6 +90,14 @@ inline bool same_invariants(const counts& a, const counts& b) {
   for (auto k : all_query_kinds)
     if (a.issued(k) != b.issued(k) || a.hits(k) != b.hits(k)) return false;
   return true;
+}
+// The counters a timed run or a replay must leave as they were.
+inline std::string counted_in(const counts& d) {
+  std::string s;
+  for (counter c : {counter::steps, counter::tests, counter::nodes_created, counter::nodes_deleted})
+    if (d[c]) s += (s.empty() ? "" : ", ") + std::to_string(d[c]) + " " + name(c);
+  if (d.queries()) s += (s.empty() ? "" : ", ") + std::to_string(d.queries()) + " queries";
+  return s;
 }
 inline std::string invariants_text(const counts& c) {
   std::string s;
@@ -130,6 +143,20 @@ inline observations observe(const experiment& e, const protocol_settings& p = {}
   o.counted = window.elapsed();
   o.events = e.events;  // the counted run may add the TP's events
   o.notes = e.notes;
+  if (e.expect_counts && o.counted.queries() > 0) {
+    const bool no_steps = e.steps_observable && o.counted[counter::steps] == 0;
+    const bool no_tests = e.tests_observable && o.counted[counter::tests] == 0;
+    if (no_steps || no_tests)
+      RAYPROBE_THROW(usage_error(
+          "rayprobe.protocol",
+          std::string("the counted run made ") + std::to_string(o.counted.queries()) + " queries but counted no " +
+              (no_steps && no_tests ? "traversal step and no intersection test"
+                                    : no_steps ? "traversal step" : "intersection test") +
+              ": the hooks are compiled out where the traversal is (RAYPROBE_ENABLE=0 in its file), or the "
+              "traversal is an inline function compiled in files with RAYPROBE_ENABLE=0 and =1 and the linker kept "
+              "the hooks-off copy (one definition rule: compile every file with the same RAYPROBE_ENABLE and let "
+              "the probe's phase switch the hooks off)"));
+  }
   if (!detail::same_invariants(tp_invariants, o.counted))
     RAYPROBE_THROW(divergence_error("rayprobe.protocol",
                                     "the RSA's counted queries (" + detail::invariants_text(o.counted) +
@@ -140,22 +167,38 @@ inline observations observe(const experiment& e, const protocol_settings& p = {}
                                       which + " issued " + detail::invariants_text(r.invariants) +
                                           ", the counted run " + detail::invariants_text(tp_invariants)));
   };
+  // A timed run or a replay counts nothing: its hooks are off or compiled out.
+  auto uncounted = [&](auto&& run, const std::string& which) {
+    const counts_since w;
+    auto r = run();
+    const std::string c = detail::counted_in(w.elapsed());
+    if (!c.empty())
+      RAYPROBE_THROW(usage_error("rayprobe.protocol",
+                                 which + " counted " + c + ": it must count nothing (a hook that ignores the "
+                                         "run-time switch, or counts committed by hand)"));
+    return r;
+  };
+  auto timed = [&](const std::string& which) { return uncounted([&] { return e.timed_run(); }, which); };
+  auto replay = [&](const std::string& which) {
+    const replay_times r = uncounted([&] { return e.replay_run(); }, which);
+    check_replay(r, which);
+    return r;
+  };
   for (int w = 0; w < p.warmup; ++w) {  // discarded: the first runs' one-off costs
     note("warm-up", w);
-    (void)e.timed_run();
-    check_replay(e.replay_run(), "warm-up replay " + std::to_string(w + 1));
+    (void)timed("warm-up timed run " + std::to_string(w + 1));
+    (void)replay("warm-up replay " + std::to_string(w + 1));
   }
   bool all_tit = true;
   std::vector<double> tit;
   for (int i = 0; i < p.repeats; ++i) {  // interleaved, so slow drift affects both alike
     note("timed", i);
-    const timed_times t = e.timed_run();
+    const timed_times t = timed("timed run " + std::to_string(i + 1));
     o.TR.push_back(t.TR);
     if (t.wall >= 0) o.TR_wall.push_back(t.wall);
     if (t.T_IT >= 0) tit.push_back(t.T_IT);
     note("replay", i);
-    const replay_times r = e.replay_run();
-    check_replay(r, "replay " + std::to_string(i + 1));
+    const replay_times r = replay("replay " + std::to_string(i + 1));
     o.TR_MIN.push_back(r.TR_MIN);
     o.TMIN_RSA.push_back(r.TMIN_RSA);
     if (t.T_IT < 0 && e.t_it_model) {
@@ -174,6 +217,18 @@ inline observations observe(const experiment& e, const protocol_settings& p = {}
   }
   if (all_tit) o.T_IT = tit;
   return o;
+}
+
+/// T_IT by the cost model N_succ·C_succ + N_fail·C_fail: C_succ is TMIN_RSA over the `replayed`
+/// single tests (each met its object), C_fail the measured seconds of a failing test; the
+/// successes and failures are the counted run's `c`. Negative (no value) without a replayed test
+/// or with TMIN_RSA <= 0.
+inline double t_it_cost_model(const counts& c, double tmin, std::uint64_t replayed, double c_fail) {
+  if (replayed == 0 || tmin <= 0) return -1;
+  const double c_succ = tmin / static_cast<double>(replayed);
+  const double n_succ = static_cast<double>(c[counter::successes]);
+  const double n_fail = static_cast<double>(c[counter::tests] - c[counter::successes]);
+  return n_succ * c_succ + n_fail * c_fail;
 }
 
 /// Runs the protocol and computes the row: compute(observe(e, p)).

@@ -26,6 +26,7 @@
 
 #include "../clock.hpp"
 #include "../counters.hpp"
+#include "../detail/retime.hpp"
 #include "../error.hpp"
 #include "../recording.hpp"
 #include "../scene/prepared.hpp"
@@ -328,71 +329,11 @@ class replay_shooter final : public shooter {
     return ok;
   }
   double retime_batch() const {
-    // Re-time the kept tests in tight loops, in CPU time; the fastest of three passes (cache warm,
-    // as the estimator's documented bias). A pass repeats its share until 1 ms of CPU time has
-    // passed, so the clock's read cost (a system call) stays below 0.2%. On as many threads as
-    // the replay ran on, all at once, each over a share of the units: the tests are timed under
-    // the contention the run's own tests met (threads sharing a core or a cache run slower), and
-    // their CPU times are summed, the time base of a run on several threads.
-    std::vector<std::size_t> cut{0};  // unit ranges of about equal numbers of tests
-    std::uint64_t n = 0;
-    for (const auto& unit : batch_) n += unit.size();
-    if (n == 0) return 0;
-    const std::uint64_t shares = std::min<std::uint64_t>(std::max(1u, retime_threads_), n);
-    std::uint64_t seen = 0;
-    for (std::size_t u = 0; u < batch_.size(); ++u) {
-      seen += batch_[u].size();
-      if (seen * shares >= (cut.size()) * n && cut.size() < shares) cut.push_back(u + 1);
-    }
-    cut.push_back(batch_.size());
-    const std::size_t k = cut.size() - 1;
-    std::vector<double> secs(k, 0.0);
-    if (k == 1) {
-      secs[0] = retime_units(0, batch_.size());
-    } else {
-      std::atomic<std::size_t> ready{0};
-      auto share = [&](std::size_t i) {
-        ready.fetch_add(1);
-        while (ready.load() < k) std::this_thread::yield();  // start together
-        secs[i] = retime_units(cut[i], cut[i + 1]);
-      };
-      std::vector<std::thread> pool;
-      for (std::size_t i = 1; i < k; ++i) pool.emplace_back(share, i);
-      share(0);
-      for (std::thread& t : pool) t.join();
-    }
-    double sum = 0;
-    for (double x : secs) sum += x;
-    return sum;
-  }
-  // The fastest of three passes over the kept tests of units [u0, u1), in this thread's CPU time.
-  double retime_units(std::size_t u0, std::size_t u1) const {
-    std::uint64_t n = 0;
-    for (std::size_t u = u0; u < u1; ++u) n += batch_[u].size();
-    if (n == 0) return 0;
-    double best = 0;
-    for (int pass = 0; pass < 3; ++pass) {
-      std::uint64_t sink = 0, rounds = 0;
-      const std::uint64_t t0 = thread_cpu_clock::now();
-      std::uint64_t t1 = t0;
-      do {
-        for (std::size_t u = u0; u < u1; ++u)
-          for (const item& it : batch_[u]) {
-            if (it.any) {
-              sink += scene_->occludes(it.id, it.r);
-            } else {
-              hit h;
-              sink += scene_->intersect(it.id, it.r, h);
-            }
-          }
-        ++rounds;
-        t1 = thread_cpu_clock::now();
-      } while (t1 - t0 < 1000000);
-      const double s = static_cast<double>(t1 - t0) * thread_cpu_clock::seconds_per_tick() /
-                           static_cast<double>(rounds) + 0.0 * static_cast<double>(sink);
-      if (pass == 0 || s < best) best = s;
-    }
-    return best;
+    return rayprobe::detail::retime_kept(batch_, retime_threads_, [this](const item& it) {
+      if (it.any) return scene_->occludes(it.id, it.r);
+      hit h;
+      return scene_->intersect(it.id, it.r, h);
+    });
   }
   [[noreturn]] RAYPROBE_COLD void lost(const query_key& key, std::uint32_t id) const {
     RAYPROBE_THROW(divergence_error("rayprobe.replay",

@@ -36,6 +36,7 @@
 #include "../protocol.hpp"
 #include "../recording.hpp"
 #include "../recording_file.hpp"
+#include "../detail/retime.hpp"
 #include "../rsa/ideal.hpp"
 #include "../rsa/registry.hpp"
 #include "../scene/fingerprint.hpp"
@@ -157,21 +158,12 @@ inline double failing_test_seconds(const scene::prepared_scene& p,
       if (!p.occludes(other, t.r)) tests.emplace_back(other, &t.r);
     }
   if (tests.empty()) return 0;
-  double best = 0;  // fastest of three passes in this thread's CPU time, each at least 1 ms
-  for (int pass = 0; pass < 3; ++pass) {
-    std::uint64_t sink = 0, rounds = 0;
-    stopwatch<thread_cpu_clock> w;
-    do {
-      for (const auto& [id, r] : tests) {
-        scene::hit h;
-        sink += p.intersect(id, *r, h);
-      }
-      ++rounds;
-    } while (w.seconds() < 1e-3);
-    const double s = w.seconds() / static_cast<double>(rounds) + 0.0 * static_cast<double>(sink);
-    if (pass == 0 || s < best) best = s;
-  }
-  return best / static_cast<double>(tests.size());
+  const std::vector<decltype(tests)> one{std::move(tests)};
+  const double best = rayprobe::detail::fastest_pass(one, 0, 1, [&](const auto& t) {
+    scene::hit h;
+    return p.intersect(t.first, *t.second, h);
+  });
+  return best / static_cast<double>(one[0].size());
 }
 
 }  // namespace detail
@@ -337,10 +329,7 @@ inline experiment_result run_spd_experiment(const scene::scene& s,
   auto cost_model = [&](const counts& c, double tmin) {
     if (replayed_tests == 0 || tmin <= 0) return -1.0;  // no successful test to cost, or a noise-level TMIN_RSA
     if (c_fail < 0) replay(rsa::replay_timing::parse("batch"), nullptr);  // keeps the rays for C_fail
-    const double c_succ = tmin / static_cast<double>(replayed_tests);
-    const double n_succ = static_cast<double>(c[counter::successes]);
-    const double n_fail = static_cast<double>(c[counter::tests] - c[counter::successes]);
-    return n_succ * c_succ + n_fail * c_fail;
+    return t_it_cost_model(c, tmin, replayed_tests, c_fail);
   };
   // Per-call: a run of the RSA with its tests timed, after the repeat's timed and replay runs.
   auto per_call_tit = [&](const counts& c, double tmin) {

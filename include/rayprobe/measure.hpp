@@ -1,0 +1,237 @@
+#pragma once
+/// \file measure.hpp
+/// rayprobe::measure: the experiment protocol over a renderer whose query site holds a probe
+/// (probe.hpp), in the renderer's own process. Given the renderer's build and render, it runs
+///   build (TB) → counted run (S, D, the recording) → checked replay (fingerprints, the recorded
+///   objects met again, the tests kept) → warm-up → repeats of [timed run (TR), replay (TR_MIN),
+///   TMIN_RSA by the estimator]
+/// and returns the row of the minimum test output, with the protocol's checks: every run's
+/// queries by kind and output hash equal the counted run's; the counted run counted steps and
+/// tests; timed runs and replays counted nothing.
+///
+/// Time base: the process's CPU time (every thread of the renderer) around each run and the
+/// build; the batch estimator's CPU time summed over the threads that re-time it. A renderer's
+/// idle threads that spin burn CPU time and are counted as its work.
+
+#include <algorithm>
+#include <cstdint>
+#include <cstdio>
+#include <functional>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "census.hpp"
+#include "clock.hpp"
+#include "counters.hpp"
+#include "detail/machine.hpp"
+#include "error.hpp"
+#include "minimum_test_output.hpp"
+#include "probe.hpp"
+#include "protocol.hpp"
+#include "report.hpp"
+#include "timer.hpp"
+
+namespace rayprobe {
+
+/// What rayprobe::measure needs of a renderer.
+struct renderer {
+  std::string scene = "scene";  ///< the row's scene name
+  std::string rsa = "rsa";      ///< the row's RSA name
+  std::uint64_t objects = 0;    ///< N, the scene's objects
+  /// Builds the acceleration structure (optional; TB is its process CPU time).
+  std::function<void()> build;
+  /// One render through the probe, deterministic: it seeds its random numbers at its start. Returns a
+  /// hash of its output (e.g. fnv1a64 of the image), or 0 for none; every run's must equal the first's.
+  std::function<std::uint64_t()> render;
+  /// The data structure's census (optional; the S subset).
+  std::function<rayprobe::census()> census;
+  /// A black box's traversal steps or tests may be invisible (no hooks): then reported as such.
+  bool steps_observable = true, tests_observable = true;
+};
+
+/// The estimator of TMIN_RSA.
+enum class tmin_estimator {
+  batch,    ///< the checked replay's tests re-timed in tight loops, in CPU time (the default)
+  per_call  ///< a replay of its own with a cycle-counter pair around each test, their cost subtracted
+};
+
+/// How rayprobe::measure runs the protocol.
+struct measure_settings {
+  int repeats = 5;  ///< timed runs and replays
+  int warmup = 1;   ///< of each, made first and discarded
+  double max_cv = 0.05;
+  repeat_summary summary = repeat_summary::median;
+  tmin_estimator estimator = tmin_estimator::batch;
+  /// T_IT (and so YRAT) by the cost model N_succ·C_succ + N_fail·C_fail; false: not measured.
+  bool t_it_model = true;
+  /// Threads of the batch re-timing (0: as many as made queries in the counted run).
+  unsigned threads = 0;
+  /// Called before each phase: (phase, repeat, repeats); phase is "build", "counted", "warm-up",
+  /// "timed" or "replay".
+  std::function<void(const char*, int, int)> progress;
+};
+
+/// The estimator's name, as the rows carry it.
+inline const char* name(tmin_estimator e) { return e == tmin_estimator::batch ? "batch" : "per-call"; }
+
+/// The protocol's observations of a renderer through probe `p` (see the file comment).
+template <class Probe>
+observations observe_renderer(Probe& p, const renderer& r, const measure_settings& s = {}) {
+  if (!r.render) RAYPROBE_THROW(usage_error("rayprobe.measure", "a renderer needs a render callable"));
+  struct restore {  // whatever happens, the probe ends off and the hooks on
+    Probe& p;
+    ~restore() {
+      if (p.phase() != probe_phase::off) {
+#if RAYPROBE_HAS_EXCEPTIONS
+        try {
+          (void)p.end();
+        } catch (...) {
+        }
+#endif
+      }
+      set_hooks_active(true);
+    }
+  } guard{p};
+  auto note = [&](const char* phase, int i, int n) {
+    if (s.progress) s.progress(phase, i, n);
+  };
+  experiment e;
+  e.scene = r.scene;
+  e.rsa = r.rsa;
+  e.objects = r.objects;
+  e.expect_counts = true;
+  e.steps_observable = r.steps_observable;
+  e.tests_observable = r.tests_observable;
+  if (!r.census) e.census_reason = "the renderer gave no census of its data structure";
+  e.TB_estimator = "process-cpu";
+  e.TR_estimator = "process-cpu";
+  e.TMIN_estimator = name(s.estimator);
+  if (s.t_it_model) e.T_IT_estimator = "cost model: N_succ*C_succ + N_fail*C_fail";
+  if (r.build) {
+    note("build", 0, 1);
+    set_hooks_active(false);  // the build's time, not its counts
+    stopwatch<process_cpu_clock> w;
+    r.build();
+    e.TB.push_back(w.seconds());
+    set_hooks_active(true);
+  }
+  if (r.census) e.census = r.census();
+
+  std::uint64_t hash = 0, replayed = 0;
+  unsigned threads = s.threads;
+  double c_fail = -1;
+  auto same_output = [&](std::uint64_t h, const std::string& run) {
+    if (h == hash) return;
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "%s's output hash %016llx differs from the counted run's %016llx", run.c_str(),
+                  static_cast<unsigned long long>(h), static_cast<unsigned long long>(hash));
+    RAYPROBE_THROW(divergence_error(
+        "rayprobe.measure",
+        std::string(buf) + ": the render is not deterministic (seed its random numbers at the start of each "
+                           "render) or the hit the single test fills differs from the RSA's"));
+  };
+  int runs = 0;
+  e.counted_run = [&] {
+    p.begin_count(recording_info{r.scene, 0, "the renderer's own", 0});
+    hash = r.render();
+    const probe_run c = p.end();
+    if (threads == 0) threads = std::max(1u, c.threads);
+    p.begin_replay(replay_kind::checked);  // fingerprints checked, the tests kept for the batch
+    same_output(r.render(), "the checked replay");
+    const probe_run k = p.end();
+    if (!detail::same_invariants(k.invariants, c.invariants))
+      RAYPROBE_THROW(divergence_error("rayprobe.measure", "the checked replay issued " +
+                                                              detail::invariants_text(k.invariants) +
+                                                              ", the counted run " + detail::invariants_text(c.invariants)));
+    replayed = k.replayed;
+    return c.invariants;
+  };
+  e.timed_run = [&] {
+    const std::string which = "timed run " + std::to_string(++runs);
+    p.begin_time();
+    stopwatch<steady_clock> wall;
+    stopwatch<process_cpu_clock> cpu;
+    const std::uint64_t h = r.render();
+    timed_times t;
+    t.TR = cpu.seconds();
+    t.wall = wall.seconds();
+    (void)p.end();
+    same_output(h, which);
+    return t;
+  };
+  e.replay_run = [&] {
+    const std::string which = "replay " + std::to_string(runs);
+    replay_times t;
+    p.begin_replay(replay_kind::plain);
+    stopwatch<process_cpu_clock> cpu;
+    const std::uint64_t h = r.render();
+    t.TR_MIN = cpu.seconds();
+    t.invariants = p.end().invariants;
+    same_output(h, which);
+    if (s.estimator == tmin_estimator::batch) {
+      t.TMIN_RSA = p.retime(threads);
+    } else {
+      const double pair = cycle_pair_ticks();
+      p.begin_replay(replay_kind::per_call);
+      same_output(r.render(), which + " (per-call timers)");
+      const probe_run pr = p.end();
+      const double ticks = static_cast<double>(p.per_call_ticks()) - pair * static_cast<double>(pr.replayed);
+      t.TMIN_RSA = std::max(0.0, ticks) * cycle_clock::seconds_per_tick();
+    }
+    return t;
+  };
+  if (s.t_it_model && r.tests_observable)
+    e.t_it_model = [&](const counts& c, double tmin) {
+      if (c_fail < 0) c_fail = p.failing_test_seconds();
+      return t_it_cost_model(c, tmin, replayed, c_fail);
+    };
+  else if (!s.t_it_model)
+    e.notes.push_back("T_IT not measured (measure_settings::t_it_model off): YRAT undefined");
+
+  protocol_settings ps;
+  ps.repeats = s.repeats;
+  ps.warmup = s.warmup;
+  ps.max_cv = s.max_cv;
+  ps.summary = s.summary;
+  ps.progress = s.progress;
+  observations o = observe(e, ps);
+  o.notes.push_back("batch re-timing on " + std::to_string(std::max(1u, threads)) + " thread(s)");
+  return o;
+}
+
+/// The row of the minimum test output of a renderer through probe `p`: compute(observe_renderer()).
+template <class Probe>
+minimum_test_output measure(Probe& p, const renderer& r, const measure_settings& s = {}) {
+  return compute(observe_renderer(p, r, s));
+}
+
+/// A table of measured rows with the settings lines that say how they were measured.
+inline result_table measured_table(std::vector<minimum_test_output> rows, const measure_settings& s,
+                                   const std::string& testing_procedure, std::string title = "Minimum test output") {
+  result_table t;
+  t.title = std::move(title);
+  t.settings = {
+      {"testing procedure", testing_procedure},
+      {"repeats", std::to_string(s.repeats) + " timed runs and " + std::to_string(s.repeats) + " replays after " +
+                      std::to_string(s.warmup) + " of each discarded (warm-up); " +
+                      (s.summary == repeat_summary::fastest ? "each time its fastest repeat"
+                                                            : "each figure the median of its repeats")},
+      {"time base", "work: the process's CPU time over each run and the build; the batch re-timing's CPU time "
+                    "summed over its threads"},
+      {"TMIN_RSA", std::string(name(s.estimator)) +
+                       (s.estimator == tmin_estimator::batch
+                            ? " (the replay's single tests re-timed in tight loops, fastest of three passes)"
+                            : " (a cycle-counter pair around each replayed test, the pair's cost subtracted)")},
+      {"T_IT (YRAT)", s.t_it_model ? "cost model: N_succ*C_succ + N_fail*C_fail (C_fail: the replay's queries "
+                                     "against other objects)"
+                                   : "not measured"},
+      {"machine", detail::cpu_model() + ", " + std::to_string(std::thread::hardware_concurrency()) +
+                      " hardware threads"},
+  };
+  t.rows = std::move(rows);
+  return t;
+}
+
+}  // namespace rayprobe
