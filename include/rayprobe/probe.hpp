@@ -103,6 +103,9 @@ class probe {
  public:
   /// The renderer's object handle.
   using object = std::decay_t<std::invoke_result_t<ObjectOf&, const Hit&>>;
+  /// An integral handle is the object's id itself (stable across processes when the renderer's
+  /// are); any other handle (a pointer) gets an id in the order the counted run first met it.
+  static constexpr bool own_ids = std::is_integral_v<object>;
 
   probe(ObjectOf object_of, Test test, Fingerprint fingerprint, std::uint32_t units = 1)
       : object_of_(std::move(object_of)), test_(std::move(test)), fingerprint_(std::move(fingerprint)) {
@@ -153,6 +156,7 @@ class probe {
     ids_.clear();
     objects_.clear();
     threads_ = 0;
+    for (unit_state& s : units_) s.ids = 0;
     epoch_ = ++detail::probe_epochs;
     start(probe_phase::count, true);
   }
@@ -197,8 +201,16 @@ class probe {
 
   /// The last counted run's recording (null before one).
   const recording* recorded() const { return rec_.get(); }
-  /// Objects the counted run met (the ids of its recording).
-  std::size_t objects() const { return objects_.size(); }
+  /// Objects the counted run met (with own ids: the largest id met + 1).
+  std::size_t objects() const {
+    if constexpr (own_ids) {
+      std::uint64_t n = 0;
+      for (const unit_state& s : units_) n = std::max(n, s.ids);
+      return static_cast<std::size_t>(n);
+    } else {
+      return objects_.size();
+    }
+  }
   /// Tests kept by the last checked replay.
   std::uint64_t kept_tests() const {
     std::uint64_t n = 0;
@@ -218,7 +230,7 @@ class probe {
     for (const unit_state& s : units_) units.push_back(view{&s.keep});
     return detail::retime_kept(units, threads, [this](const kept& k) {
       Hit h;
-      return test_(objects_[static_cast<std::size_t>(k.id)], k.q, h);
+      return test_(handle(k.id), k.q, h);
     });
   }
   /// Cycle-counter ticks inside the last per_call replay's tests, read pairs included.
@@ -230,7 +242,7 @@ class probe {
   /// Seconds of one failing test: the kept queries against other objects, keeping the pairs
   /// that miss, re-timed as the batch (0 with fewer than two objects or no such pair).
   double failing_test_seconds() const {
-    const std::size_t n = objects_.size();
+    const std::size_t n = objects();
     if (n < 2) return 0;
     std::vector<std::vector<kept>> misses(1);
     std::uint64_t k = 0;
@@ -240,12 +252,12 @@ class probe {
         const auto other = static_cast<std::int32_t>(
             (static_cast<std::uint64_t>(t.id) + 1 + (k++ * 2654435761ull) % (n - 1)) % n);
         Hit h;
-        if (!test_(objects_[static_cast<std::size_t>(other)], t.q, h)) misses[0].push_back(kept{other, t.q});
+        if (!test_(handle(other), t.q, h)) misses[0].push_back(kept{other, t.q});
       }
     if (misses[0].empty()) return 0;
     const double s = detail::fastest_pass(misses, 0, 1, [this](const kept& t) {
       Hit h;
-      return test_(objects_[static_cast<std::size_t>(t.id)], t.q, h);
+      return test_(handle(t.id), t.q, h);
     });
     return s / static_cast<double>(misses[0].size());
   }
@@ -259,6 +271,7 @@ class probe {
     std::uint32_t next = 0;  ///< the next query's index in the unit
     std::array<std::uint64_t, query_kind_count> issued{}, hits{};
     std::uint64_t tests = 0, ticks = 0;
+    std::uint64_t ids = 0;  ///< own ids: the largest id the unit's counted queries met + 1
     std::vector<kept> keep;  ///< the tests of the last checked replay
   };
   static constexpr std::size_t index(query_kind k) { return static_cast<std::size_t>(k); }
@@ -303,7 +316,7 @@ class probe {
 #if RAYPROBE_HAS_EXCEPTIONS
     try {
 #endif
-      rec_->append(key, record{found ? id_of(object_of_(h)) : no_id, full_fingerprint(kind, q)});
+      rec_->append(key, record{found ? id_of(s, object_of_(h)) : no_id, full_fingerprint(kind, q)});
 #if RAYPROBE_HAS_EXCEPTIONS
     } catch (const std::exception& e) {
       keep_error(e.what());
@@ -332,7 +345,7 @@ class probe {
     if (id == no_id) return false;
     ++s.hits[index(kind)];
     ++s.tests;
-    const object& o = objects_[static_cast<std::size_t>(id)];
+    const object o = handle(id);
     bool met;
     if (replay_ == replay_kind::per_call) {
       const std::uint64_t t0 = cycle_clock::now();
@@ -346,13 +359,27 @@ class probe {
     return true;
   }
 
-  std::int32_t id_of(const object& o) {
+  std::int32_t id_of(unit_state& s, const object& o) {
+    if constexpr (own_ids) {
+      const auto id = static_cast<std::int32_t>(o);
+      if (RAYPROBE_UNLIKELY(id < 0 || static_cast<object>(id) != o)) bad_id(static_cast<long long>(o));
+      s.ids = std::max(s.ids, static_cast<std::uint64_t>(id) + 1);
+      return id;
+    }
     std::lock_guard<std::mutex> lock(m_);
     auto [it, fresh] = ids_.emplace(o, static_cast<std::int32_t>(objects_.size()));
     if (fresh) objects_.push_back(o);
     return it->second;
   }
 
+  object handle(std::int32_t id) const {
+    if constexpr (own_ids) return static_cast<object>(id);
+    else return objects_[static_cast<std::size_t>(id)];
+  }
+  [[noreturn]] RAYPROBE_COLD static void bad_id(long long id) {
+    RAYPROBE_THROW(usage_error("rayprobe.probe", "object id " + std::to_string(id) +
+                                                     " out of range (ids are 0 to 2^31 - 2)"));
+  }
   RAYPROBE_COLD bool fail_unit(std::uint32_t u) {
     keep_error("work unit " + std::to_string(u) + " out of range: the probe has " + std::to_string(units_.size()) +
                " units (set_units)");
