@@ -45,7 +45,7 @@ target_include_directories(rayprobe_core INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(rayprobe_core INTERFACE cxx_std_17)
-target_compile_definitions(rayprobe_core INTERFACE RAYPROBE_ENABLE=${RAYPROBE_ENABLE_VALUE})
+target_compile_definitions(rayprobe_core INTERFACE RAYPROBE_ENABLE_DEFAULT=${RAYPROBE_ENABLE_VALUE})
 find_package(Threads REQUIRED)
 target_link_libraries(rayprobe_core INTERFACE Threads::Threads)
 set(RAYPROBE_EXPORTED rayprobe_core)

@@ -34,6 +34,15 @@ target_compile_definitions(rayprobe_hooks_off PRIVATE HOOKS_TU_NAME=hooks_tu_off
 set(RAYPROBE_TEST_LIBS rayprobe::core)
 rayprobe_layer_tests(core_tests core $<TARGET_OBJECTS:rayprobe_hooks_on> $<TARGET_OBJECTS:rayprobe_hooks_off>)
 
+# The one-definition-rule trap: a traversal defined inline in a header, compiled in a hooks-off
+# file (linked first, so the linker keeps its copy) and a hooks-on file that measures through the
+# probe. The protocol must refuse the counted run, naming the likely cause.
+add_executable(rayprobe_odr_trap core/odr/hooks_off.cpp core/odr/main.cpp)
+target_link_libraries(rayprobe_odr_trap PRIVATE rayprobe::core)
+target_compile_options(rayprobe_odr_trap PRIVATE -Wall -Wextra -Werror)
+rayprobe_program_test(core/probe_refuses_a_traversal_compiled_hooks_on_and_off PROGRAM $<TARGET_FILE:rayprobe_odr_trap>
+  EXIT 1 STDERR "counted no traversal step and no intersection test: .*one definition rule")
+
 # Core must still compile without exceptions (errors abort with their message).
 add_executable(rayprobe_noexcept core/noexcept_main.cpp)
 target_link_libraries(rayprobe_noexcept PRIVATE rayprobe::core)

@@ -2,8 +2,16 @@
 /// \file config.hpp
 /// Compile-time switches: RAYPROBE_ENABLE (hooks and decorators on/off) and exception support.
 
+// RAYPROBE_ENABLE: 1, hooks count (while the run-time switch is on); 0, every hook is ((void)0)
+// and every decorator the plain type. A file may set it before its first rayprobe include; the
+// build's default comes from RAYPROBE_ENABLE_DEFAULT (which the CMake option puts on every file of
+// a target linking rayprobe), so such a file compiles without a redefinition warning.
 #ifndef RAYPROBE_ENABLE
-#define RAYPROBE_ENABLE 1  ///< 1: hooks count; 0: every hook is ((void)0), every decorator the plain type.
+#ifdef RAYPROBE_ENABLE_DEFAULT
+#define RAYPROBE_ENABLE RAYPROBE_ENABLE_DEFAULT
+#else
+#define RAYPROBE_ENABLE 1
+#endif
 #endif
 
 #if defined(__cpp_exceptions) || defined(__EXCEPTIONS) || defined(_CPPUNWIND)

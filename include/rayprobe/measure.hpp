@@ -139,8 +139,9 @@ observations observe_renderer(Probe& p, const renderer& r, const measure_setting
     const probe_run c = p.end();
     if (threads == 0) threads = std::max(1u, c.threads);
     p.begin_replay(replay_kind::checked);  // fingerprints checked, the tests kept for the batch
-    same_output(r.render(), "the checked replay");
-    const probe_run k = p.end();
+    const std::uint64_t h = r.render();
+    const probe_run k = p.end();  // a divergent query first: its error names the query
+    same_output(h, "the checked replay");
     if (!detail::same_invariants(k.invariants, c.invariants))
       RAYPROBE_THROW(divergence_error("rayprobe.measure", "the checked replay issued " +
                                                               detail::invariants_text(k.invariants) +
@@ -175,8 +176,9 @@ observations observe_renderer(Probe& p, const renderer& r, const measure_setting
     } else {
       const double pair = cycle_pair_ticks();
       p.begin_replay(replay_kind::per_call);
-      same_output(r.render(), which + " (per-call timers)");
+      const std::uint64_t hp = r.render();
       const probe_run pr = p.end();
+      same_output(hp, which + " (per-call timers)");
       const double ticks = static_cast<double>(p.per_call_ticks()) - pair * static_cast<double>(pr.replayed);
       t.TMIN_RSA = std::max(0.0, ticks) * cycle_clock::seconds_per_tick();
     }
