@@ -1,10 +1,11 @@
 // A toy renderer instrumented with rayprobe's core layer only: its own acceleration structure
-// (a root over clusters of spheres), hooks in its traversal, a census, and the minimum test output
-// of one run. The ideal RSA is done here by hand — record each query's hit object, then replay
-// with one test per query — to show what the figures mean.
+// (a root over clusters of spheres), hooks in its traversal, a probe at its query site (the
+// objects' own indices as ids), a census, and rayprobe::measure, which runs the protocol —
+// counted run, replays of the ideal RSA, timed runs — and gives the row of the minimum test output.
 //
 //   instrument_example [--size N] [--image out.ppm] [--format text|markdown|csv|json|latex]
 
+#include <rayprobe/measure.hpp>
 #include <rayprobe/rayprobe.hpp>
 
 #include <algorithm>
@@ -75,8 +76,7 @@ struct clusters {
   }
 
   /// Closest hit: the object id or -1; `t` receives its distance. Instrumented with the hooks.
-  int closest(const std::vector<sphere>& s, ray r, double& t, rayprobe::query_kind kind) const {
-    RAYPROBE_QUERY_BEGIN(kind);
+  int closest(const std::vector<sphere>& s, ray r, double& t) const {
     RAYPROBE_STEP_GENERIC();  // the root
     int best = -1;
     for (const auto& c : cells) {
@@ -96,7 +96,6 @@ struct clusters {
         }
       }
     }
-    RAYPROBE_QUERY_END(best >= 0);
     t = r.tmax;
     return best;
   }
@@ -170,68 +169,51 @@ int main(int argc, char** argv) {
       for (int j = 0; j < 24; ++j)
         spheres.push_back({{-1 + (i + 0.5) / 12, 0.03 * ((i * 7 + j * 3) % 5), -1 + (j + 0.5) / 12}, 0.04});
 
-    rayprobe::observations o;
-    o.scene = "carpet:" + std::to_string(size);
-    o.rsa = "clusters:8x8";
-    o.objects = spheres.size();
-    const int repeats = 5;
-    toy::clusters rsa;
-    for (int k = 0; k < repeats; ++k) {
-      rayprobe::stopwatch<> w;
-      rsa.build(spheres, 8);
-      o.TB.push_back(w.seconds());
-    }
-    o.census = rsa.census();
-
-    // Counted run, which also records each query's answer (the ideal RSA's array AS).
-    std::vector<int> recorded;
-    std::vector<std::pair<int, toy::ray>> hits;  // for re-timing the single tests in a batch
-    rayprobe::counts_since window;
-    const auto img = toy::render(size, spheres, [&](rayprobe::query_kind k, const toy::ray& r, double& t) {
-      const int id = rsa.closest(spheres, r, t, k);
-      recorded.push_back(id);
-      if (id >= 0) hits.emplace_back(id, r);
-      return id;
-    });
-    o.counted = window.elapsed();
-
-    auto replay = [&] {
-      std::size_t i = 0;
-      return [&, i](rayprobe::query_kind, const toy::ray& r, double& t) mutable {
-        const int id = recorded[i++];
-        if (id < 0) return -1;
-        t = toy::hit(spheres[static_cast<std::size_t>(id)], r);
-        return id;
-      };
+    // The probe at the query site: the hit's object is the sphere's index; one test of one sphere.
+    struct hit {
+      int id = -1;
+      double t = 0;
     };
-    // Timed runs: the real RSA (TR) and the replay with one test per query (TR_MIN); TMIN_RSA by
-    // re-timing the recorded single tests in a batch; TAPP = TR_MIN − TMIN_RSA.
-    for (int k = 0; k < repeats; ++k) {
-      rayprobe::stopwatch<> w;
-      auto a = toy::render(size, spheres, [&](rayprobe::query_kind kind, const toy::ray& r, double& t) {
-        return rsa.closest(spheres, r, t, kind);
+    auto probe = rayprobe::make_probe<toy::ray, hit>(
+        [](const hit& h) { return h.id; },
+        [&spheres](int id, const toy::ray& r, hit& h) {
+          h.t = toy::hit(spheres[static_cast<std::size_t>(id)], r);
+          h.id = h.t > 0 ? id : -1;
+          return h.t > 0;
+        },
+        [](const toy::ray& r) { return rayprobe::fingerprint_of(r.o.x, r.o.y, r.o.z, r.d.x, r.d.y, r.d.z, r.tmax); });
+    toy::clusters rsa;
+    std::vector<unsigned char> img;
+    auto answer = [&](rayprobe::query_kind kind, const toy::ray& r, double& t) {
+      hit h;
+      const bool found = probe.shoot(kind, r, h, [&](const toy::ray& q, hit& out) {
+        out.id = rsa.closest(spheres, q, out.t);
+        return out.id >= 0;
       });
-      o.TR.push_back(w.seconds());
-      if (a != img) throw rayprobe::error("rayprobe.example", "timed run differs from the counted run");
-      w.restart();
-      auto b = toy::render(size, spheres, replay());
-      o.TR_MIN.push_back(w.seconds());
-      if (b != img) throw rayprobe::error("rayprobe.example", "replay differs from the recorded run");
-      w.restart();
-      double sink = 0;
-      for (const auto& [id, r] : hits) sink += toy::hit(spheres[static_cast<std::size_t>(id)], r);
-      o.TMIN_RSA.push_back(w.seconds() + 0 * sink);
-    }
-    o.TMIN_estimator = "batch-retiming";
-    o.max_cv = 0.10;
-    o.notes.push_back("T_IT not measured in this example: YRAT undefined");
-
-    rayprobe::result_table t{"Minimum test output: toy renderer, clusters RSA",
-                             {{"TP", "primary rays at pixel centres + one shadow ray per lit hit"},
-                              {"repeats", std::to_string(repeats)},
-                              {"timer", "steady clock, wall"}},
-                             {rayprobe::compute(o)}};
-    rayprobe::render(std::cout, t, format);
+      t = h.t;
+      return found ? h.id : -1;
+    };
+    rayprobe::renderer renderer;
+    renderer.scene = "carpet:" + std::to_string(size);
+    renderer.rsa = "clusters:8x8";
+    renderer.objects = spheres.size();
+    renderer.build = [&] { rsa.build(spheres, 8); };
+    renderer.render = [&] {
+      img = toy::render(size, spheres, answer);
+      std::uint64_t h = 1469598103934665603ull;  // FNV-1a of the image: every run must make the same
+      for (unsigned char c : img) h = (h ^ c) * 1099511628211ull;
+      return h;
+    };
+    renderer.census = [&] { return rsa.census(); };
+    rayprobe::measure_settings settings;
+    settings.repeats = 5;
+    settings.max_cv = 0.10;
+    const rayprobe::minimum_test_output row = rayprobe::measure(probe, renderer, settings);
+    rayprobe::render(std::cout,
+                     rayprobe::measured_table({row}, settings,
+                                              "primary rays at pixel centres + one shadow ray per lit hit",
+                                              "Minimum test output: toy renderer, clusters RSA"),
+                     format);
     if (!image.empty()) {
       std::ofstream f(image, std::ios::binary);
       f << "P6\n" << size << " " << size << "\n255\n";

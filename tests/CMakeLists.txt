@@ -69,7 +69,7 @@ endif()
 if(TARGET instrument_example)
   rayprobe_program_test(examples/instrument_example PROGRAM $<TARGET_FILE:instrument_example>
     ARGS --size 2 --format csv EXIT 0
-    STDOUT "scene,rsa,N,NG,NE,NEE,NER,rITM,NTS,NETS,NEETS,TB,TR,YAPP,YRAT,YRUN,NRAYS,rSI,TMIN_RSA,TAPP,[^\\n]*,flags\\ncarpet:2,clusters:8x8,576,1,64,0,576,9,1.5,0.5,0,")
+    STDOUT "scene,rsa,N,NG,NE,NEE,NER,rITM,NTS,NETS,NEETS,TB,TR,YAPP,YRAT,YRUN,NRAYS,rSI,TMIN_RSA,TAPP,[^\\n]*,flags,notes\\ncarpet:2,clusters:8x8,576,1,64,0,576,9,1.5,0.5,0,")
 endif()
 # The SPD testing procedure against the statistics table of the SPD's Readme
 # (tests/data/spd_readme_stats.txt): every column within 0.5% on each of its scenes, at the paper

@@ -151,6 +151,7 @@ inline grid table_grid(const result_table& t) {
       for (const char* tail : {"_estimator", "_min", "_max", "_cv"})
         g.csv_header.push_back(std::string(c.key) + tail);
   g.csv_header.push_back("flags");
+  g.csv_header.push_back("notes");
 
   std::vector<std::string> marks;  // footnotes for flagged and missing figures
   std::set<std::string> seen;
@@ -184,6 +185,13 @@ inline grid table_grid(const result_table& t) {
       if (f.flagged()) flags += (flags.empty() ? "" : "; ") + std::string(c.key) + ": " + f.flag();
     }
     csv.push_back(flags);
+    std::string notes;  // the row's remarks: in CSV a column, in the tables a footnote each
+    for (const std::string& n : r.notes) {
+      notes += (notes.empty() ? "" : "; ") + n;
+      const std::string who = r.scene + (r.rsa.empty() ? "" : " / " + r.rsa);
+      if (seen.insert("note|" + n + "|" + r.rsa).second) marks.push_back("note (" + who + "): " + n);
+    }
+    csv.push_back(notes);
     g.rows.push_back(std::move(row));
     g.csv_rows.push_back(std::move(csv));
   }

@@ -44,6 +44,7 @@ rayprobe::observations hand_made() {
   o.TMIN_estimator = "replay-difference";
   o.T_IT_estimator = "per-call";
   o.events["tir"] = 12;
+  o.notes.push_back("made by hand, not measured");  // a note: a footnote in the tables, a column in CSV
   return o;
 }
 
