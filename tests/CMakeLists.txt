@@ -71,6 +71,22 @@ if(TARGET instrument_example)
     ARGS --size 2 --format csv EXIT 0
     STDOUT "scene,rsa,N,NG,NE,NEE,NER,rITM,NTS,NETS,NEETS,TB,TR,YAPP,YRAT,YRUN,NRAYS,rSI,TMIN_RSA,TAPP,[^\\n]*,flags,notes\\ncarpet:2,clusters:8x8,576,1,64,0,576,9,1.5,0.5,0,")
 endif()
+# The hobby path tracer: the instrumented build with the probe off renders the image the plain
+# one (its source without the instrumentation) does; measured, it prints its row with the census
+# of its BVH; docs/probe.md shows its instrumentation as it is.
+if(TARGET path_tracer)
+  add_test(NAME examples/path_tracer_renders_as_before_instrumenting
+    COMMAND ${CMAKE_COMMAND} -DA=$<TARGET_FILE:path_tracer_plain> -DB=$<TARGET_FILE:path_tracer>
+      "-DARGS=--width;64;--height;36;--spp;2;--hash" -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/same_stdout.cmake)
+  rayprobe_program_test(examples/path_tracer PROGRAM $<TARGET_FILE:path_tracer>
+    ARGS --width 48 --height 27 --spp 2 --repeats 3 --format csv EXIT 0
+    STDOUT "flags,notes\nrandom spheres:22,bvh_node,488,255,256,0,488,[0-9.]+,[0-9.]+,[0-9.]+,0,")
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/out/instrumentation)
+  add_test(NAME examples/path_tracer_instrumentation_shown_in_docs
+    COMMAND ${CMAKE_COMMAND} -DPLAIN=${PROJECT_BINARY_DIR}/examples/path_tracer/plain/tracer.hpp
+      -DINSTRUMENTED=${PROJECT_SOURCE_DIR}/examples/path_tracer/tracer.hpp -DDOC=${PROJECT_SOURCE_DIR}/docs/probe.md
+      -DOUT=${CMAKE_CURRENT_BINARY_DIR}/out/instrumentation -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/instrumentation_diff.cmake)
+endif()
 # The SPD testing procedure against the statistics table of the SPD's Readme
 # (tests/data/spd_readme_stats.txt): every column within 0.5% on each of its scenes, at the paper
 # sizes and 512 x 512 pixels, through the BVH on two threads (spd_stats exits 1 otherwise; about

@@ -5,7 +5,7 @@ target_link_libraries(path_tracer PRIVATE rayprobe::core)
 
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/tracer.hpp instrumented)
 string(REGEX REPLACE "[^\n]*// \\+rayprobe\n" "" plain "${instrumented}")
-string(REGEX REPLACE "//-rayprobe " "" plain "${plain}")
+string(REGEX REPLACE "\n([ ]*)//-rayprobe " "\n\\1" plain "${plain}")
 set(plain_dir ${CMAKE_CURRENT_BINARY_DIR}/plain)
 file(WRITE ${plain_dir}/tracer.hpp.new "${plain}")
 file(COPY_FILE ${plain_dir}/tracer.hpp.new ${plain_dir}/tracer.hpp ONLY_IF_DIFFERENT)

@@ -2,9 +2,10 @@
 // BVH over them (random split axis, children of any kind), Lambertian, metal and glass materials,
 // random sampling per pixel. It has no object ids of its own.
 //
-// It is instrumented for rayprobe. Each line that ends in "// +rayprobe" was added for it; each
-// "//-rayprobe " line is the original line that the next one replaces. Without them (see
-// docs/probe.md) it is the renderer as it was; the build makes both and a test compares their images.
+// It is instrumented for rayprobe: each line that ends in the marker "+rayprobe" was added for it,
+// and each line that begins with the marker "//-rayprobe" is an original line that the next one
+// replaces. Without them (docs/probe.md shows the difference) it is the renderer as it was; the
+// build makes both, and a test checks that they render the same image.
 #pragma once
 
 #include <rayprobe/probe.hpp>  // +rayprobe
@@ -259,10 +260,7 @@ inline std::vector<std::shared_ptr<hittable>> random_scene(int n) {
   return w;
 }
 
-struct query {  // +rayprobe
-  ray r;  // +rayprobe
-  interval t;  // +rayprobe
-};  // +rayprobe
+struct query { ray r; interval t; };  // +rayprobe
 inline auto probe = rayprobe::make_probe<query, hit_record>(  // +rayprobe
     [](const hit_record& h) { return h.object; },  // +rayprobe
     [](const hittable* o, const query& q, hit_record& h) { return o->hit(q.r, q.t, h); },  // +rayprobe
@@ -270,6 +268,8 @@ inline auto probe = rayprobe::make_probe<query, hit_record>(  // +rayprobe
 
 /// The camera: a pinhole looking from `from` at `at`, `width` × `height` pixels, `spp` random samples
 /// per pixel, paths of at most `depth` bounces. Renders into 8-bit RGB.
+inline constexpr double infinity = std::numeric_limits<double>::infinity();
+
 struct camera {
   int width = 320, height = 180, spp = 8, depth = 10;
   vec3 from{13, 2, 3}, at{0, 0, 0};
@@ -278,8 +278,9 @@ struct camera {
   color trace(const ray& r, const hittable& world, int d) const {
     if (d <= 0) return {0, 0, 0};
     hit_record rec;
-    //-rayprobe if (world.hit(r, {0.001, std::numeric_limits<double>::infinity()}, rec)) {
-    if (probe.shoot(d == depth ? rayprobe::query_kind::primary : rayprobe::query_kind::other, {r, {0.001, std::numeric_limits<double>::infinity()}}, rec, [&](const query& q, hit_record& h) { return world.hit(q.r, q.t, h); })) {  // +rayprobe
+    const auto kind = d == depth ? rayprobe::query_kind::primary : rayprobe::query_kind::other;  // +rayprobe
+    //-rayprobe if (world.hit(r, {0.001, infinity}, rec)) {
+    if (probe.shoot(kind, {r, {0.001, infinity}}, rec, [&](const query& q, hit_record& h) { return world.hit(q.r, q.t, h); })) {  // +rayprobe
       color attenuation;
       ray out;
       if (rec.mat->scatter(r, rec, attenuation, out)) return attenuation * trace(out, world, d - 1);
