@@ -22,7 +22,7 @@ step("configure (add_subdirectory)" ${CMAKE_COMMAND} -S ${CONSUMER_DIR}/project 
      -G ${CMAKE_GENERATOR} -DRAYPROBE_SOURCE_DIR=${SOURCE_DIR})
 step("build (add_subdirectory)" ${CMAKE_COMMAND} --build ${WORK_DIR}/sub)
 step("run (add_subdirectory)" ${WORK_DIR}/sub/consumer)
-if(NOT step_output MATCHES "enabled=1 queries=9 hits=3")
+if(NOT step_output MATCHES "enabled=1 queries=9 hits=3\nprobe: NRAYS=12 rITM=12.00\n")
   message(FATAL_ERROR "unexpected output: ${step_output}")
 endif()
 
@@ -34,7 +34,7 @@ step("configure (find_package)" ${CMAKE_COMMAND} -S ${CONSUMER_DIR}/project -B $
      -G ${CMAKE_GENERATOR} -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix)
 step("build (find_package)" ${CMAKE_COMMAND} --build ${WORK_DIR}/pkg)
 step("run (find_package)" ${WORK_DIR}/pkg/consumer)
-if(NOT step_output MATCHES "enabled=1 queries=9 hits=3")
+if(NOT step_output MATCHES "enabled=1 queries=9 hits=3\nprobe: NRAYS=12 rITM=12.00\n")
   message(FATAL_ERROR "unexpected output: ${step_output}")
 endif()
 # Where rayprobe found Embree 3, its install exports rayprobe::embree and the consumer uses it.
@@ -60,6 +60,6 @@ step("configure (find_package, off)" ${CMAKE_COMMAND} -S ${CONSUMER_DIR}/project
      -G ${CMAKE_GENERATOR} -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix-off)
 step("build (find_package, off)" ${CMAKE_COMMAND} --build ${WORK_DIR}/pkg-off)
 step("run (find_package, off)" ${WORK_DIR}/pkg-off/consumer)
-if(NOT step_output MATCHES "enabled=0 queries=0 hits=0")
+if(NOT step_output MATCHES "enabled=0 queries=0 hits=0\nprobe refused: [^\n]*counted no traversal step and no intersection test")
   message(FATAL_ERROR "unexpected output with RAYPROBE_ENABLE=OFF: ${step_output}")
 endif()
