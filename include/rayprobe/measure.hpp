@@ -57,20 +57,14 @@ enum class tmin_estimator {
   per_call  ///< a replay of its own with a cycle-counter pair around each test, their cost subtracted
 };
 
-/// How rayprobe::measure runs the protocol.
-struct measure_settings {
-  int repeats = 5;  ///< timed runs and replays
-  int warmup = 1;   ///< of each, made first and discarded
-  double max_cv = 0.05;
-  repeat_summary summary = repeat_summary::median;
+/// How rayprobe::measure runs the protocol: the protocol's settings (repeats, warm-up, max_cv,
+/// summary, progress — which is also told of the "build") and the estimators.
+struct measure_settings : protocol_settings {
   tmin_estimator estimator = tmin_estimator::batch;
   /// T_IT (and so YRAT) by the cost model N_succ·C_succ + N_fail·C_fail; false: not measured.
   bool t_it_model = true;
   /// Threads of the batch re-timing (0: as many as made queries in the counted run).
   unsigned threads = 0;
-  /// Called before each phase: (phase, repeat, repeats); phase is "build", "counted", "warm-up",
-  /// "timed" or "replay".
-  std::function<void(const char*, int, int)> progress;
 };
 
 /// The estimator's name, as the rows carry it.
@@ -192,13 +186,7 @@ observations observe_renderer(Probe& p, const renderer& r, const measure_setting
   else if (!s.t_it_model)
     e.notes.push_back("T_IT not measured (measure_settings::t_it_model off): YRAT undefined");
 
-  protocol_settings ps;
-  ps.repeats = s.repeats;
-  ps.warmup = s.warmup;
-  ps.max_cv = s.max_cv;
-  ps.summary = s.summary;
-  ps.progress = s.progress;
-  observations o = observe(e, ps);
+  observations o = observe(e, s);
   o.notes.push_back("batch re-timing on " + std::to_string(std::max(1u, threads)) + " thread(s)");
   return o;
 }
