@@ -197,7 +197,7 @@ TEST_CASE("an integral object handle is the recorded id itself") {
   CHECK(p.objects() == 3);
 }
 
-TEST_CASE("counts and recordings are the same on one and on two threads") {
+TEST_CASE("counts and recordings are the same on one and on two threads", "[threads]") {
   toy_world w(60);
   auto run = [&](unsigned threads) {
     auto p = make_toy_probe(12);
@@ -216,7 +216,7 @@ TEST_CASE("counts and recordings are the same on one and on two threads") {
   CHECK(t2 == 2);
 }
 
-TEST_CASE("measure runs the protocol over a renderer and gives its row, the same counts every time") {
+TEST_CASE("measure runs the protocol over a renderer and gives its row, the same counts every time", "[threads]") {
   toy_world w(40);
   auto p = make_toy_probe(4);
   int builds = 0, renders = 0;
