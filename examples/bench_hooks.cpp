@@ -1,5 +1,6 @@
 // Cost of rayprobe's hooks in a tight traversal-like loop: hooks compiled out, hooks on
-// (thread-local counting, committed once per query), and a baseline that counts into shared
+// (thread-local counting, committed once per query), hooks switched off at run time (one thread:
+// the switch is the program's, so two benchmark threads could not hold it differently), and a baseline that counts into shared
 // atomics as Embree's statistics counters do — on 1 and 2 threads, with the ratios to the
 // compiled-out loop printed from the same run.
 #undef RAYPROBE_ENABLE
@@ -20,6 +21,14 @@ float run_off(const work& w, std::uint32_t first, std::uint32_t n);
 float run_on(const work& w, std::uint32_t first, std::uint32_t n) {
   float acc = 0;
   for (std::uint32_t q = first; q < first + n; ++q) acc += query<mode::hooks>(w, q);
+  return acc;
+}
+// The same hooked loop with the run-time switch off: a probe's timed run.
+float run_switched_off(const work& w, std::uint32_t first, std::uint32_t n) {
+  rayprobe::set_hooks_active(false);
+  float acc = 0;
+  for (std::uint32_t q = first; q < first + n; ++q) acc += query<mode::hooks>(w, q);
+  rayprobe::set_hooks_active(true);
   return acc;
 }
 float run_atomic(const work& w, std::uint32_t first, std::uint32_t n) {
@@ -51,6 +60,7 @@ void BM_loop(benchmark::State& state) {
 
 BENCHMARK_TEMPLATE(BM_loop, bench::run_off)->Name("hooks_off")->Threads(1)->Threads(2);
 BENCHMARK_TEMPLATE(BM_loop, bench::run_on)->Name("hooks_on")->Threads(1)->Threads(2);
+BENCHMARK_TEMPLATE(BM_loop, bench::run_switched_off)->Name("hooks_switched_off")->Threads(1);
 BENCHMARK_TEMPLATE(BM_loop, bench::run_atomic)->Name("shared_atomics")->Threads(1)->Threads(2);
 
 namespace {
@@ -81,7 +91,7 @@ int main(int argc, char** argv) {
     const std::string off = std::string("hooks_off/") + threads;
     if (!rep.times.count(off)) continue;
     const double base = rep.times[off];
-    for (const char* v : {"hooks_off", "hooks_on", "shared_atomics"}) {
+    for (const char* v : {"hooks_off", "hooks_on", "hooks_switched_off", "shared_atomics"}) {
       const std::string key = std::string(v) + "/" + threads;
       if (rep.times.count(key))
         std::printf("  %-16s %-10s %8.2f ns  x%.3f\n", v, threads, rep.times[key], rep.times[key] / base);
