@@ -230,7 +230,7 @@ class probe {
     for (const unit_state& s : units_) units.push_back(view{&s.keep});
     return detail::retime_kept(units, threads, [this](const kept& k) {
       Hit h;
-      return test_(handle(k.id), k.q, h);
+      return single(handle(k.id), k.q, h);
     });
   }
   /// Cycle-counter ticks inside the last per_call replay's tests, read pairs included.
@@ -252,12 +252,12 @@ class probe {
         const auto other = static_cast<std::int32_t>(
             (static_cast<std::uint64_t>(t.id) + 1 + (k++ * 2654435761ull) % (n - 1)) % n);
         Hit h;
-        if (!test_(handle(other), t.q, h)) misses[0].push_back(kept{other, t.q});
+        if (!single(handle(other), t.q, h)) misses[0].push_back(kept{other, t.q});
       }
     if (misses[0].empty()) return 0;
     const double s = detail::fastest_pass(misses, 0, 1, [this](const kept& t) {
       Hit h;
-      return test_(handle(t.id), t.q, h);
+      return single(handle(t.id), t.q, h);
     });
     return s / static_cast<double>(misses[0].size());
   }
@@ -349,10 +349,10 @@ class probe {
     bool met;
     if (replay_ == replay_kind::per_call) {
       const std::uint64_t t0 = cycle_clock::now();
-      met = static_cast<bool>(test_(o, q, h));
+      met = single(o, q, h);
       s.ticks += cycle_clock::now() - t0;
     } else {
-      met = static_cast<bool>(test_(o, q, h));
+      met = single(o, q, h);
     }
     if (replay_ == replay_kind::checked) s.keep.push_back(kept{id, q});
     if (RAYPROBE_UNLIKELY(!met)) lost(key, id);
@@ -372,6 +372,9 @@ class probe {
     return it->second;
   }
 
+  // The renderer's single test, out of line: the replay and the batch's re-timing run the same
+  // machine code (inlined into each, one test compiled to loops up to 3x apart in speed).
+  RAYPROBE_NOINLINE bool single(const object& o, const Query& q, Hit& h) const { return static_cast<bool>(test_(o, q, h)); }
   object handle(std::int32_t id) const {
     if constexpr (own_ids) return static_cast<object>(id);
     else return objects_[static_cast<std::size_t>(id)];

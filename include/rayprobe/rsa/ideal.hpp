@@ -40,6 +40,19 @@ inline std::uint32_t query_fingerprint(const ray& r, query_kind kind) {
   return rayprobe::fingerprint().add8(v).add_int(static_cast<std::uint32_t>(kind)).value();
 }
 
+/// The ideal RSA's single test of object id: the one function every replay and every re-timing of
+/// the replayed tests calls, out of line, so that they time the same machine code. Inlined into
+/// each caller, the same tests compiled to loops up to 3x apart in speed (gears:4's kept tests
+/// re-timed in 50 or in 160 ms by call site alone), which made TMIN_RSA depend on whether the batch
+/// was re-timed on one thread or on two.
+RAYPROBE_NOINLINE inline bool single_test(const scene::prepared_scene& s, std::uint32_t id, const ray& r, hit& out) {
+  return s.intersect(id, r, out);
+}
+/// The same for an any-hit (shadow) query.
+RAYPROBE_NOINLINE inline bool single_occlusion_test(const scene::prepared_scene& s, std::uint32_t id, const ray& r) {
+  return s.occludes(id, r);
+}
+
 /// Bytes of the hit payload a recording keeps per query when the replay must return the recorded
 /// hit (t, geometric and shading normal as doubles).
 inline constexpr std::uint32_t hit_payload_bytes = 7 * sizeof(double);
@@ -198,7 +211,7 @@ class replay_shooter final : public shooter {
     if (id < 0) return h;
     h.id = static_cast<std::uint32_t>(id);
     if (RAYPROBE_LIKELY(plain_)) {  // the replay that gives TR_MIN: nothing but the test
-      if (RAYPROBE_UNLIKELY(!scene_->intersect(h.id, r, h.hit))) lost(key, h.id);
+      if (RAYPROBE_UNLIKELY(!single_test(*scene_, h.id, r, h.hit))) lost(key, h.id);
     } else {
       closest_other(r, key, h);
     }
@@ -210,13 +223,13 @@ class replay_shooter final : public shooter {
     if (id < 0) return no_object;
     const auto oid = static_cast<std::uint32_t>(id);
     if (RAYPROBE_LIKELY(plain_)) {
-      if (RAYPROBE_UNLIKELY(!scene_->occludes(oid, r))) lost(key, oid);
+      if (RAYPROBE_UNLIKELY(!single_occlusion_test(*scene_, oid, r))) lost(key, oid);
       return oid;
     }
     if (timing_.how == replay_timing::kind::skip) return oid;
     bool ok;
-    if (timing_.how == replay_timing::kind::none) ok = scene_->occludes(oid, r);
-    else ok = timed(key, r, oid, [&] { return scene_->occludes(oid, r); }, true);
+    if (timing_.how == replay_timing::kind::none) ok = single_occlusion_test(*scene_, oid, r);
+    else ok = timed(key, r, oid, [&] { return single_occlusion_test(*scene_, oid, r); }, true);
     if (RAYPROBE_UNLIKELY(!ok) && !recorded_) lost(key, oid);
     return oid;
   }
@@ -286,9 +299,9 @@ class replay_shooter final : public shooter {
     }
     bool ok;
     if (timing_.how == replay_timing::kind::none) {
-      ok = scene_->intersect(h.id, r, h.hit);
+      ok = single_test(*scene_, h.id, r, h.hit);
     } else {
-      ok = timed(key, r, h.id, [&] { return scene_->intersect(h.id, r, h.hit); });
+      ok = timed(key, r, h.id, [&] { return single_test(*scene_, h.id, r, h.hit); });
     }
     if (RAYPROBE_UNLIKELY(!ok) && !recorded_) lost(key, h.id);
     if (recorded_) {
@@ -330,9 +343,9 @@ class replay_shooter final : public shooter {
   }
   double retime_batch() const {
     return rayprobe::detail::retime_kept(batch_, retime_threads_, [this](const item& it) {
-      if (it.any) return scene_->occludes(it.id, it.r);
+      if (it.any) return single_occlusion_test(*scene_, it.id, it.r);
       hit h;
-      return scene_->intersect(it.id, it.r, h);
+      return single_test(*scene_, it.id, it.r, h);
     });
   }
   [[noreturn]] RAYPROBE_COLD void lost(const query_key& key, std::uint32_t id) const {

@@ -161,7 +161,7 @@ inline double failing_test_seconds(const scene::prepared_scene& p,
   const std::vector<decltype(tests)> one{std::move(tests)};
   const double best = rayprobe::detail::fastest_pass(one, 0, 1, [&](const auto& t) {
     scene::hit h;
-    return p.intersect(t.first, *t.second, h);
+    return rsa::single_test(p, t.first, *t.second, h);
   });
   return best / static_cast<double>(one[0].size());
 }
