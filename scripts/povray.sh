@@ -18,11 +18,90 @@ mkdir -p "$work"
 
 src_dir() { find "$work" -maxdepth 1 -type d -name 'povray-3.7*' | sort | tail -n 1; }
 
+# A deb-src entry for each of the machine's own `deb` sources of its distribution (the same URIs,
+# suites and components; deb822 *.sources and one-line *.list files alike), unless apt already
+# has a deb-src entry. A source whose suite is not the distribution's (a vendor's repository) is
+# left out: it may carry no sources, and apt-get update would fail on it.
+deb_src_entries() {
+  /usr/bin/python3 - <<'PY'
+import glob, os, re, sys
+
+codename = ''
+for path in ('/etc/os-release', '/usr/lib/os-release'):
+    if os.path.isfile(path):
+        for l in open(path):
+            m = re.match(r'^VERSION_CODENAME="?([^"\n]*)"?', l)
+            if m: codename = m.group(1)
+        break
+def ours(suite):
+    return not codename or suite == codename or suite.startswith(codename + '-')
+
+files = (['/etc/apt/sources.list'] if os.path.isfile('/etc/apt/sources.list') else []) + \
+        sorted(glob.glob('/etc/apt/sources.list.d/*.list')) + sorted(glob.glob('/etc/apt/sources.list.d/*.sources'))
+have_src, out = False, []
+for path in files:
+    text = open(path, encoding='utf-8', errors='replace').read()
+    if path.endswith('.list'):
+        for n, l in enumerate(text.split('\n'), 1):
+            l = l.split('#', 1)[0].strip()
+            m = re.match(r'^(deb|deb-src)\s+(\[[^\]]*\]\s+)?(\S+)\s+(\S+)\s*(.*)$', l)
+            if not m:
+                continue
+            if m.group(1) == 'deb-src':
+                have_src = True
+            elif ours(m.group(4)):
+                out.append('deb-src %s%s %s %s' % (m.group(2) or '', m.group(3), m.group(4), m.group(5)))
+        continue
+    for stanza in re.split(r'\n\s*\n', text):
+        fields, key = {}, None
+        for l in stanza.split('\n'):
+            if l.startswith('#') or not l.strip():
+                continue
+            if l[0] in ' \t' and key:
+                fields[key] += ' ' + l.strip()
+                continue
+            key, _, value = l.partition(':')
+            key = key.strip().lower(); fields[key] = value.strip()
+        if fields.get('enabled', 'yes').lower() == 'no' or 'types' not in fields:
+            continue
+        types = fields['types'].split()
+        if 'deb-src' in types:
+            have_src = True
+        if 'deb' not in types:
+            continue
+        suites = [s for s in fields.get('suites', '').split() if ours(s)]
+        if not suites or 'uris' not in fields:
+            continue
+        entry = ['Types: deb-src', 'URIs: ' + fields['uris'], 'Suites: ' + ' '.join(suites)]
+        if 'components' in fields:
+            entry.append('Components: ' + fields['components'])
+        for k, name in (('signed-by', 'Signed-By'), ('architectures', 'Architectures'), ('trusted', 'Trusted')):
+            if k in fields:
+                entry.append('%s: %s' % (name, fields[k]))
+        out.append('\n'.join(entry))
+if have_src:
+    sys.exit(0)
+if not out:
+    sys.stderr.write('povray.sh: no deb source of this distribution%s in /etc/apt/sources.list or '
+                     '/etc/apt/sources.list.d/ to derive a deb-src entry from\n' % (' (%s)' % codename if codename else ''))
+    sys.exit(1)
+# One-line entries go into a .list file, deb822 stanzas into a .sources file; mark which.
+print('\n\n'.join(out))
+PY
+}
+
 fetch() {
-  if ! grep -rqs '^Types:.*deb-src' /etc/apt/sources.list.d/ &&
-     ! grep -rqs '^deb-src .*bookworm main' /etc/apt/sources.list /etc/apt/sources.list.d/; then
-    printf 'Types: deb-src\nURIs: http://deb.debian.org/debian\nSuites: bookworm\nComponents: main\nSigned-By: /usr/share/keyrings/debian-archive-keyring.gpg\n' \
-      > /etc/apt/sources.list.d/rayprobe-deb-src.sources
+  local entries
+  entries=$(deb_src_entries)
+  if [ -n "$entries" ]; then
+    if printf '%s\n' "$entries" | grep -q '^deb-src '; then
+      printf '%s\n' "$entries" | grep '^deb-src ' > /etc/apt/sources.list.d/rayprobe-deb-src.list
+    fi
+    if printf '%s\n' "$entries" | grep -q '^Types: deb-src'; then
+      printf '%s\n' "$entries" | awk '/^deb-src /{next} {print}' > /etc/apt/sources.list.d/rayprobe-deb-src.sources
+    fi
+    echo "povray.sh: added deb-src entries derived from the machine's deb sources:" >&2
+    cat /etc/apt/sources.list.d/rayprobe-deb-src.* >&2
     apt-get update
   fi
   if [ -z "$(src_dir)" ]; then
