@@ -9,6 +9,7 @@ add_executable(rayprobe_cli
   result_json.cpp
   rsa_build.cpp
   cmd_run.cpp
+  cmd_measure.cpp
   cmd_compare.cpp)
 set_target_properties(rayprobe_cli PROPERTIES OUTPUT_NAME rayprobe)
 target_link_libraries(rayprobe_cli PRIVATE rayprobe::testbed)

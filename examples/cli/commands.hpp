@@ -26,6 +26,9 @@ int run_scene(const std::vector<std::string>& args);
 /// `rayprobe run`: the minimum test output of RSAs on scenes (the main job).
 int run_run(const std::vector<std::string>& args);
 
+/// `rayprobe measure -- CMD ARGS…`: the protocol over a renderer whose render is a whole process.
+int run_measure(const std::vector<std::string>& args);
+
 /// `rayprobe compare A.json B.json`: the §7 comparison of two RSAs' rows, scene by scene.
 int run_compare(const std::vector<std::string>& args);
 

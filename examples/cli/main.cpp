@@ -21,6 +21,8 @@ const std::vector<command>& commands() {
        &run_scene},
       {"run", "measure RSAs on scenes: the minimum test output (13 figures) per scene and RSA",
        &run_run},
+      {"measure", "measure a renderer process instrumented with the probe: rayprobe measure [options] -- CMD ARGS...",
+       &run_measure},
       {"compare", "compare two RSAs from two `run --json` files (METHOD.md §7)", &run_compare},
   };
   return list;

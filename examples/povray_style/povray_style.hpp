@@ -193,16 +193,12 @@ class Scene {
   /// The scene's closest-hit query (POV-Ray's Trace::FindIntersection): best.Depth is the limit
   /// on entry and the distance of the hit on return.
   bool closest(Intersection& best, const Ray& ray) const {
-    RAYPROBE_POV_QUERY(rp_query_, best.Depth, ray.origin, ray.dir);
-    if (rp_query_.replaying()) {
-      const Object* o = rp_query_.recorded<const Object*>();
+    RAYPROBE_POV_SHOOT(ray.origin, ray.dir, closest(best, ray), [&](const Object* o) {
       Intersection is;
-      if (o != nullptr && find_intersection(o, is, ray) && is.Depth < best.Depth) {
-        best = is;
-        return true;
-      }
-      return false;
-    }
+      if (!find_intersection(o, is, ray) || !(is.Depth < best.Depth)) return false;
+      best = is;
+      return true;
+    });
     if (!root_) {
       bool found = false;
       for (const Object* o : objects_) {
@@ -368,7 +364,10 @@ class Tracer {
       Intersection is;
       RAYPROBE_POV_ARM_TEST();
       if (find_intersection(cache_[light], is, r, dist)) {
-        RAYPROBE_POV_CACHE_HIT();
+        RAYPROBE_POV_CACHE_HIT(r.origin, r.dir, level, [&](const Object* o) {
+          Intersection again;
+          return find_intersection(o, again, r, dist);
+        });
         return true;
       }
     }

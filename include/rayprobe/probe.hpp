@@ -171,6 +171,23 @@ class probe {
       for (unit_state& s : units_) s.keep.clear();  // their capacity kept: the next checked replay's memory
     start(probe_phase::replay, false);
   }
+  /// Starts a replay of `rec`, a recording another process's counted run wrote (a renderer run
+  /// once per phase, process.hpp). Only objects with ids of their own (integral handles) can be
+  /// found again in another process; the recording must have the probe's number of units.
+  void begin_replay(replay_kind k, recording rec) {
+    static_assert(own_ids, "a recording of another process needs integral object handles (ids stable across "
+                           "processes): give the probe the object's id, not its address");
+    if (rec.units() != units())
+      RAYPROBE_THROW(usage_error("rayprobe.probe", "the recording has " + std::to_string(rec.units()) +
+                                                       " work units, the probe " + std::to_string(units())));
+    std::uint64_t n = 0;  // objects(): the largest recorded id + 1
+    for (std::uint32_t u = 0; u < rec.units(); ++u)
+      for (const record& r : rec.unit(u)) n = std::max<std::uint64_t>(n, static_cast<std::uint64_t>(r.id + 1));
+    for (unit_state& s : units_) s.ids = 0;
+    units_[0].ids = n;
+    rec_ = std::make_unique<recording>(std::move(rec));
+    begin_replay(k);
+  }
   /// Ends the run: what it saw. Throws the first error met inside a query, or a divergence when a
   /// replay did not replay every recorded query. The phase is off afterwards, the hooks on.
   probe_run end() {

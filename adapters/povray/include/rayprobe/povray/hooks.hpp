@@ -1,12 +1,12 @@
 #pragma once
 /// \file povray/hooks.hpp
 /// The hook macros a POV-Ray-style tracer's source carries, one line each at the places
-/// query.hpp describes; with RAYPROBE_ENABLE=0 each is ((void)0) (or an inert stand-in that never
-/// replays) and its arguments are not evaluated.
+/// query.hpp describes; with RAYPROBE_ENABLE=0 each is ((void)0) and its arguments are not
+/// evaluated.
 ///
 ///     bool Scene::closest(Hit& best, const Ray& ray) {           // the traversal entry
-///       RAYPROBE_POV_QUERY(q, best.depth, ray.origin, ray.dir);
-///       if (q.replaying()) { ... one test of q.recorded<Object*>() ... }
+///       RAYPROBE_POV_SHOOT(ray.origin, ray.dir, closest(best, ray),
+///                          [&](const Object* o) { ... one test of o, into best if closer ... });
 ///       ... while (queue not empty) { pop; RAYPROBE_POV_STEP_LEAF(1) or _GENERIC(); ... }
 ///     }
 ///     bool Object::find(Hit& h, const Ray& ray) {                // a per-object routine
@@ -19,9 +19,13 @@
 #include "query.hpp"
 
 #if RAYPROBE_ENABLE
-/// Opens the query `name` (a local) at a traversal entry; see query_scope.
-#define RAYPROBE_POV_QUERY(name, best_depth, origin, direction) \
-  ::rayprobe::povray::query_scope name((best_depth), (origin), (direction))
+/// The query site, first in the scene's closest-hit routine: while a phase is open the probe
+/// answers the query — by `call` (the routine called again, which then skips this line) or by
+/// the last argument, `test(object)`: one test of a top-level object that updates the routine's
+/// hit when closer.
+#define RAYPROBE_POV_SHOOT(origin, direction, call, ...) \
+  if (::rayprobe::povray::site_open())                   \
+  return ::rayprobe::povray::shoot((origin), (direction), [&] { return static_cast<bool>(call); }, __VA_ARGS__)
 /// Opens the per-object test `name` (a local) of `object`; see test_scope.
 #define RAYPROBE_POV_TEST(name, object) ::rayprobe::povray::test_scope name(static_cast<const void*>(object))
 /// The test `name` accepted an intersection at `depth`.
@@ -39,19 +43,20 @@
   ::rayprobe::povray::next_query((kind_value), static_cast<std::uint32_t>(depth))
 /// The next per-object test counts though no query is open (a cache tested first).
 #define RAYPROBE_POV_ARM_TEST() ::rayprobe::povray::arm_test()
-/// The armed test answered a shadow query without the structure.
-#define RAYPROBE_POV_CACHE_HIT() ::rayprobe::povray::cache_answered(::rayprobe::query_kind::shadow)
+/// The armed test answered a shadow query of ray (origin, direction) at ray-tree depth `depth`
+/// without the structure; the last argument, `test(object)`, repeats it.
+#define RAYPROBE_POV_CACHE_HIT(origin, direction, depth, ...) \
+  ::rayprobe::povray::cache_answered((origin), (direction), static_cast<std::uint32_t>(depth), __VA_ARGS__)
 /// Times the build (a local `name`) over `objects`; opens the render window when it ends.
 #define RAYPROBE_POV_BUILD(name, objects, method) ::rayprobe::povray::build_scope name((objects), (method))
 /// The census of the structure just built (a rayprobe::census).
-#define RAYPROBE_POV_CENSUS(c) ::rayprobe::povray::session::instance().set_census(c)
-/// The render has ended (stamps TR).
+#define RAYPROBE_POV_CENSUS(c) ::rayprobe::povray::set_census(c)
+/// The render has ended (TR).
 #define RAYPROBE_POV_RENDER_DONE() ::rayprobe::povray::session::instance().render_done()
-/// Writes the minimum test output (and the recording) for the image at path `image`.
-#define RAYPROBE_POV_WRITE_OUTPUT(image) ((void)::rayprobe::povray::write_output(image))
+/// The image at path `image` is written: the run's report (and recording) with its pixels' hash.
+#define RAYPROBE_POV_WRITE_OUTPUT(image) ((void)::rayprobe::povray::session::instance().finish_with_image(image))
 #else
-#define RAYPROBE_POV_QUERY(name, best_depth, origin, direction) \
-  constexpr ::rayprobe::povray::no_query name {}
+#define RAYPROBE_POV_SHOOT(origin, direction, call, ...) ((void)0)
 #define RAYPROBE_POV_TEST(name, object) ((void)0)
 #define RAYPROBE_POV_MET(name, depth) ((void)0)
 #define RAYPROBE_POV_STEP_GENERIC() ((void)0)
@@ -60,7 +65,7 @@
 #define RAYPROBE_POV_TAKE_SPAWN(name) ((void)0)
 #define RAYPROBE_POV_NEXT_QUERY(kind_value, depth) ((void)0)
 #define RAYPROBE_POV_ARM_TEST() ((void)0)
-#define RAYPROBE_POV_CACHE_HIT() ((void)0)
+#define RAYPROBE_POV_CACHE_HIT(origin, direction, depth, ...) ((void)0)
 #define RAYPROBE_POV_BUILD(name, objects, method) ((void)0)
 #define RAYPROBE_POV_CENSUS(c) ((void)0)
 #define RAYPROBE_POV_RENDER_DONE() ((void)0)

@@ -1,21 +1,26 @@
 #pragma once
 /// \file povray/session.hpp
-/// The process-wide state of an instrumented POV-Ray-style tracer: the run mode, the id table of
-/// the top-level objects, the recording being written or replayed, the build time, the census and
-/// the render window. Set up from the environment (settings_from_env) or by the tracer itself.
+/// What is POV-Ray's in measuring a POV-Ray-style tracer, around the core's probe and process
+/// run (probe.hpp, process.hpp): the id table of the top-level objects, the one render thread
+/// that record and replay need, and the render window — from the end of the structure's build
+/// (begin) to the end of the render (render_done) — with the report written when the image is.
 ///
 /// A POV-Ray-style tracer keeps a flat list of top-level objects, each with its own intersection
 /// routine; a bounding hierarchy (a slab/box tree walked with a priority queue, or a BSP tree) is
-/// built over that list once before rendering. The session's render window opens when that build
-/// ends (start_render) and closes when the render does (render_done); queries outside it (a
+/// built over that list once before rendering. An object's id is its index in that list after
+/// the build: the same in every process of a measurement. Queries outside the render window (a
 /// parser's trace(), a bounding test inside an object test) are not the scene's queries.
+///
+/// The phase comes from the environment `rayprobe measure` sets (process.hpp); RAYPROBE_POV_SCENE
+/// names the scene in the row and the recording. A tracer can also drive the probe itself
+/// (probe()), e.g. for a counted run in its own process.
 
-#include <atomic>
 #include <cstdint>
 #include <cstdlib>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <mutex>
-#include <optional>
 #include <string>
 #include <thread>
 #include <unordered_map>
@@ -23,155 +28,101 @@
 
 #include "rayprobe/census.hpp"
 #include "rayprobe/clock.hpp"
-#include "rayprobe/counters.hpp"
+#include "rayprobe/detail/hash.hpp"
 #include "rayprobe/error.hpp"
+#include "rayprobe/probe.hpp"
+#include "rayprobe/process.hpp"
 #include "rayprobe/recording.hpp"
-#include "rayprobe/recording_file.hpp"
 
 namespace rayprobe::povray {
 
-/// What a run does besides rendering.
-enum class run_mode : std::uint8_t {
-  count,   ///< count queries, tests and steps and take the census (any number of threads)
-  record,  ///< count, and record the closest-hit top-level object of every query (one thread)
-  time,    ///< no counting: only the build time TB and the render time TR
-  replay,  ///< answer every query from a recording by one test of the recorded object (one thread)
+/// What one replayed test needs: the query site's single test of an object (type-erased, valid
+/// while the site's query is open) and the query's fingerprint.
+struct query {
+  const void* site = nullptr;
+  bool (*test)(const void* site, std::int32_t id) = nullptr;
+  std::uint32_t fingerprint = 0;
+};
+/// The probe's view of a hit: the id of the top-level object whose accepted test was closest
+/// (the site's own hit record holds the rest).
+struct answer {
+  std::int32_t id = no_id;
 };
 
-/// Name of a run mode: "count", "record", "time", "replay".
-inline const char* name(run_mode m) {
-  constexpr const char* names[] = {"count", "record", "time", "replay"};
-  return names[static_cast<std::size_t>(m) & 3u];
-}
-
-/// How a session is set up.
-struct settings {
-  run_mode mode = run_mode::count;
-  std::string recording;    ///< recording file (record, time and replay); the summaries sit beside it
-  std::string scene;        ///< scene name for the row and the recording, e.g. "balls:4"
-  std::string tp = "povray";      ///< the testing procedure with its settings
-  std::string rsa_prefix = "povray";  ///< the row's RSA is "<prefix>-<structure>"
-  std::string output;       ///< JSON path; empty: beside the image (<stem>.rayprobe.json)
+namespace detail {
+struct object_of {
+  std::int32_t operator()(const answer& a) const { return a.id; }
 };
+struct test_of {
+  bool operator()(std::int32_t id, const query& q, answer&) const { return q.test(q.site, id); }
+};
+struct fingerprint_of {
+  std::uint32_t operator()(const query& q) const { return q.fingerprint; }
+};
+}  // namespace detail
 
-/// Reads a run mode name; usage_error for another word.
-inline run_mode parse_run_mode(const std::string& s) {
-  if (s == "count" || s.empty()) return run_mode::count;
-  if (s == "record") return run_mode::record;
-  if (s == "time") return run_mode::time;
-  if (s == "replay") return run_mode::replay;
-  RAYPROBE_THROW(usage_error("rayprobe.povray", "RAYPROBE_POV_MODE '" + s +
-                                                    "' (expected count, record, time or replay)"));
-}
+/// The probe of a POV-Ray-style tracer: one per process.
+using probe_type = rayprobe::probe<query, answer, detail::object_of, detail::test_of, detail::fingerprint_of>;
 
-/// Settings from RAYPROBE_POV_MODE, RAYPROBE_POV_RECORDING, RAYPROBE_POV_SCENE, RAYPROBE_POV_TP
-/// and RAYPROBE_POV_JSON.
-inline settings settings_from_env() {
-  auto env = [](const char* k) {
-    const char* v = std::getenv(k);
-    return std::string(v ? v : "");
-  };
-  settings s;
-  s.mode = parse_run_mode(env("RAYPROBE_POV_MODE"));
-  s.recording = env("RAYPROBE_POV_RECORDING");
-  s.scene = env("RAYPROBE_POV_SCENE");
-  if (!env("RAYPROBE_POV_TP").empty()) s.tp = env("RAYPROBE_POV_TP");
-  s.output = env("RAYPROBE_POV_JSON");
-  if (s.mode != run_mode::count && s.recording.empty())
-    RAYPROBE_THROW(usage_error("rayprobe.povray", std::string("RAYPROBE_POV_MODE=") + name(s.mode) +
-                                                      " needs RAYPROBE_POV_RECORDING (a file path)"));
-  return s;
-}
-
-/// The process-wide session. Hooks read it on every query; it changes only between renders.
+/// The process-wide session (see the file comment).
 class session {
  public:
-  /// The session, set up from the environment on first use (a bad environment leaves an error
-  /// in error() and a session that counts nothing).
+  /// The session, its process run set up from the environment on first use.
   static session& instance() {
-    static session* s = [] {
-      auto* p = new session;
-#if RAYPROBE_HAS_EXCEPTIONS
-      try {
-        p->settings_ = settings_from_env();
-      } catch (const std::exception& e) {
-        p->fail(e.what());
-      }
-#else
-      p->settings_ = settings_from_env();
-#endif
-      return p;
-    }();
+    static session* s = new session;  // never destroyed: hooks may run during static destruction
     return *s;
   }
 
-  /// Replaces the settings; call before the build.
-  void configure(settings s) {
-    std::lock_guard<std::mutex> lock(m_);
-    settings_ = std::move(s);
-    error_.clear();
-  }
-  /// The settings.
-  const settings& config() const { return settings_; }
-  /// The run mode.
-  run_mode mode() const { return settings_.mode; }
+  /// The probe at the tracer's query sites.
+  probe_type& probe() { return probe_; }
+  /// This process's run of `rayprobe measure` (inert when not under it).
+  process_run<probe_type>& run() { return run_; }
 
-  /// Whether hooks count now: inside the render window, in a counting or replay mode, no error.
-  bool active() const { return active_.load(std::memory_order_relaxed); }
-  /// Whether this run records (and the render window is open).
-  bool recording_now() const { return active() && settings_.mode == run_mode::record; }
-  /// Whether this run replays (and the render window is open).
-  bool replaying_now() const { return active() && settings_.mode == run_mode::replay; }
-
-  /// The first error of the session (a bad setting, an unreadable recording, a second thread
-  /// recording), or empty.
-  std::string error() const {
-    std::lock_guard<std::mutex> lock(m_);
-    return error_;
+  /// Names the row and the recording: scene, testing procedure, the RSA's prefix (the RSA is
+  /// "<prefix>-<structure>"). Call before the build.
+  void configure(std::string scene, std::string tp, std::string rsa_prefix) {
+    scene_ = std::move(scene);
+    tp_ = std::move(tp);
+    prefix_ = std::move(rsa_prefix);
   }
-  /// Records an error and stops counting; the row then carries the error in its notes.
+
+  /// The structure over `objects` was built in `seconds` (process CPU) with census `c` (none:
+  /// no structure): every top-level object gets its index as id, and the render window opens.
+  template <class Object>
+  void built(const std::vector<Object*>& objects, const std::string& structure, double seconds, const census& c) {
+    table_.assign(objects.begin(), objects.end());
+    ids_.clear();
+    for (std::size_t i = 0; i < table_.size(); ++i) ids_.emplace(table_[i], static_cast<std::int32_t>(i));
+    structure_ = structure;
+    census_ = c;
+    owner_ = std::thread::id{};
+    run_.set_build_seconds(seconds);
+    run_.set_census(c);
+    run_.set_objects(table_.size());
+    run_.set_names(scene_, rsa());
+    run_.set_info(info());
+    run_.set_retimable(false);  // a query's test is the site's own, valid only while the site is open
+    run_.begin();
+  }
+  /// The render has ended (first call only): TR.
+  void render_done() { run_.end(); }
+  /// Writes the run's report with the output's hash (once); see process_run::finish.
+  bool finish(std::uint64_t output_hash) {
+    run_.end();
+    run_.set_output_hash(output_hash);
+    return run_.finish();
+  }
+  /// Hashes the pixels of the image file at `path` (a PPM's header, which may carry the render's
+  /// date, left out; other formats whole) and finishes (finish()).
+  bool finish_with_image(const std::string& path) { return finish(image_hash(path)); }
+
+  /// Whether the probe's queries are live now (a phase of a run is open).
+  bool live() const { return probe_.phase() != probe_phase::off; }
+  /// Keeps an error for the report and stops counting.
   void fail(const std::string& what) {
     std::lock_guard<std::mutex> lock(m_);
-    if (error_.empty()) error_ = what;
-    active_.store(false);
+    run_.fail(what);
   }
-
-  /// The build of the acceleration structure took `seconds` (wall).
-  void set_build_time(double seconds) { TB_ = seconds; }
-  /// The census of the structure just built.
-  void set_census(const census& c) { census_ = c; }
-  /// Forgets the census of an earlier build.
-  void clear_census() { census_.reset(); }
-  /// The census, if the structure gave one.
-  const std::optional<census>& census_of() const { return census_; }
-  /// Build time in seconds (negative: not measured).
-  double build_time() const { return TB_; }
-
-  /// Opens the render window: gives every top-level object its index in `objects` as id, names the
-  /// structure ("bbox", "bsp", "none"), resets the counters, and in replay mode loads the recording.
-  /// Never throws: a failure is kept in error().
-  template <class Object>
-  void start_render(const std::vector<Object*>& objects, const std::string& structure) {
-    std::vector<const void*> ids(objects.begin(), objects.end());
-    start_render_ids(std::move(ids), structure);
-  }
-
-  /// Closes the render window (first call only) and stamps the render time TR.
-  void render_done() {
-    bool was = started_.exchange(false);
-    if (!was) return;
-    active_.store(false);
-    TR_ = static_cast<double>(steady_clock::now() - render_start_) * 1e-9;
-  }
-
-  /// Render time in seconds (negative: not measured).
-  double render_time() const { return TR_; }
-  /// Number of top-level objects (N).
-  std::size_t objects() const { return table_.size(); }
-  /// The structure's name as given to start_render.
-  const std::string& structure() const { return structure_; }
-  /// The row's RSA name: "<prefix>-<structure>".
-  std::string rsa() const { return settings_.rsa_prefix + "-" + structure_; }
 
   /// The id of a top-level object, or no_id for a pointer that is not one.
   std::int32_t id_of(const void* o) const {
@@ -180,110 +131,76 @@ class session {
   }
   /// The object of an id, or nullptr for no_id or an id out of range.
   const void* object_at(std::int32_t id) const {
-    return id >= 0 && static_cast<std::size_t>(id) < table_.size() ? table_[static_cast<std::size_t>(id)]
-                                                                   : nullptr;
+    return id >= 0 && static_cast<std::size_t>(id) < table_.size() ? table_[static_cast<std::size_t>(id)] : nullptr;
   }
+  /// The census of the last build.
+  const census& census_of() const { return census_; }
+  /// Number of top-level objects (N).
+  std::size_t objects() const { return table_.size(); }
+  /// The row's RSA name: "<prefix>-<structure>".
+  std::string rsa() const { return prefix_ + "-" + structure_; }
 
-  /// The key of the next recorded or replayed query; false (and an error) when a second thread
-  /// issues queries, since the order of one thread's queries is the only deterministic one.
-  bool next_key(query_key& k) {
+  /// Whether this thread may issue the probe's queries: the first thread that does is the render
+  /// thread; another one is an error (the order of one thread's queries is the only deterministic
+  /// one: record and replay need one render thread, POV-Ray's +WT1).
+  bool render_thread() {
     const std::thread::id me = std::this_thread::get_id();
-    if (RAYPROBE_UNLIKELY(me != owner_)) {
-      std::lock_guard<std::mutex> lock(m_);
-      if (owner_ == std::thread::id{}) {
-        owner_ = me;
-      } else if (me != owner_) {
-        if (error_.empty())
-          error_ = "queries from more than one render thread: record and replay need one (+WT1)";
-        active_.store(false);
-        return false;
-      }
+    if (RAYPROBE_LIKELY(me == owner_)) return true;
+    std::lock_guard<std::mutex> lock(m_);
+    if (owner_ == std::thread::id{}) {
+      owner_ = me;
+      return true;
     }
-    k = query_key{0, index_++};
-    return true;
+    if (me == owner_) return true;
+    run_.fail("queries from more than one render thread: record and replay need one (POV-Ray: +WT1)");
+    return false;
   }
-
-  /// The recording written by this run (record mode), or nullptr.
-  recording* recording_out() { return rec_.get(); }
-  /// The replayer of the loaded recording (replay mode), or nullptr.
-  replayer* replay_in() { return replayer_.get(); }
-
-  /// Counts a query whose recorded object did not yield a hit on replay (or whose hit could not
-  /// be attributed to a top-level object on record).
-  void count_answer_mismatch() { answer_mismatches_.fetch_add(1, std::memory_order_relaxed); }
-  /// Queries whose answer differed from the recording on replay.
-  std::uint64_t answer_mismatches() const { return answer_mismatches_.load(); }
-  /// Counts a hit whose winning test could not be named (recorded as no object).
-  void count_unattributed() { unattributed_.fetch_add(1, std::memory_order_relaxed); }
-  /// Hits recorded without a top-level object (0 in a correct instrumentation).
-  std::uint64_t unattributed() const { return unattributed_.load(); }
-  /// Queries replayed or recorded.
-  std::uint32_t keyed_queries() const { return index_; }
 
   /// What a recording of this session belongs to.
   recording_info info() const {
     recording_info i;
-    i.scene = settings_.scene;
+    i.scene = scene_;
     i.scene_fingerprint = table_.size();
-    i.tp = settings_.tp + " " + rsa();
+    i.tp = tp_ + " " + rsa();
     return i;
   }
 
- private:
-  session() = default;
-
-  void start_render_ids(std::vector<const void*> ids, const std::string& structure) {
-    active_.store(false);
-    table_ = std::move(ids);
-    ids_.clear();
-    for (std::size_t i = 0; i < table_.size(); ++i)
-      ids_.emplace(table_[i], static_cast<std::int32_t>(i));
-    structure_ = structure;
-    index_ = 0;
-    owner_ = std::thread::id{};
-    answer_mismatches_ = 0;
-    unattributed_ = 0;
-    rec_.reset();
-    replayer_.reset();
-    replayed_.reset();
-    reset_totals();
-    if (!error().empty()) return;
-#if RAYPROBE_HAS_EXCEPTIONS
-    try {
-#endif
-      if (settings_.mode == run_mode::record) {
-        rec_ = std::make_unique<recording>(info(), 1);
-      } else if (settings_.mode == run_mode::replay) {
-        replayed_ = std::make_unique<recording>(read_recording(settings_.recording, info()));
-        replayer_ = std::make_unique<replayer>(*replayed_, replay_mode::checking);
+  /// FNV-1a of an image file's pixels: after the header of a binary PPM/PGM (comments in it
+  /// skipped), the whole file otherwise; 0 when it cannot be read.
+  static std::uint64_t image_hash(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    if (!f) return 0;
+    const std::string b((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    std::size_t i = 0;
+    if (b.size() > 2 && b[0] == 'P' && (b[1] == '5' || b[1] == '6')) {
+      i = 2;
+      for (int fields = 0; fields < 3 && i < b.size();) {
+        while (i < b.size() && (b[i] == ' ' || b[i] == '\t' || b[i] == '\r' || b[i] == '\n')) ++i;
+        if (i < b.size() && b[i] == '#') {
+          while (i < b.size() && b[i] != '\n') ++i;
+          continue;
+        }
+        while (i < b.size() && !(b[i] == ' ' || b[i] == '\t' || b[i] == '\r' || b[i] == '\n')) ++i;
+        ++fields;
       }
-#if RAYPROBE_HAS_EXCEPTIONS
-    } catch (const std::exception& e) {
-      fail(e.what());
-      return;
+      ++i;  // the one whitespace after maxval
     }
-#endif
-    if (settings_.mode == run_mode::replay) (void)cycle_clock::seconds_per_tick();  // calibrate now
-    render_start_ = steady_clock::now();
-    started_.store(true);
-    active_.store(settings_.mode != run_mode::time);
+    return rayprobe::detail::fnv1a64(i < b.size() ? b.data() + i : nullptr, i < b.size() ? b.size() - i : 0);
   }
 
-  settings settings_;
-  mutable std::mutex m_;
-  std::string error_;
-  std::atomic<bool> active_{false}, started_{false};
+ private:
+  session() : probe_({}, {}, {}), run_(probe_, {}) {
+    if (const char* s = std::getenv("RAYPROBE_POV_SCENE")) scene_ = s;
+  }
+
+  probe_type probe_;
+  process_run<probe_type> run_;
+  std::mutex m_;
+  std::string scene_ = "scene", tp_ = "povray", prefix_ = "povray", structure_ = "none";
+  census census_;
   std::vector<const void*> table_;
   std::unordered_map<const void*, std::int32_t> ids_;
-  std::string structure_ = "none";
-  std::optional<census> census_;
-  double TB_ = -1, TR_ = -1;
-  std::uint64_t render_start_ = 0;
   std::thread::id owner_{};
-  std::uint32_t index_ = 0;
-  std::atomic<std::uint64_t> answer_mismatches_{0}, unattributed_{0};
-  std::unique_ptr<recording> rec_, replayed_;
-  std::unique_ptr<replayer> replayer_;
 };
 
 }  // namespace rayprobe::povray

@@ -1,0 +1,489 @@
+// `rayprobe measure [options] -- CMD ARGS…`: the experiment protocol over a renderer whose render
+// is a whole process. Each run of the protocol is one process of CMD with its phase in the
+// environment (include/rayprobe/process.hpp): the counted run (S, D, the recording), a checked
+// replay, a warm-up, then interleaved timed runs and replays. Every run is checked against the
+// counted one (queries by kind, output hash, what it counted), and the row is printed with the
+// same tables and files as `rayprobe run`.
+
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#if defined(__unix__) || defined(__APPLE__)
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#define RAYPROBE_CLI_HAVE_FORK 1
+#endif
+
+#include <rayprobe/clock.hpp>
+#include <rayprobe/detail/machine.hpp>
+#include <rayprobe/measure.hpp>
+#include <rayprobe/process.hpp>
+#include <rayprobe/protocol.hpp>
+#include <rayprobe/report.hpp>
+#include <rayprobe/timer.hpp>
+
+#include "args.hpp"
+#include "atomic_output.hpp"
+#include "commands.hpp"
+
+namespace rayprobe::cli {
+
+namespace {
+
+/// A run's report as read back: its lines by key, and the parsed figures.
+struct run_report {
+  std::string name;  ///< the run, e.g. "timed run 2"
+  std::map<std::string, std::string> kv;
+  counts invariants;  ///< queries issued and hit by kind, as the probe saw them
+  counts counted;     ///< what the run's hooks counted
+  std::optional<census> cs;
+  std::uint64_t hash = 0;
+
+  bool has(const std::string& k) const { return kv.count(k) != 0; }
+  double number(const std::string& k) const { return std::stod(kv.at(k)); }
+  std::uint64_t whole(const std::string& k) const { return std::stoull(kv.at(k)); }
+};
+
+std::string tail_of(const std::string& path, std::size_t lines) {
+  std::ifstream f(path);
+  std::vector<std::string> all;
+  std::string l;
+  while (std::getline(f, l)) all.push_back(l);
+  std::string s;
+  for (std::size_t i = all.size() > lines ? all.size() - lines : 0; i < all.size(); ++i) s += "\n    | " + all[i];
+  return s;
+}
+
+/// Reads a report; format_error naming the file and line when it is not one.
+run_report read_report(const std::string& path, const std::string& run) {
+  std::ifstream f(path);
+  if (!f) RAYPROBE_THROW(io_error("rayprobe.measure", "cannot read " + path));
+  run_report r;
+  r.name = run;
+  std::string line;
+  int n = 0;
+  bool ended = false;
+  auto bad = [&](const std::string& what) {
+    RAYPROBE_THROW(format_error("rayprobe.measure", path + ":" + std::to_string(n) + ": " + what));
+  };
+  while (std::getline(f, line)) {
+    ++n;
+    if (n == 1) {
+      if (line != process_report_magic) bad(std::string("expected '") + process_report_magic + "'");
+      continue;
+    }
+    if (line == "end") {
+      ended = true;
+      break;
+    }
+    const auto sp = line.find(' ');
+    if (sp == std::string::npos) bad("expected 'key value', found '" + line + "'");
+    const std::string k = line.substr(0, sp), v = line.substr(sp + 1);
+    std::istringstream in(v);
+    if (k == "query") {
+      std::string kind;
+      std::uint64_t issued = 0, hits = 0;
+      if (!(in >> kind >> issued >> hits)) bad("expected 'query KIND ISSUED HITS'");
+      bool known = false;
+      for (auto q : all_query_kinds)
+        if (kind == name(q)) {
+          r.invariants[issued_counter(q)] = issued;
+          r.invariants[hit_counter(q)] = hits;
+          known = true;
+        }
+      if (!known) bad("unknown query kind '" + kind + "'");
+    } else if (k == "count") {
+      std::string c;
+      std::uint64_t value = 0;
+      if (!(in >> c >> value)) bad("expected 'count COUNTER VALUE'");
+      bool known = false;
+      for (std::size_t i = 0; i < counter_count; ++i)
+        if (c == name(static_cast<counter>(i))) {
+          r.counted[static_cast<counter>(i)] = value;
+          known = true;
+        }
+      if (!known) bad("unknown counter '" + c + "'");
+    } else if (k == "census") {
+      census x;
+      if (!(in >> x.NG >> x.NE >> x.NEE >> x.NER)) bad("expected 'census NG NE NEE NER'");
+      r.cs = x;
+    } else if (k == "event") {
+      r.kv["event " + v.substr(0, v.rfind(' '))] = v.substr(v.rfind(' ') + 1);
+    } else {
+      r.kv[k] = v;
+    }
+  }
+  if (!ended) bad("the report ends before its 'end' line (cut short)");
+  try {
+    if (r.has("output_hash")) r.hash = std::stoull(r.kv["output_hash"], nullptr, 16);
+    for (const char* k : {"TB", "TR", "wall", "tmin_batch", "c_fail", "tmin_per_call"})
+      if (r.has(k)) (void)r.number(k);
+  } catch (const std::exception&) {
+    RAYPROBE_THROW(format_error("rayprobe.measure", path + ": a number that does not read as one"));
+  }
+  return r;
+}
+
+/// A directory of the runs' files, removed at the end unless kept.
+class work_dir {
+ public:
+  explicit work_dir(const std::string& keep) : keep_(!keep.empty()) {
+    if (keep_) {
+      path_ = keep;
+      std::error_code ec;
+      std::filesystem::create_directories(path_, ec);
+      if (ec) RAYPROBE_THROW(io_error("rayprobe.measure", "cannot create " + path_ + ": " + ec.message()));
+      return;
+    }
+#if RAYPROBE_CLI_HAVE_FORK
+    std::string t = (std::filesystem::temp_directory_path() / "rayprobe-measure-XXXXXX").string();
+    if (!mkdtemp(t.data())) RAYPROBE_THROW(io_error("rayprobe.measure", "cannot create a temporary directory " + t));
+    path_ = t;
+#endif
+  }
+  ~work_dir() {
+    if (keep_ || path_.empty()) return;
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  work_dir(const work_dir&) = delete;
+  work_dir& operator=(const work_dir&) = delete;
+  std::string file(const std::string& name) const { return path_ + "/" + name; }
+
+ private:
+  bool keep_;
+  std::string path_;
+};
+
+std::string file_name_of(const std::string& run) {
+  std::string s;
+  for (char c : run) s += (c == ' ' || c == '(' || c == ')' || c == '/') ? '_' : c;
+  return s;
+}
+
+std::string shell_words(const std::vector<std::string>& cmd) {
+  std::string s;
+  for (const std::string& a : cmd) {
+    const bool plain = !a.empty() && a.find_first_of(" \t'\"\\$`*?;&|<>()") == std::string::npos;
+    s += (s.empty() ? "" : " ") + (plain ? a : "'" + a + "'");
+  }
+  return s;
+}
+
+/// Runs the renderer's processes (see the file comment).
+class runner {
+ public:
+  runner(std::vector<std::string> cmd, const work_dir& dir, bool show_output)
+      : cmd_(std::move(cmd)), dir_(dir), show_(show_output) {}
+
+  /// One run of the command in phase `ph`; its report, checked to be complete and error-free.
+  run_report run(const std::string& name, process_phase ph, unsigned threads) {
+    const std::string stem = file_name_of(name);
+    const std::string report = dir_.file(stem + ".report"), log = dir_.file(stem + ".log");
+    std::fprintf(stderr, "rayprobe measure: %s ...", name.c_str());
+    std::fflush(stderr);
+    const stopwatch<steady_clock> w;
+#if RAYPROBE_CLI_HAVE_FORK
+    const pid_t pid = fork();
+    if (pid < 0) RAYPROBE_THROW(io_error("rayprobe.measure", std::string("cannot start a process: ") + std::strerror(errno)));
+    if (pid == 0) {
+      setenv("RAYPROBE_PHASE", rayprobe::name(ph), 1);
+      setenv("RAYPROBE_REPORT", report.c_str(), 1);
+      setenv("RAYPROBE_RECORDING", recording().c_str(), 1);
+      setenv("RAYPROBE_THREADS", std::to_string(threads).c_str(), 1);
+      setenv("RAYPROBE_RUN", name.c_str(), 1);
+      const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (fd >= 0) {
+        dup2(fd, 1);
+        if (!show_) dup2(fd, 2);
+        close(fd);
+      }
+      std::vector<char*> argv;
+      for (const std::string& a : cmd_) argv.push_back(const_cast<char*>(a.c_str()));
+      argv.push_back(nullptr);
+      execvp(argv[0], argv.data());
+      std::fprintf(stderr, "rayprobe measure: cannot run %s: %s\n", cmd_[0].c_str(), std::strerror(errno));
+      _exit(127);
+    }
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    std::fprintf(stderr, " %.2f s\n", w.seconds());
+    std::optional<run_report> r;
+    if (std::filesystem::exists(report)) r = read_report(report, name);
+    auto fail = [&](const std::string& what) -> run_report {
+      RAYPROBE_THROW(divergence_error("rayprobe.measure", name + " (" + shell_words(cmd_) + ", RAYPROBE_PHASE=" +
+                                                              rayprobe::name(ph) + "): " + what +
+                                                              (show_ ? std::string() : "; its output (" + log + "):" + tail_of(log, 12))));
+    };
+    if (r && r->has("error")) return fail(r->kv["error"]);
+    if (WIFSIGNALED(status)) return fail(std::string("killed by signal ") + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")");
+    if (WIFEXITED(status) && WEXITSTATUS(status) != 0)
+      return fail("exited with status " + std::to_string(WEXITSTATUS(status)));
+    if (!r)
+      return fail("wrote no report (RAYPROBE_REPORT): is it instrumented with rayprobe::process_run, with its probe "
+                  "at the query site, and does it reach finish()?");
+    if (r->kv["phase"] != rayprobe::name(ph))
+      return fail("its report is of phase '" + r->kv["phase"] + "', not '" + rayprobe::name(ph) + "'");
+    return *r;
+#else
+    (void)ph;
+    (void)threads;
+    RAYPROBE_THROW(usage_error("rayprobe.measure", "measuring a renderer process needs a POSIX system (fork, exec)"));
+#endif
+  }
+
+  std::string recording() const { return dir_.file("recording.rprec"); }
+  const std::vector<std::string>& command() const { return cmd_; }
+
+ private:
+  std::vector<std::string> cmd_;
+  const work_dir& dir_;
+  bool show_;
+};
+
+}  // namespace
+
+int run_measure(const std::vector<std::string>& argv_all) {
+  std::vector<std::string> argv, cmd;
+  {
+    bool after = false;
+    for (const std::string& a : argv_all) {
+      if (!after && a == "--") {
+        after = true;
+        continue;
+      }
+      (after ? cmd : argv).push_back(a);
+    }
+  }
+  std::string estimator = "batch", tit = "cost-model", summary = "median", scene, rsa, tp, json, csv, markdown, latex,
+              format = "text", keep;
+  int repeats = 3, warmup = 1, threads = 0;
+  double max_cv = 0.05;
+  bool show_output = false;
+  arg_parser args(
+      "rayprobe measure [--repeats K] [--warmup W] [--estimator batch|per-call] [--tit-estimator cost-model|none]\n"
+      "                 [--summary median|fastest] [--max-cv CV] [--threads N] [--scene NAME] [--rsa NAME] [--tp TEXT]\n"
+      "                 [--json FILE] [--csv FILE] [--markdown FILE] [--latex FILE] [--format FMT] [--keep DIR]\n"
+      "                 [--show-output] -- CMD ARGS...",
+      "Measures a renderer whose render is a whole process, instrumented with rayprobe's probe and\n"
+      "rayprobe::process_run (include/rayprobe/process.hpp): runs CMD once per run of the protocol, its\n"
+      "phase in the environment (RAYPROBE_PHASE and the rest) — the counted run (S, D, the recording),\n"
+      "a checked replay, W warm-up runs, then K timed runs (TR) interleaved with K replays of the ideal\n"
+      "RSA (TR_MIN, TMIN_RSA) — checks every run against the counted one (queries by kind, output hash,\n"
+      "nothing counted in a timed run or a replay), and prints the minimum test output as `rayprobe run`\n"
+      "does. A run that fails, diverges or writes no report stops the measurement with an error naming it.\n"
+      "The runs' reports, logs and recording go to a temporary directory, removed at the end (--keep DIR\n"
+      "keeps them). Times are the process's CPU time over the build and the render.");
+  args.option("repeats", 'k', "K", "timed runs and replays (default 3)", &repeats)
+      .option("warmup", 0, "W", "timed runs and replays before the repeats, discarded (default 1)", &warmup)
+      .option("estimator", 'e', "E", "TMIN_RSA estimator: batch (default: each checked replay's tests re-timed in CPU time after its render) or per-call (a replay of its own with a cycle-counter pair around each test)", &estimator)
+      .option("tit-estimator", 0, "E", "T_IT estimator: cost-model (default: N_succ*C_succ + N_fail*C_fail, C_fail from the checked replay) or none", &tit)
+      .option("summary", 0, "S", "each time figure's value: the median of its repeats (default) or the fastest", &summary)
+      .option("max-cv", 0, "CV", "flag time figures whose spread over repeats exceeds CV (default 0.05)", &max_cv)
+      .option("threads", 'j', "N", "threads of the batch re-timing (default 0: as many as made queries in the counted run)", &threads)
+      .option("scene", 0, "NAME", "the row's scene (default: the renderer's)", &scene)
+      .option("rsa", 0, "NAME", "the row's RSA (default: the renderer's)", &rsa)
+      .option("tp", 0, "TEXT", "the testing procedure in the settings lines (default: the command)", &tp)
+      .option("json", 0, "FILE", "write the row as JSON", &json)
+      .option("csv", 0, "FILE", "write the row as CSV", &csv)
+      .option("markdown", 0, "FILE", "write the table as Markdown", &markdown)
+      .option("latex", 0, "FILE", "write the table as LaTeX", &latex)
+      .option("format", 'f', "FMT", "format of the table on standard output (default text)", &format)
+      .option("keep", 0, "DIR", "keep the runs' reports, logs and the recording in DIR", &keep)
+      .flag("show-output", 0, "the renderer's standard error on this one's (default: kept in the run's log)", &show_output);
+  if (!args.parse(argv)) {
+    std::cout << args.help();
+    return 0;
+  }
+  if (cmd.empty()) throw command_line_error("no command to measure: give it after '--'", args.usage());
+  if (repeats < 1 || repeats > 1000) throw command_line_error("--repeats must be in 1..1000", args.usage());
+  if (warmup < 0 || warmup > 100) throw command_line_error("--warmup must be in 0..100", args.usage());
+  if (threads < 0 || threads > 1024) throw command_line_error("--threads must be in 0..1024", args.usage());
+  if (!(max_cv > 0)) throw command_line_error("--max-cv must be positive", args.usage());
+  if (estimator != "batch" && estimator != "per-call") throw command_line_error("--estimator must be batch or per-call", args.usage());
+  if (tit != "cost-model" && tit != "none") throw command_line_error("--tit-estimator must be cost-model or none", args.usage());
+  if (summary != "median" && summary != "fastest") throw command_line_error("--summary must be median or fastest", args.usage());
+  output_format fmt;
+  try {
+    fmt = parse_output_format(format);
+  } catch (const usage_error& e) {
+    throw command_line_error(e.message(), args.usage());
+  }
+  const bool batch = estimator == "batch";
+
+  work_dir dir(keep);
+  runner r(cmd, dir, show_output);
+  std::optional<run_report> counted, checked;
+  unsigned retime_threads = static_cast<unsigned>(threads);
+  std::vector<double> TB;
+  std::string which;  // the next run's name, from the protocol's progress
+  double c_fail = -1;
+  std::uint64_t replayed = 0;
+
+  auto against_counted = [&](const run_report& x) {
+    if (!rayprobe::detail::same_invariants(x.invariants, counted->invariants))
+      RAYPROBE_THROW(divergence_error("rayprobe.measure", x.name + " issued " + rayprobe::detail::invariants_text(x.invariants) +
+                                                              ", the counted run " +
+                                                              rayprobe::detail::invariants_text(counted->invariants) +
+                                                              ": the renderer's queries differ between its processes"));
+    if (x.hash != counted->hash) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "'s output hash %016llx differs from the counted run's %016llx",
+                    static_cast<unsigned long long>(x.hash), static_cast<unsigned long long>(counted->hash));
+      RAYPROBE_THROW(divergence_error("rayprobe.measure", x.name + buf +
+                                                              ": the render is not deterministic, or the hit the single "
+                                                              "test fills differs from the RSA's"));
+    }
+    rayprobe::detail::add_counts(x.counted);  // the protocol's windows see what the run counted
+  };
+
+  experiment e;
+  e.expect_counts = true;
+  e.TB_estimator = "process-cpu";
+  e.TR_estimator = "process-cpu";
+  e.TMIN_estimator = batch ? "batch" : "per-call";
+  e.counted_run = [&] {
+    counted = r.run("counted run", process_phase::count, 1);
+    if (retime_threads == 0) retime_threads = std::max<unsigned>(1, static_cast<unsigned>(counted->whole("threads")));
+    rayprobe::detail::add_counts(counted->counted);
+    checked = r.run("checked replay", process_phase::replay, retime_threads);
+    {
+      counts none;
+      std::swap(none, checked->counted);  // checked below like every replay: nothing counted
+      against_counted(*checked);
+      const std::string c = rayprobe::detail::counted_in(none);
+      if (!c.empty())
+        RAYPROBE_THROW(usage_error("rayprobe.measure", "the checked replay counted " + c +
+                                                           ": a replay must count nothing (a hook that ignores the "
+                                                           "run-time switch)"));
+    }
+    replayed = checked->whole("replayed");
+    if (checked->has("c_fail")) c_fail = checked->number("c_fail");
+    if (batch && !checked->has("tmin_batch"))
+      RAYPROBE_THROW(usage_error("rayprobe.measure",
+                                 "the checked replay reported no batch re-timing: the renderer's queries cannot be "
+                                 "tested again after its render (process_run::set_retimable(false)); use "
+                                 "--estimator per-call"));
+    return counted->invariants;
+  };
+  e.timed_run = [&] {
+    const run_report t = r.run(which, process_phase::time, 1);
+    against_counted(t);
+    timed_times x;
+    if (!t.has("TR")) RAYPROBE_THROW(format_error("rayprobe.measure", which + "'s report has no TR (the render never ended?)"));
+    x.TR = t.number("TR");
+    if (t.has("wall")) x.wall = t.number("wall");
+    if (t.has("TB") && which.rfind("warm-up", 0) != 0) TB.push_back(t.number("TB"));
+    return x;
+  };
+  e.replay_run = [&] {
+    replay_times x;
+    const run_report p = r.run(which, batch ? process_phase::replay : process_phase::replay_plain, retime_threads);
+    against_counted(p);
+    x.TR_MIN = p.number("TR");
+    x.invariants = p.invariants;
+    if (batch) {
+      if (!p.has("tmin_batch")) RAYPROBE_THROW(format_error("rayprobe.measure", which + "'s report has no batch re-timing"));
+      x.TMIN_RSA = p.number("tmin_batch");
+    } else {
+      const run_report c = r.run(which + " (per-call timers)", process_phase::replay_per_call, retime_threads);
+      against_counted(c);
+      if (!c.has("tmin_per_call")) RAYPROBE_THROW(format_error("rayprobe.measure", c.name + "'s report has no per-call time"));
+      x.TMIN_RSA = c.number("tmin_per_call");
+    }
+    return x;
+  };
+  if (tit == "cost-model")
+    e.t_it_model = [&](const counts& c, double tmin) { return c_fail > 0 ? t_it_cost_model(c, tmin, replayed, c_fail) : -1.0; };
+  else
+    e.notes.push_back("T_IT not measured (--tit-estimator none): YRAT undefined");
+  if (tit == "cost-model") e.T_IT_estimator = "cost model: N_succ*C_succ + N_fail*C_fail";
+
+  protocol_settings ps;
+  ps.repeats = repeats;
+  ps.warmup = warmup;
+  ps.max_cv = max_cv;
+  ps.summary = summary == "fastest" ? repeat_summary::fastest : repeat_summary::median;
+  ps.progress = [&](const char* phase, int i, int) {
+    const std::string p = phase;
+    if (p == "warm-up") which = "warm-up timed run " + std::to_string(i + 1);
+    else if (p == "timed") which = "timed run " + std::to_string(i + 1);
+    else if (p == "replay") which = "replay " + std::to_string(i + 1);
+  };
+  // The warm-up's replay follows its timed run without a progress call of its own.
+  auto timed = e.timed_run;
+  e.timed_run = [&, timed] {
+    timed_times t = timed();
+    if (which.rfind("warm-up timed run ", 0) == 0) which = "warm-up replay " + which.substr(18);
+    return t;
+  };
+  const stopwatch<steady_clock> total;
+  observations o = observe(e, ps);
+  o.census = counted->cs;
+  if (!o.census) o.census_reason = "the renderer's report gave no census of its data structure";
+  o.scene = !scene.empty() ? scene : counted->has("scene") ? counted->kv["scene"] : "scene";
+  o.rsa = !rsa.empty() ? rsa : counted->has("rsa") ? counted->kv["rsa"] : "rsa";
+  o.objects = counted->whole("objects");
+  o.TB = TB;
+  if (TB.empty()) o.notes.push_back("TB not measured: the renderer reported no build time");
+  if (tit == "cost-model" && c_fail <= 0)
+    o.T_IT_reason = "the T_IT cost model needs C_fail, which the renderer's checked replay did not measure (its "
+                    "queries cannot be tested again after the render)";
+  for (const auto& [k, v] : counted->kv)
+    if (k.rfind("event ", 0) == 0) o.events[k.substr(6)] = std::stoull(v);
+  o.notes.push_back("each run a process of its own; batch re-timing on " + std::to_string(retime_threads) + " thread(s)");
+  const minimum_test_output row = compute(o);
+  std::fprintf(stderr, "rayprobe measure: %d runs in %.1f s\n", 2 + (warmup + repeats) * (batch ? 2 : 3),
+               total.seconds());
+
+  result_table t;
+  t.title = "Minimum test output: " + row.rsa;
+  t.settings = {
+      {"testing procedure", tp.empty() ? shell_words(cmd) : tp},
+      {"command", shell_words(cmd)},
+      {"repeats", std::to_string(repeats) + " timed runs and " + std::to_string(repeats) + " replays after " +
+                      std::to_string(warmup) + " of each discarded (warm-up), each a process of its own; " +
+                      (ps.summary == repeat_summary::fastest ? "each time its fastest repeat"
+                                                             : "each figure the median of its repeats")},
+      {"time base", "work: the renderer process's CPU time (all its threads) over its build (TB) and its render (TR, "
+                    "TR_MIN); the batch re-timing's CPU time summed over its threads; TR_wall (JSON, CSV) the timed "
+                    "runs' wall time"},
+      {"TMIN_RSA", batch ? "batch (each replay is checked: fingerprints compared and its tests kept, then re-timed in "
+                           "tight loops after its render, fastest of three passes; TR_MIN includes the check)"
+                         : "per-call (a replay of its own with a cycle-counter pair around each test, the pair's cost "
+                           "subtracted; TR_MIN from a plain replay)"},
+      {"T_IT (YRAT)", tit == "cost-model" ? "cost model: N_succ*C_succ + N_fail*C_fail (C_fail: the checked replay's "
+                                            "queries against other objects)"
+                                          : "not measured"},
+      {"machine", rayprobe::detail::cpu_model() + ", " + std::to_string(std::thread::hardware_concurrency()) +
+                      " hardware threads"},
+  };
+  t.rows.push_back(row);
+  render(std::cout, t, fmt);
+  for (const auto& [path, f] : {std::pair<std::string, output_format>{json, output_format::json},
+                                {csv, output_format::csv},
+                                {markdown, output_format::markdown},
+                                {latex, output_format::latex}}) {
+    if (path.empty()) continue;
+    atomic_output out(path);
+    render(out.stream(), t, f);
+    out.commit();
+  }
+  return 0;
+}
+
+}  // namespace rayprobe::cli
