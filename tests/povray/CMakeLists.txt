@@ -10,3 +10,35 @@ if(TARGET rayprobe_povray AND TARGET rayprobe_testbed)
   target_compile_options(povray_tests PRIVATE -Wall -Wextra)
   rayprobe_discover_tests(povray_tests "povray/")
 endif()
+
+# `rayprobe measure` on the POV-Ray-style tracer, one process per run: the same S and D figures
+# as the tracer's in-process counted run; a divergent replay, a failing run and a run that writes
+# no report are refused with an error naming the run, and leave no output file.
+if(TARGET rayprobe_cli AND TARGET rayprobe_povray_style)
+  set(cli $<TARGET_FILE:rayprobe_cli>)
+  set(tracer $<TARGET_FILE:rayprobe_povray_style>)
+  set(out ${CMAKE_CURRENT_BINARY_DIR}/out)
+  set(wrapper ${CMAKE_CURRENT_SOURCE_DIR}/phase_wrapper.sh)
+  set(quick measure --estimator per-call --repeats 1 --warmup 0)
+  add_test(NAME povray/measure_counts
+    COMMAND ${CMAKE_COMMAND} -DCLI=${cli} -DTRACER=${tracer} "-DARGS=--scene|tetra:2|--res|24" -DOUT=${out}
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/measure_counts.cmake)
+  set_tests_properties(povray/measure_counts PROPERTIES TIMEOUT 120)
+  # Its queries point into the render (set_retimable(false)): no batch re-timing after it.
+  rayprobe_program_test(povray/measure_batch_refused PROGRAM ${cli} EXIT 1
+    ARGS measure --repeats 1 --warmup 0 -- ${tracer} --scene tetra:1 --res 16
+    STDERR "no batch re-timing.*use --estimator per-call")
+  rayprobe_program_test(povray/measure_divergent_replay PROGRAM ${cli} EXIT 1
+    ARGS ${quick} --json ${out}/divergent.json -- ${wrapper} diverge ${tracer} --scene balls:1 --res 24
+    STDERR "checked replay .*RAYPROBE_PHASE=replay.*recorded fingerprint [0-9a-f]+, replayed [0-9a-f]+"
+    REMOVE ${out}/divergent.json NO_MATCH ${out}/divergent.json*)
+  rayprobe_program_test(povray/measure_failing_run PROGRAM ${cli} EXIT 1
+    ARGS ${quick} --json ${out}/failing.json -- ${wrapper} fail ${tracer} --scene balls:1 --res 16
+    STDERR "timed run 1 .*RAYPROBE_PHASE=time.: exited with status 3.*failing the timed run"
+    REMOVE ${out}/failing.json NO_MATCH ${out}/failing.json*)
+  rayprobe_program_test(povray/measure_no_report PROGRAM ${cli} EXIT 1
+    ARGS ${quick} -- ${wrapper} silent ${tracer} --scene balls:1 --res 16
+    STDERR "timed run 1 .*wrote no report")
+  rayprobe_program_test(povray/measure_no_command PROGRAM ${cli} EXIT 2 ARGS measure --repeats 2
+    STDERR "no command to measure")
+endif()

@@ -1,12 +1,15 @@
-// The POV-Ray adapter through the POV-Ray-style tracer: deterministic counts, a sane census,
-// replay in lockstep with identical images, divergence detection, hooks compiled out.
+// The POV-Ray adapter through the POV-Ray-style tracer, its probe driven in this process:
+// deterministic counts, a sane census, replay in lockstep with identical images, divergence
+// detection, a recording replayed as another process would, hooks compiled out.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <string>
 
 #include "povray_style.hpp"
-#include "rayprobe/povray/output.hpp"
+#include "rayprobe/povray/povray.hpp"
+#include "rayprobe/recording_file.hpp"
 #include "rayprobe/scene/spd/spd.hpp"
 #include "tracer_off.hpp"
 
@@ -18,53 +21,46 @@ namespace pov = rayprobe::povray;
 
 struct run_result {
   rayprobe::tp::image image;
-  rayprobe::counts counts;
-  rayprobe::minimum_test_output row;
-  std::string error;
+  rayprobe::counts counts;  ///< what the hooks counted
+  rayprobe::probe_run run;  ///< what the probe saw
+  rayprobe::census census;
+  std::string rsa;
 };
 
-/// One render of s in the given mode; the recording (and its summaries) at `rec`.
-run_result run(const rayprobe::scene::scene& s, pov::run_mode mode, const std::string& rec, int res = 24,
+enum class phase { count, time, checked, plain };
+
+/// One render of s through the probe in phase ph (a replay replays the last counted run).
+run_result run(const rayprobe::scene::scene& s, phase ph, int res = 24,
                povray_style::Bounding bm = povray_style::Bounding::bbox) {
-  pov::settings st;
-  st.mode = mode;
-  st.recording = rec;
-  st.scene = s.name;
-  st.tp = "test " + std::to_string(res);
-  st.rsa_prefix = "povray_style";
-  st.output = std::string(RAYPROBE_TEST_OUT) + "/povray_style.rayprobe.json";
   auto& session = pov::session::instance();
-  session.configure(st);
+  session.configure(s.name, "test " + std::to_string(res), "povray_style");
   povray_style::Options opt;
   opt.width = opt.height = res;
   opt.method = bm;
   povray_style::Scene scene(s, opt);
   povray_style::Tracer tracer(scene);
+  auto& p = session.probe();
+  if (ph == phase::count) p.begin_count(session.info());
+  else if (ph == phase::time) p.begin_time();
+  else p.begin_replay(ph == phase::checked ? rayprobe::replay_kind::checked : rayprobe::replay_kind::plain);
+  const rayprobe::counts_since window;
   run_result r;
   r.image = tracer.render();
-  session.render_done();
-  r.counts = rayprobe::totals();
-  REQUIRE_FALSE(pov::write_output(std::string(RAYPROBE_TEST_OUT) + "/povray_style.ppm").empty());
-  r.row = rayprobe::compute(pov::observe());
-  r.error = session.error();
+  r.run = p.end();
+  r.counts = window.elapsed();
+  r.census = session.census_of();
+  r.rsa = session.rsa();
   return r;
 }
 
 std::string out(const std::string& name) { return std::string(RAYPROBE_TEST_OUT) + "/" + name; }
 
-std::uint64_t event(const rayprobe::minimum_test_output& row, const std::string& k) {
-  auto it = row.events.find(k);
-  REQUIRE(it != row.events.end());
-  return it->second;
-}
-
 }  // namespace
 
 TEST_CASE("povray_style: counts are deterministic and the invariants hold", "[povray]") {
   const auto s = rayprobe::scene::spd::generate("jacks", 1);
-  const auto a = run(s, pov::run_mode::count, "");
-  const auto b = run(s, pov::run_mode::count, "");
-  CHECK(a.error.empty());
+  const auto a = run(s, phase::count);
+  const auto b = run(s, phase::count);
   CHECK(a.counts == b.counts);
   CHECK(a.counts.issued(query_kind::primary) == 24 * 24);
   CHECK(a.counts.issued(query_kind::shadow) > 0);
@@ -72,85 +68,117 @@ TEST_CASE("povray_style: counts are deterministic and the invariants hold", "[po
   CHECK(a.counts[counter::successes] >= a.counts.hits());
   CHECK(a.counts[counter::elementary_steps] <= a.counts[counter::steps]);
   CHECK(a.counts[counter::empty_steps] == 0);  // every leaf holds one object
-  CHECK(a.row.rITM.value() >= 1.0);
+  for (auto k : rayprobe::all_query_kinds) {  // the probe's view is the hooks'
+    CHECK(a.run.invariants.issued(k) == a.counts.issued(k));
+    CHECK(a.run.invariants.hits(k) == a.counts.hits(k));
+  }
 }
 
 TEST_CASE("povray_style: census of the box hierarchy and of no hierarchy", "[povray]") {
   const auto s = rayprobe::scene::spd::generate("tetra", 2);
-  const auto r = run(s, pov::run_mode::count, "");
-  const double n = static_cast<double>(s.objects.size());
-  CHECK(r.row.N.value() == n);
-  CHECK(r.row.NE.value() == n);   // one leaf per object
-  CHECK(r.row.NER.value() == n);  // one reference per leaf
-  CHECK(r.row.NEE.value() == 0);
-  CHECK(r.row.NG.value() >= std::ceil((n - 1) / 3));  // at most four children per node
-  CHECK(r.row.NG.value() < n);
+  const auto r = run(s, phase::count);
+  const auto n = static_cast<std::uint64_t>(s.objects.size());
+  CHECK(r.rsa == "povray_style-bbox");
+  CHECK(r.census.NE == n);   // one leaf per object
+  CHECK(r.census.NER == n);  // one reference per leaf
+  CHECK(r.census.NEE == 0);
+  CHECK(r.census.NG >= (n - 1 + 2) / 3);  // at most four children per node
+  CHECK(r.census.NG < n);
 
-  const auto none = run(s, pov::run_mode::count, "", 16, povray_style::Bounding::none);
-  CHECK(none.row.rsa == "povray_style-none");
-  CHECK(none.row.NG.value() == 0);
-  CHECK(none.row.NE.value() == 0);
+  const auto none = run(s, phase::count, 16, povray_style::Bounding::none);
+  CHECK(none.rsa == "povray_style-none");
+  CHECK(none.census.NG == 0);
+  CHECK(none.census.NE == 0);
   CHECK(none.counts[counter::steps] == 0);
   // Without a structure every tree query tests every object (cache tests come on top).
-  const std::uint64_t tree_queries = none.counts.queries();
-  CHECK(none.counts[counter::tests] >= tree_queries);
+  CHECK(none.counts[counter::tests] >= none.counts.queries());
 }
 
-TEST_CASE("povray_style: replay runs in lockstep with identical images", "[povray]") {
+TEST_CASE("povray_style: timed runs and replays run in lockstep with identical images", "[povray]") {
   const auto s = rayprobe::scene::spd::generate("balls", 1);
-  const std::string rec = out("balls1.rprec");
-  const auto recorded = run(s, pov::run_mode::record, rec);
-  REQUIRE(recorded.error.empty());
-  CHECK(event(recorded.row, "unattributed_hits") == 0);
-  const auto timed = run(s, pov::run_mode::time, rec);
-  CHECK(timed.counts.queries() == 0);  // a time run does not count
-  CHECK(timed.image.rgb == recorded.image.rgb);
-  const auto replayed = run(s, pov::run_mode::replay, rec);
-  REQUIRE(replayed.error.empty());
-  CHECK(replayed.image.rgb == recorded.image.rgb);
-  CHECK(event(replayed.row, "replay_fingerprint_mismatches") == 0);
-  CHECK(event(replayed.row, "replay_answer_mismatches") == 0);
-  CHECK(event(replayed.row, "replay_incomplete") == 0);
-  // The replay issues the same queries by kind, each with at most one test of its own.
-  for (auto k : rayprobe::all_query_kinds) {
-    CHECK(replayed.counts.issued(k) == recorded.counts.issued(k));
-    CHECK(replayed.counts.hits(k) == recorded.counts.hits(k));
+  const auto counted = run(s, phase::count);
+  REQUIRE(counted.counts.queries() > 0);
+  const auto timed = run(s, phase::time);
+  CHECK(timed.counts == rayprobe::counts{});  // a timed run counts nothing
+  CHECK(timed.image.rgb == counted.image.rgb);
+  for (phase ph : {phase::checked, phase::plain}) {
+    const auto replayed = run(s, ph);
+    CHECK(replayed.image.rgb == counted.image.rgb);
+    CHECK(replayed.counts == rayprobe::counts{});
+    for (auto k : rayprobe::all_query_kinds) {  // the same queries by kind
+      CHECK(replayed.run.invariants.issued(k) == counted.counts.issued(k));
+      CHECK(replayed.run.invariants.hits(k) == counted.counts.hits(k));
+    }
+    CHECK(replayed.run.replayed == counted.counts.hits());  // one test per query that hit
   }
-  CHECK(replayed.counts[counter::steps] == 0);
-  CHECK(replayed.counts[counter::tests] <= replayed.counts.queries() + recorded.counts.issued(query_kind::shadow));
-  CHECK(replayed.counts[counter::tests] < recorded.counts[counter::tests]);
-  // The replay's row holds the counted run's D figures and its own TMIN_RSA.
-  CHECK(replayed.row.rITM.value() == Approx(recorded.row.rITM.value()));
-  CHECK(replayed.row.TMIN_RSA.has_value());
-  CHECK(replayed.row.TMIN_RSA.value() > 0);
-  CHECK(replayed.row.YRUN.has_value());
 }
 
-TEST_CASE("povray_style: a replay that diverges is detected", "[povray]") {
+TEST_CASE("povray_style: the shadow cache's answers are queries with one test each", "[povray]") {
   auto s = rayprobe::scene::spd::generate("balls", 1);
-  const std::string rec = out("balls1_diverge.rprec");
-  REQUIRE(run(s, pov::run_mode::record, rec).error.empty());
-  s.lights.at(0).position += rayprobe::scene::vec3(0.5, 0.25, 0.0);  // other shadow rays
-  const auto replayed = run(s, pov::run_mode::replay, rec);
-  CHECK(event(replayed.row, "replay_fingerprint_mismatches") > 0);
+  auto with = [&](bool cache) {
+    auto& session = pov::session::instance();
+    session.configure(s.name, "cache test", "povray_style");
+    povray_style::Options opt;
+    opt.width = opt.height = 24;
+    opt.shadow_cache = cache;
+    povray_style::Scene scene(s, opt);
+    povray_style::Tracer tracer(scene);
+    session.probe().begin_count(session.info());
+    const rayprobe::counts_since w;
+    (void)tracer.render();
+    (void)session.probe().end();
+    return w.elapsed();
+  };
+  const rayprobe::counts on = with(true), off = with(false);
+  // The same shadow queries and answers, whoever answers them.
+  CHECK(on.issued(query_kind::shadow) == off.issued(query_kind::shadow));
+  CHECK(on.hits(query_kind::shadow) == off.hits(query_kind::shadow));
+  CHECK(on[counter::steps] < off[counter::steps]);
 }
 
-TEST_CASE("povray_style: a recording of another scene is refused", "[povray]") {
-  const std::string rec = out("tetra1.rprec");
-  REQUIRE(run(rayprobe::scene::spd::generate("tetra", 1), pov::run_mode::record, rec).error.empty());
-  const auto r = run(rayprobe::scene::spd::generate("tetra", 2), pov::run_mode::replay, rec);
-  CHECK_THAT(r.error, Catch::Contains("rayprobe"));
-  CHECK(r.counts.queries() == 0);
+TEST_CASE("povray_style: a replay that diverges is refused, naming the query", "[povray]") {
+  auto s = rayprobe::scene::spd::generate("balls", 1);
+  (void)run(s, phase::count);
+  s.lights.at(0).position += rayprobe::scene::vec3(0.5, 0.25, 0.0);  // other shadow rays
+  CHECK_THROWS_WITH(run(s, phase::checked), Catch::Contains("recorded fingerprint") && Catch::Contains("unit 0, query"));
+  CHECK(pov::session::instance().probe().phase() == rayprobe::probe_phase::off);
+}
+
+TEST_CASE("povray_style: a recording from a file replays as in another process", "[povray]") {
+  const auto s = rayprobe::scene::spd::generate("tetra", 1);
+  const auto counted = run(s, phase::count);
+  auto& session = pov::session::instance();
+  const std::string path = out("tetra1.rprec");
+  rayprobe::write_recording(*session.probe().recorded(), path);
+  // Read back as a replay process reads it: ids are the objects' indices, valid in any process.
+  povray_style::Options opt;
+  opt.width = opt.height = 24;
+  povray_style::Scene scene(s, opt);
+  povray_style::Tracer tracer(scene);
+  session.probe().begin_replay(rayprobe::replay_kind::per_call, rayprobe::read_recording(path, session.info()));
+  const auto img = tracer.render();
+  const auto r = session.probe().end();
+  CHECK(img.rgb == counted.image.rgb);
+  CHECK(r.replayed == counted.counts.hits());
+  CHECK(session.probe().per_call_ticks() > 0);
+  // A recording of another scene is refused before anything is replayed.
+  rayprobe::recording_info other = session.info();
+  other.scene = "tetra:2";
+  CHECK_THROWS_WITH(rayprobe::read_recording(path, other), Catch::Contains("tetra"));
 }
 
 TEST_CASE("povray_style: the adapter's hooks compile out with RAYPROBE_ENABLE=0", "[povray]") {
   const auto s = rayprobe::scene::spd::generate("jacks", 1);
-  const auto on = run(s, pov::run_mode::count, "", 16);
-  // Outside a render window nothing counts, so the off build's counts are visible as no change.
-  const rayprobe::counts before = rayprobe::totals();
+  const auto on = run(s, phase::count, 16);
+  // The probe counts; the hooks-off copy of the tracer never reaches it.
+  auto& p = pov::session::instance().probe();
+  p.begin_count(pov::session::instance().info());
+  const rayprobe::counts_since window;
   int evaluated = -1;
   const auto img = render_hooks_off(s, 16, &evaluated);
+  const auto r = p.end();
   CHECK(evaluated == 0);
-  CHECK((rayprobe::totals() - before).queries() == 0);
+  CHECK(window.elapsed() == rayprobe::counts{});
+  CHECK(r.invariants == rayprobe::counts{});
   CHECK(img.rgb == on.image.rgb);
 }

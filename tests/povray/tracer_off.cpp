@@ -18,8 +18,7 @@ rayprobe::tp::image render_hooks_off(const rayprobe::scene::scene& s, int res, i
   evaluated = 0;
   RAYPROBE_POV_TEST(unused, touch());
   RAYPROBE_POV_STEP_LEAF(touch() != nullptr);
-  RAYPROBE_POV_QUERY(q, evaluated, touch(), touch());
-  static_assert(!q.replaying(), "an inert query never replays");
+  RAYPROBE_POV_CACHE_HIT(touch(), touch(), touch(), evaluated++, [](const void*) { return touch() != nullptr; });
   *hook_arguments = evaluated;
   return tracer.render();
 }

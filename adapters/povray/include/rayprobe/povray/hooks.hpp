@@ -43,10 +43,11 @@
   ::rayprobe::povray::next_query((kind_value), static_cast<std::uint32_t>(depth))
 /// The next per-object test counts though no query is open (a cache tested first).
 #define RAYPROBE_POV_ARM_TEST() ::rayprobe::povray::arm_test()
-/// The armed test answered a shadow query of ray (origin, direction) at ray-tree depth `depth`
-/// without the structure; the last argument, `test(object)`, repeats it.
-#define RAYPROBE_POV_CACHE_HIT(origin, direction, depth, ...) \
-  ::rayprobe::povray::cache_answered((origin), (direction), static_cast<std::uint32_t>(depth), __VA_ARGS__)
+/// The armed test of the cached object `object` answered a shadow query of ray (origin,
+/// direction) at ray-tree depth `depth` without the structure; the last argument,
+/// `test(object)`, repeats it.
+#define RAYPROBE_POV_CACHE_HIT(object, origin, direction, depth, ...) \
+  ::rayprobe::povray::cache_answered((object), (origin), (direction), static_cast<std::uint32_t>(depth), __VA_ARGS__)
 /// Times the build (a local `name`) over `objects`; opens the render window when it ends.
 #define RAYPROBE_POV_BUILD(name, objects, method) ::rayprobe::povray::build_scope name((objects), (method))
 /// The census of the structure just built (a rayprobe::census).
@@ -65,7 +66,7 @@
 #define RAYPROBE_POV_TAKE_SPAWN(name) ((void)0)
 #define RAYPROBE_POV_NEXT_QUERY(kind_value, depth) ((void)0)
 #define RAYPROBE_POV_ARM_TEST() ((void)0)
-#define RAYPROBE_POV_CACHE_HIT(origin, direction, depth, ...) ((void)0)
+#define RAYPROBE_POV_CACHE_HIT(object, origin, direction, depth, ...) ((void)0)
 #define RAYPROBE_POV_BUILD(name, objects, method) ((void)0)
 #define RAYPROBE_POV_CENSUS(c) ((void)0)
 #define RAYPROBE_POV_RENDER_DONE() ((void)0)

@@ -131,18 +131,17 @@ bool shoot(const Origin& origin, const Direction& direction, const Rsa& rsa, con
 inline void arm_test() {
   if (session::instance().live() && hooks_active() && !detail::tls.open) detail::tls.armed = true;
 }
-/// A shadow query the light's cache answered (the armed test hit): a query of the probe whose
-/// answer is the cached object, at ray-tree depth `depth`; `test(object)` repeats the cache's test
-/// (the replay's one test).
-template <class Origin, class Direction, class Test>
-void cache_answered(const Origin& origin, const Direction& direction, std::uint32_t depth, const Test& test) {
+/// A shadow query the light's cache answered (the armed test of `cached` hit): a query of the
+/// probe whose answer is `cached`, at ray-tree depth `depth`; `test(object)` repeats the cache's
+/// test (the replay's one test).
+template <class Object, class Origin, class Direction, class Test>
+void cache_answered(const Object* cached, const Origin& origin, const Direction& direction, std::uint32_t depth,
+                    const Test& test) {
   if (!site_open()) return;
-  detail::thread_state& t = detail::tls;
-  const void* cached = t.best;  // the armed test's object
-  t.armed = false;
+  detail::tls.armed = false;
   next_query(query_kind::shadow, depth);
   (void)shoot(origin, direction, [&] {
-    t.best = cached;
+    detail::tls.best = cached;
     return true;
   }, test);
 }

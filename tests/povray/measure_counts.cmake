@@ -1,0 +1,26 @@
+# `rayprobe measure` on the POV-Ray-style tracer gives the S and D figures of the tracer's own
+# in-process counted run, exactly.
+#   cmake -DCLI=<rayprobe> -DTRACER=<rayprobe_povray_style> -DARGS=<a|b|c> -DOUT=<dir> -P measure_counts.cmake
+cmake_minimum_required(VERSION 3.19)
+string(REPLACE "|" ";" args "${ARGS}")
+set(json_file ${OUT}/measure_counts.json)
+file(REMOVE ${json_file})
+execute_process(COMMAND ${CLI} measure --estimator per-call --repeats 1 --warmup 0 --json ${json_file} -- ${TRACER} ${args}
+  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc STREQUAL "0")
+  message(FATAL_ERROR "rayprobe measure exited with ${rc}\nstdout:\n${out}\nstderr:\n${err}")
+endif()
+file(READ ${json_file} measured)
+execute_process(COMMAND ${TRACER} ${args} --format json RESULT_VARIABLE rc OUTPUT_VARIABLE alone ERROR_VARIABLE err2)
+if(NOT rc STREQUAL "0")
+  message(FATAL_ERROR "the tracer's own counted run exited with ${rc}\n${err2}")
+endif()
+foreach(figure N NG NE NEE NER rITM NTS NETS NEETS NRAYS rSI)
+  string(JSON a GET "${measured}" rows 0 ${figure})
+  string(JSON b GET "${alone}" rows 0 ${figure})
+  if(NOT a STREQUAL b)
+    message(FATAL_ERROR "${figure}: rayprobe measure gives ${a}, the in-process counted run ${b}\n${out}\n${alone}")
+  endif()
+  string(APPEND shown " ${figure}=${a}")
+endforeach()
+message(STATUS "identical:${shown}")
