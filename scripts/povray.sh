@@ -148,20 +148,9 @@ src = sys.argv[1]
 INCLUDE = '#include "rayprobe/povray/povray.hpp" // rayprobe hooks'
 
 # (file, [(signature, [(where, anchor, lines, expect)])]); expect: 1 = exactly once, 2 = at least once.
-Q = 'RAYPROBE_POV_QUERY(rp_query_, bestisect.Depth, ray.Origin, ray.GetDirection());'
-def replay(call):
-    return [Q,
-            'if(rp_query_.replaying())',
-            '{',
-            '\tObjectPtr rp_object_ = rp_query_.recorded<ObjectPtr>();',
-            '\tIntersection rp_isect_;',
-            '\tif((rp_object_ != NULL) && %s && (rp_isect_.Depth < bestisect.Depth))' % call,
-            '\t{',
-            '\t\tbestisect = rp_isect_;',
-            '\t\treturn true;',
-            '\t}',
-            '\treturn false;',
-            '}']
+def shoot(call, test):
+    return ['RAYPROBE_POV_SHOOT(ray.Origin, ray.GetDirection(), %s, [&](ObjectPtr rp_o_) { Intersection rp_i_; '
+            'if(!%s || !(rp_i_.Depth < bestisect.Depth)) return false; bestisect = rp_i_; return true; });' % (call, test)]
 TEST = ['RAYPROBE_POV_TEST(rp_test_, object);']
 MET = ['RAYPROBE_POV_MET(rp_test_, tmpDepth);']
 BBOX_STEP = ['if(Node->Entries) RAYPROBE_POV_STEP_GENERIC(); else RAYPROBE_POV_STEP_LEAF(1);']
@@ -186,9 +175,9 @@ BSP_CENSUS = ['if(rayprobe::enabled)',
 PATCHES = [
  ('source/backend/render/trace.cpp', [
    (r'^bool Trace::FindIntersection\(Intersection& bestisect, const Ray& ray\)$',
-    [('open', None, replay('FindIntersection(rp_object_, rp_isect_, ray)'), 1)]),
+    [('open', None, shoot('FindIntersection(bestisect, ray)', 'FindIntersection(rp_o_, rp_i_, ray)'), 1)]),
    (r'^bool Trace::FindIntersection\(Intersection& bestisect, const Ray& ray, const RayObjectCondition& precondition, const RayObjectCondition& postcondition\)$',
-    [('open', None, replay('FindIntersection(rp_object_, rp_isect_, ray, postcondition)'), 1)]),
+    [('open', None, shoot('FindIntersection(bestisect, ray, precondition, postcondition)', 'FindIntersection(rp_o_, rp_i_, ray, postcondition)'), 1)]),
    (r'^bool Trace::FindIntersection\(ObjectPtr object, Intersection& isect, const Ray& ray, double closest\)$',
     [('open', None, TEST, 1), ('after', r'^\s*closest = tmpDepth;$', MET, 1)]),
    (r'^bool Trace::FindIntersection\(ObjectPtr object, Intersection& isect, const Ray& ray, const RayObjectCondition& postcondition, double closest\)$',
@@ -206,7 +195,9 @@ PATCHES = [
    (r'^void Trace::TracePointLightShadowRay\(',
     [('before', r'^\s*if\(FindIntersection\(cacheObject, boundedIntersection, lightsourceray, lightsourcedepth - projectedDepth\) == true\)$',
       ['RAYPROBE_POV_ARM_TEST();'], 1),
-     ('after', r'^\s*threadData->Stats\(\)\[Shadow_Cache_Hits\]\+\+;$', ['RAYPROBE_POV_CACHE_HIT();'], 1),
+     ('after', r'^\s*threadData->Stats\(\)\[Shadow_Cache_Hits\]\+\+;$',
+      ['RAYPROBE_POV_CACHE_HIT(cacheObject, lightsourceray.Origin, lightsourceray.GetDirection(), ticket.traceLevel, '
+       '[&](ObjectPtr rp_o_) { Intersection rp_i_; return FindIntersection(rp_o_, rp_i_, lightsourceray, lightsourcedepth - projectedDepth); });'], 1),
      ('before', r'^\s*foundIntersection = FindIntersection\(boundedIntersection, lightsourceray, precond, postcond\);$',
       ['RAYPROBE_POV_NEXT_QUERY(rayprobe::query_kind::shadow, ticket.traceLevel);'], 1)]),
  ]),
@@ -325,32 +316,14 @@ cli() {
   echo "$work/cli-build/examples/cli/rayprobe"
 }
 
-# Whether two binary PPM files hold the same pixels (header comments aside).
-same_pixels() {
-  /usr/bin/python3 - "$1" "$2" <<'PY'
-import sys
-def pixels(path):
-    b = open(path, 'rb').read()
-    i, tokens = 0, []
-    while len(tokens) < 4:
-        while b[i:i + 1].isspace(): i += 1
-        if b[i:i + 1] == b'#':
-            while b[i:i + 1] not in (b'\n', b''): i += 1
-            continue
-        j = i
-        while b[j:j + 1] and not b[j:j + 1].isspace(): j += 1
-        tokens.append(b[i:j]); i = j
-    return tokens, b[i + 1:]
-sys.exit(0 if pixels(sys.argv[1]) == pixels(sys.argv[2]) else 1)
-PY
-}
-
-# Renders each scene with the bbox tree (+BM1) and the BSP tree (+BM2): a record run (counts, the
-# census and the recording), a time run (hooks inactive) and a replay, one render thread (+WT1),
-# and checks that the replay's image is identical to the recorded one.
-# SCENES (default: the ten SPD scenes at the paper's sizes) and RES (default 512) may be set.
+# Measures each scene with the bounding box tree (+BM1) and the BSP tree (+BM2) through
+# `rayprobe measure`: every run of the protocol one povray process (+WT1, one render thread) —
+# counted run, checked replay, a warm-up, then REPEATS timed runs and replays — each checked
+# against the counted run (queries by kind, the image's pixels). TMIN_RSA by the per-call
+# estimator (POV-Ray's queries cannot be re-tested after its render). SCENES (default: the ten
+# SPD scenes at the paper's sizes), RES (default 512) and REPEATS (default 3) may be set.
 measure() {
-  local src pov out r=${RES:-512}; src=$(src_dir); pov="$src/unix/povray"
+  local src pov out r=${RES:-512} k=${REPEATS:-3}; src=$(src_dir); pov="$src/unix/povray"
   [ -x "$pov" ] || { echo "povray.sh: no povray binary (run: $0 build)" >&2; exit 1; }
   out="$work/results"; mkdir -p "$out"
   local scenes=${SCENES:-"balls:4 gears:4 jacks:4 lattice:12 mount:6 rings:7 sombrero:2 teapot:12 tetra:6 tree:11"}
@@ -361,17 +334,11 @@ measure() {
     "$c" scene "$name" --size "$size" -o "$out/$name.pov"
     for bm in 1 2; do
       local tag="$name-bm$bm" status=ok
-      for mode in record time replay; do
-        if ! (cd "$out" && RAYPROBE_POV_MODE=$mode RAYPROBE_POV_RECORDING="$out/$tag.rprec" \
-              RAYPROBE_POV_SCENE="$sc" RAYPROBE_POV_TP="povray-3.7.0.10 +W$r +H$r +WT1" \
-              "$pov" -D +WT1 +W"$r" +H"$r" +BM$bm +FP +I"$name.pov" +O"$tag-$mode.ppm" \
-              > "$tag-$mode.log" 2>&1); then
-          status="povray failed ($mode run, see $out/$tag-$mode.log)"; break
-        fi
-      done
-      # POV-Ray writes the render date into the image header: compare the pixels.
-      if [ "$status" = ok ] && ! same_pixels "$out/$tag-record.ppm" "$out/$tag-replay.ppm"; then
-        status="images differ"
+      rm -f "$out/$tag.json"
+      if ! (cd "$out" && RAYPROBE_POV_SCENE="$sc" "$c" measure --estimator per-call --repeats "$k" \
+              --scene "$sc" --tp "povray-3.7.0.10 +W$r +H$r +WT1" --json "$tag.json" --markdown "$tag.md" -- \
+              "$pov" -D +WT1 +W"$r" +H"$r" +BM$bm +FP +I"$name.pov" +O"$tag.ppm" > "$tag.log" 2>&1); then
+        status="rayprobe measure failed (see $out/$tag.log)"
       fi
       echo "$sc $bm $tag $status" >> "$out/runs.txt"
       echo "povray.sh: $sc +BM$bm: $status" >&2
@@ -380,26 +347,29 @@ measure() {
   /usr/bin/python3 - "$out" <<'PY'
 import json, os, sys
 out = sys.argv[1]
-cols = ['N', 'NG', 'NE', 'NEE', 'NER', 'rITM', 'NTS', 'NETS', 'NEETS', 'TB', 'TR', 'YAPP', 'YRUN', 'NRAYS', 'rSI']
 def fmt(v, k):
     if v is None: return 'undef'
     if k in ('N', 'NG', 'NE', 'NEE', 'NER', 'NRAYS'): return '%d' % v
-    if k in ('TB', 'TR'): return '%.3g' % v
+    if k in ('TB', 'TR', 'TMIN_RSA'): return '%.3g' % v
     if k == 'rSI': return '%.3f' % v
     return '%.2f' % v
-lines = ['| scene | RSA | ' + ' | '.join(cols) + ' | mismatches | image |',
-         '|' + '---|' * (len(cols) + 4)]
+def spread(row, k):
+    s = row.get(k + '_spread')
+    if row.get(k) is None or not s: return fmt(row.get(k), k)
+    return '%s (%s–%s)' % (fmt(row[k], k), fmt(s['min'], k), fmt(s['max'], k))
+counts = ['N', 'NG', 'NE', 'NEE', 'NER', 'rITM', 'NTS', 'NETS', 'NEETS']
+times = ['TB', 'TR', 'TMIN_RSA', 'YAPP', 'YRUN']
+lines = ['| scene | RSA | ' + ' | '.join(counts) + ' | ' + ' | '.join(times) + ' | NRAYS | rSI |',
+         '|' + ':---|' * 2 + '---:|' * (len(counts) + len(times) + 2)]
 for l in open(os.path.join(out, 'runs.txt')):
     sc, bm, tag, status = l.rstrip('\n').split(' ', 3)
-    path = os.path.join(out, tag + '-replay.rayprobe.json')
+    path = os.path.join(out, tag + '.json')
     if status != 'ok' or not os.path.isfile(path):
         lines.append('| %s | +BM%s | %s |' % (sc, bm, status))
         continue
     row = json.load(open(path))['rows'][0]
-    ev = row.get('invariants', {})
-    mism = ev.get('replay_fingerprint_mismatches', 0) + ev.get('replay_answer_mismatches', 0) + ev.get('replay_incomplete', 0)
-    lines.append('| %s | %s | ' % (sc, row['rsa']) + ' | '.join(fmt(row.get(k), k) for k in cols) +
-                 ' | %d | identical |' % mism)
+    lines.append('| %s | %s | ' % (sc, row['rsa']) + ' | '.join(fmt(row.get(k), k) for k in counts) + ' | ' +
+                 ' | '.join(spread(row, k) for k in times) + ' | %s | %s |' % (fmt(row.get('NRAYS'), 'NRAYS'), fmt(row.get('rSI'), 'rSI')))
 open(os.path.join(out, 'table.md'), 'w').write('\n'.join(lines) + '\n')
 print('\n'.join(lines))
 PY
