@@ -364,7 +364,7 @@ class Tracer {
       Intersection is;
       RAYPROBE_POV_ARM_TEST();
       if (find_intersection(cache_[light], is, r, dist)) {
-        RAYPROBE_POV_CACHE_HIT(r.origin, r.dir, level, [&](const Object* o) {
+        RAYPROBE_POV_CACHE_HIT(cache_[light], r.origin, r.dir, level, [&](const Object* o) {
           Intersection again;
           return find_intersection(o, again, r, dist);
         });

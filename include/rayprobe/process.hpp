@@ -143,8 +143,8 @@ inline std::string one_line(std::string s) {
 template <class Probe>
 class process_run {
  public:
-  /// Reads the phase from the environment (`s` in tests); `info` names the recording's scene and
-  /// testing procedure (a replay of a recording of another scene or TP is refused).
+  /// Reads the phase from the environment; `info` names the recording's scene and testing
+  /// procedure (a replay of a recording of another scene or TP is refused).
   explicit process_run(Probe& p, recording_info info = {}) : p_(p), info_(std::move(info)) {
 #if RAYPROBE_HAS_EXCEPTIONS
     try {
@@ -159,6 +159,7 @@ class process_run {
     s_ = process_settings_from_env();
 #endif
   }
+  /// Takes the phase from `s` instead of the environment.
   process_run(Probe& p, recording_info info, process_settings s) : p_(p), info_(std::move(info)), s_(std::move(s)) {}
   process_run(const process_run&) = delete;
   process_run& operator=(const process_run&) = delete;
