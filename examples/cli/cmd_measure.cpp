@@ -21,6 +21,7 @@
 
 #if defined(__unix__) || defined(__APPLE__)
 #include <fcntl.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -186,8 +187,8 @@ std::string shell_words(const std::vector<std::string>& cmd) {
 /// Runs the renderer's processes (see the file comment).
 class runner {
  public:
-  runner(std::vector<std::string> cmd, const work_dir& dir, bool show_output)
-      : cmd_(std::move(cmd)), dir_(dir), show_(show_output) {}
+  runner(std::vector<std::string> cmd, const work_dir& dir, bool show_output, int cpu)
+      : cmd_(std::move(cmd)), dir_(dir), show_(show_output), cpu_(cpu) {}
 
   /// One run of the command in phase `ph`; its report, checked to be complete and error-free.
   run_report run(const std::string& name, process_phase ph, unsigned threads) {
@@ -205,6 +206,14 @@ class runner {
       setenv("RAYPROBE_RECORDING", recording().c_str(), 1);
       setenv("RAYPROBE_THREADS", std::to_string(threads).c_str(), 1);
       setenv("RAYPROBE_RUN", name.c_str(), 1);
+#if defined(__linux__)
+      if (cpu_ >= 0) {  // every process of the measurement on one CPU: the cores may differ in speed
+        cpu_set_t set;
+        CPU_ZERO(&set);
+        CPU_SET(cpu_, &set);
+        (void)sched_setaffinity(0, sizeof set, &set);
+      }
+#endif
       const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       if (fd >= 0) {
         dup2(fd, 1);
@@ -253,7 +262,27 @@ class runner {
   std::vector<std::string> cmd_;
   const work_dir& dir_;
   bool show_;
+  int cpu_;
 };
+
+/// The CPU of --cpu: start (the one this program runs on), none (-1), or a number; -1 where the
+/// platform cannot pin.
+int parse_cpu(const std::string& s, const std::string& usage) {
+  if (s == "none") return -1;
+#if defined(__linux__)
+  if (s == "start") return sched_getcpu();
+  char* end = nullptr;
+  const long v = std::strtol(s.c_str(), &end, 10);
+  if (s.empty() || *end || v < 0 || v >= CPU_SETSIZE) throw command_line_error("--cpu must be start, none or a CPU number", usage);
+  cpu_set_t set;
+  if (sched_getaffinity(0, sizeof set, &set) != 0 || !CPU_ISSET(static_cast<int>(v), &set))
+    throw command_line_error("cannot run on CPU " + s + " (not one of this process's)", usage);
+  return static_cast<int>(v);
+#else
+  if (s != "start") throw command_line_error("--cpu: this platform cannot pin processes", usage);
+  return -1;
+#endif
+}
 
 }  // namespace
 
@@ -270,7 +299,7 @@ int run_measure(const std::vector<std::string>& argv_all) {
     }
   }
   std::string estimator = "batch", tit = "cost-model", summary = "median", scene, rsa, tp, json, csv, markdown, latex,
-              format = "text", keep;
+              format = "text", keep, cpu_name = "start";
   int repeats = 3, warmup = 1, threads = 0;
   double max_cv = 0.05;
   bool show_output = false;
@@ -278,7 +307,7 @@ int run_measure(const std::vector<std::string>& argv_all) {
       "rayprobe measure [--repeats K] [--warmup W] [--estimator batch|per-call] [--tit-estimator cost-model|none]\n"
       "                 [--summary median|fastest] [--max-cv CV] [--threads N] [--scene NAME] [--rsa NAME] [--tp TEXT]\n"
       "                 [--json FILE] [--csv FILE] [--markdown FILE] [--latex FILE] [--format FMT] [--keep DIR]\n"
-      "                 [--show-output] -- CMD ARGS...",
+      "                 [--cpu start|none|N] [--show-output] -- CMD ARGS...",
       "Measures a renderer whose render is a whole process, instrumented with rayprobe's probe and\n"
       "rayprobe::process_run (include/rayprobe/process.hpp): runs CMD once per run of the protocol, its\n"
       "phase in the environment (RAYPROBE_PHASE and the rest) — the counted run (S, D, the recording),\n"
@@ -303,6 +332,7 @@ int run_measure(const std::vector<std::string>& argv_all) {
       .option("markdown", 0, "FILE", "write the table as Markdown", &markdown)
       .option("latex", 0, "FILE", "write the table as LaTeX", &latex)
       .option("format", 'f', "FMT", "format of the table on standard output (default text)", &format)
+      .option("cpu", 0, "C", "every run's process on CPU C (default start: the CPU this program starts on; none: wherever the scheduler puts it)", &cpu_name)
       .option("keep", 0, "DIR", "keep the runs' reports, logs and the recording in DIR", &keep)
       .flag("show-output", 0, "the renderer's standard error on this one's (default: kept in the run's log)", &show_output);
   if (!args.parse(argv)) {
@@ -324,9 +354,10 @@ int run_measure(const std::vector<std::string>& argv_all) {
     throw command_line_error(e.message(), args.usage());
   }
   const bool batch = estimator == "batch";
+  const int cpu = parse_cpu(cpu_name, args.usage());
 
   work_dir dir(keep);
-  runner r(cmd, dir, show_output);
+  runner r(cmd, dir, show_output, cpu);
   std::optional<run_report> counted, checked;
   unsigned retime_threads = static_cast<unsigned>(threads);
   std::vector<double> TB;
@@ -469,6 +500,8 @@ int run_measure(const std::vector<std::string>& argv_all) {
       {"T_IT (YRAT)", tit == "cost-model" ? "cost model: N_succ*C_succ + N_fail*C_fail (C_fail: the checked replay's "
                                             "queries against other objects)"
                                           : "not measured"},
+      {"CPU", cpu >= 0 ? "every run on CPU " + std::to_string(cpu) + " (cores may differ in speed)"
+                       : "not pinned (the scheduler places every process)"},
       {"machine", rayprobe::detail::cpu_model() + ", " + std::to_string(std::thread::hardware_concurrency()) +
                       " hardware threads"},
   };
