@@ -1,4 +1,4 @@
-// `rayprobe compare A.json B.json`: the comparison of two RSAs by METHOD.md §7, scene by scene,
+// `rayprobe compare A.json B.json`: the comparison of two RSAs by docs/method.md §7, scene by scene,
 // from the JSON files of two `rayprobe run --json` runs (or one file holding both RSAs).
 
 #include <iostream>
@@ -39,7 +39,7 @@ std::vector<minimum_test_output> pick(const std::vector<minimum_test_output>& ro
 int run_compare(const std::vector<std::string>& argv) {
   std::string a_file, b_file, a_rsa, b_rsa, format = "text";
   arg_parser args("rayprobe compare A.json B.json [--a RSA] [--b RSA] [--format FMT]",
-                  "Compares RSA A with RSA B on every scene both files have (METHOD.md §7): memory\n"
+                  "Compares RSA A with RSA B on every scene both files have (docs/method.md §7): memory\n"
                   "(NG + NE), use of hierarchy and empty space, build, speed (TR - TAPP, YRUN), where the\n"
                   "time goes (YRAT, YRUN*YRAT, YRUN*(1-YRAT)) and structural efficiency (rITM, N̄TS,\n"
                   "N̄EETS/N̄ETS), with the ratio A/B. A and B may be the same file holding both RSAs.");

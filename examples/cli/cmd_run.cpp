@@ -108,11 +108,11 @@ void print_fit(const cost_fit& f, std::ostream& out) {
   }
   char buf[256];
   if (f.model == "eq. 1")
-    std::snprintf(buf, sizeof buf, "Performance model (METHOD.md §3, eq. 1): C_IT = %.2f ns per test, C_TS = %.2f ns per step",
+    std::snprintf(buf, sizeof buf, "Performance model (docs/method.md §3, eq. 1): C_IT = %.2f ns per test, C_TS = %.2f ns per step",
                   f.C_IT * 1e9, f.C_TS * 1e9);
   else
     std::snprintf(buf, sizeof buf,
-                  "Performance model (METHOD.md §3, eq. 2; eq. 1 erred beyond the noise): C_succ = %.2f ns, "
+                  "Performance model (docs/method.md §3, eq. 2; eq. 1 erred beyond the noise): C_succ = %.2f ns, "
                   "C_fail = %.2f ns per test, C_TS = %.2f ns per step",
                   f.C_succ * 1e9, f.C_fail * 1e9, f.C_TS * 1e9);
   out << buf << "\n";
@@ -173,7 +173,7 @@ int run_run(const std::vector<std::string>& argv) {
       .option("latex", 0, "FILE", "write the tables as LaTeX", &latex)
       .option("image", 0, "DIR", "write each scene's image (from the first RSA's counted run) into DIR", &image_dir)
       .option("recordings", 0, "DIR", "keep each recording in DIR/<scene>_<rsa>.rprec and stream the replays from it", &recordings)
-      .option("compare", 0, "A/B", "print the METHOD.md §7 comparison of RSA A against RSA B (specs as in --rsa)", &compare_pair)
+      .option("compare", 0, "A/B", "print the docs/method.md §7 comparison of RSA A against RSA B (specs as in --rsa)", &compare_pair)
       .option("format", 'f', "FMT", "format of the tables on standard output (default text)", &format);
   if (!args.parse(argv)) {
     std::cout << args.help();
@@ -253,7 +253,7 @@ int run_run(const std::vector<std::string>& argv) {
   st.clock = clock;
 
   std::vector<std::pair<std::string, std::string>> settings = {
-      {"testing procedure", "SPD ray tracer (METHOD.md §6): corner rays, depth 5, Whitted shading"},
+      {"testing procedure", "SPD ray tracer (docs/method.md §6): corner rays, depth 5, Whitted shading"},
       {"threads", std::to_string(threads == 0 ? std::thread::hardware_concurrency() : static_cast<unsigned>(threads))},
       {"repeats", std::to_string(repeats) + " timed runs and " + std::to_string(repeats) + " replays after " +
                       std::to_string(warmup) + " of each discarded (warm-up); " +
@@ -266,7 +266,7 @@ int run_run(const std::vector<std::string>& argv) {
                         ? "wall clock (steady_clock) around each run and the build, one thread"
                         : "work: CPU time summed over the threads of each run (TR, TR_MIN, TMIN_RSA, T_IT), the "
                           "process's CPU time over the build (TB); TR_wall (JSON, CSV) is the timed runs' wall time"},
-      {"TMIN_RSA", estimator + " (see README: the estimators)"},
+      {"TMIN_RSA", estimator + " (docs/cli.md: the estimators)"},
       {"T_IT (YRAT)", tp::t_it_estimator_text(tit)},
       {"shadow replays", tp::occluder_text(st.nearest_occluder)},
       {"ideal RSA", pool ? "one per scene: every replay on the scene's ideal-RSA thread; where the RSAs' recordings are "
@@ -483,7 +483,7 @@ int run_run(const std::vector<std::string>& argv) {
     for (std::size_t i = 0; i < ta.size() && i < tb.size(); ++i) cs.push_back(compare(ta[i], tb[i]));
     std::cout << "\n";
     render(std::cout, cs, fmt,
-           "Comparison (METHOD.md §7): " + (ta.empty() ? compare_a : ta.front().rsa) + " / " +
+           "Comparison (docs/method.md §7): " + (ta.empty() ? compare_a : ta.front().rsa) + " / " +
                (tb.empty() ? compare_b : tb.front().rsa));
   }
   std::printf("\n%zu experiments in %.1f s\n", total, elapsed);

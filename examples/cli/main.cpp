@@ -23,7 +23,7 @@ const std::vector<command>& commands() {
        &run_run},
       {"measure", "measure a renderer process instrumented with the probe: rayprobe measure [options] -- CMD ARGS...",
        &run_measure},
-      {"compare", "compare two RSAs from two `run --json` files (METHOD.md §7)", &run_compare},
+      {"compare", "compare two RSAs from two `run --json` files (docs/method.md §7)", &run_compare},
   };
   return list;
 }

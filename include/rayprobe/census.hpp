@@ -12,7 +12,7 @@
 
 namespace rayprobe {
 
-/// Static properties of a DS (METHOD.md §2, subset S).
+/// Static properties of a DS (docs/method.md §2, subset S).
 struct census {
   std::uint64_t NG = 0;   ///< generic nodes
   std::uint64_t NE = 0;   ///< elementary nodes

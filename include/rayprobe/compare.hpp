@@ -1,6 +1,6 @@
 #pragma once
 /// \file compare.hpp
-/// Comparison of two RSAs on the same scene and testing procedure (METHOD.md §7): memory, use of
+/// Comparison of two RSAs on the same scene and testing procedure (docs/method.md §7): memory, use of
 /// hierarchy and of empty space, build, speed, where the time goes and structural efficiency,
 /// side by side with the ratio A / B.
 
@@ -145,14 +145,14 @@ inline void render_comparison_json(const std::vector<comparison>& cs, const std:
 
 /// Writes comparisons in the given format.
 inline void render(std::ostream& out, const std::vector<comparison>& cs, output_format f,
-                   const std::string& title = "Comparison of two RSAs (METHOD.md §7)") {
+                   const std::string& title = "Comparison of two RSAs (docs/method.md §7)") {
   if (f == output_format::json) detail::render_comparison_json(cs, title, out);
   else detail::render_grid(detail::comparison_grid(cs, title), f, out);
 }
 
 /// Comparisons in the given format, as a string.
 inline std::string render(const std::vector<comparison>& cs, output_format f,
-                          const std::string& title = "Comparison of two RSAs (METHOD.md §7)") {
+                          const std::string& title = "Comparison of two RSAs (docs/method.md §7)") {
   std::ostringstream s;
   render(s, cs, f, title);
   return s.str();

@@ -1,6 +1,6 @@
 #pragma once
 /// \file consistency.hpp
-/// The consistency check between RSAs on one scene (METHOD.md §4): TAPP and TMIN_RSA do not
+/// The consistency check between RSAs on one scene (docs/method.md §4): TAPP and TMIN_RSA do not
 /// depend on the RSA, so neither does YAPP = TAPP / TMIN_RSA, and the YAPPs of two RSAs must
 /// agree. A disagreement larger than the tolerance is judged against the repeats' spreads:
 /// within them the run was too noisy to check, and the flag says so instead of blaming the RSAs;

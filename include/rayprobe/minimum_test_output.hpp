@@ -1,7 +1,7 @@
 #pragma once
 /// \file minimum_test_output.hpp
 /// The result model: one row of the minimum test output (N, NRAYS, rSI, the 13 figures, TMIN_RSA
-/// and TAPP) and its computation from what a run observed (METHOD.md §2).
+/// and TAPP) and its computation from what a run observed (docs/method.md §2).
 
 #include <algorithm>
 #include <array>

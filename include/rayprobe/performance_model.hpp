@@ -1,6 +1,6 @@
 #pragma once
 /// \file performance_model.hpp
-/// The performance model of METHOD.md §3: the costs of an intersection test and of a traversal
+/// The performance model of docs/method.md §3: the costs of an intersection test and of a traversal
 /// step fitted to the rows of one RSA (eq. 1: TR − TAPP = (N̄IT·C_IT + N̄TS·C_TS)·NRAYS), and —
 /// only where eq. 1 explains the times worse than the run-to-run noise — eq. 2's split of the test
 /// cost into successful and failed tests. Each fit predicts TR back and reports its error.

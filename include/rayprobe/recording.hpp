@@ -1,6 +1,6 @@
 #pragma once
 /// \file recording.hpp
-/// The ideal RSA's array AS (METHOD.md §4): per query, the id of the object the recorded run
+/// The ideal RSA's array AS (docs/method.md §4): per query, the id of the object the recorded run
 /// found (−1 for none) and a fingerprint of the query, keyed by a deterministic work unit and the
 /// query's index within it; optionally a fixed-size payload per query (e.g. a black-box RSA's hit,
 /// returned on replay so the application stays in lockstep). 8 bytes per query without payload.

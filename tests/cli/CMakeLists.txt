@@ -128,7 +128,7 @@ rayprobe_cli_test(run_recordings_on_disk EXIT 0
   REMOVE ${cli_out}/recs/tetra_1_bvh.rprec FILE_EXISTS ${cli_out}/recs/tetra_1_bvh.rprec)
 rayprobe_cli_test(run_compare_pair EXIT 0 THREADS
   ARGS run --scenes tetra:1 --rsa bvh,naive --repeats 1 --resolution 16 --compare bvh/naive
-  STDOUT "Comparison \\(METHOD.md §7\\): bvh.* / naive.*speed: TR - TAPP.*tetra:1: A = bvh")
+  STDOUT "Comparison \\(docs/method.md §7\\): bvh.* / naive.*speed: TR - TAPP.*tetra:1: A = bvh")
 rayprobe_cli_test(run_compare_unknown EXIT 2
   ARGS run --scenes tetra:1 --rsa bvh --compare bvh/kdtree STDERR "'kdtree' is not one of the RSAs of --rsa")
 if(TARGET rayprobe_embree)

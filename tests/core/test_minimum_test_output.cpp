@@ -76,7 +76,7 @@ TEST_CASE("published figures give back the times they carry") {
   CHECK(t.TR_minus_TAPP == Approx(15.5));
 }
 
-TEST_CASE("a hand-made row is computed by the formulas of METHOD.md") {
+TEST_CASE("a hand-made row is computed by the formulas of docs/method.md") {
   const auto r = rayprobe::compute(hand_made());
   CHECK(r.N.value() == 1000);
   CHECK(r.NRAYS.value() == 10000);
@@ -263,7 +263,7 @@ TEST_CASE("every renderer's output for the hand-made table (golden files)") {
   CHECK(csv.find("\nVariance,,0,0,0,0,0,0.125,") != std::string::npos);
 }
 
-TEST_CASE("comparison of two RSAs by METHOD.md section 7") {
+TEST_CASE("comparison of two RSAs by section 7 of docs/method.md") {
   const auto a = rayprobe::compute(hand_made());
   auto ob = hand_made();
   ob.rsa = "grid";

@@ -102,7 +102,7 @@ inline std::vector<ray> segment_rays(const aabb& box, std::size_t n, std::uint64
 }
 
 /// n × n rays from the view's eye with unit directions spread over the corner rays of its image
-/// (the outermost at ±tan(angle/2)·w/(w-1), METHOD.md §6), [0, inf]; n ≥ 2.
+/// (the outermost at ±tan(angle/2)·w/(w-1), docs/method.md §6), [0, inf]; n ≥ 2.
 inline std::vector<ray> view_rays(const rayprobe::scene::view& v, int n) {
   const vec3 w = glm::normalize(v.from - v.at);
   const vec3 u = glm::normalize(glm::cross(v.up, w));

@@ -6,7 +6,7 @@
 /// Settings: ct (traversal cost, default 1), ci (intersection cost, default 1), leaf (most objects
 /// in a leaf, default 8), bins (SAH bins per axis, default 16), e.g. `bvh:ct=1,ci=1,leaf=8`.
 ///
-/// Counting (METHOD.md §2): the root's box is tested before the traversal starts (a ray that
+/// Counting (docs/method.md §2): the root's box is tested before the traversal starts (a ray that
 /// misses it takes no step); then every node entered — descended into, or popped from the stack
 /// and not culled — is one step: c.inner() for an inner node (whose two child-box tests belong to
 /// that step), c.leaf(count) for a leaf. A stack entry whose box entry distance lies beyond the

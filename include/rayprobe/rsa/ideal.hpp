@@ -1,6 +1,6 @@
 #pragma once
 /// \file rsa/ideal.hpp
-/// The ideal RSA for the testbed (METHOD.md §4): a shooter that records what another shooter
+/// The ideal RSA for the testbed (docs/method.md §4): a shooter that records what another shooter
 /// answers (run 1), and a shooter that replays the recording with exactly one intersection test per
 /// query that hit and none for a miss (run 2), never touching an acceleration structure. The
 /// replayer checks every query's fingerprint, and that the recorded object is met again.

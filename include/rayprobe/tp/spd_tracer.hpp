@@ -1,6 +1,6 @@
 #pragma once
 /// \file tp/spd_tracer.hpp
-/// The SPD testing procedure (METHOD.md §6): Whitted ray tracing of a scene at 512 × 512 pixels
+/// The SPD testing procedure (docs/method.md §6): Whitted ray tracing of a scene at 512 × 512 pixels
 /// through the pixel corners, ray tree depth 5, shadow rays towards every light the surface
 /// faces, reflection and refraction rays by the SPD's rules; the image averages the four corner
 /// rays of each pixel.

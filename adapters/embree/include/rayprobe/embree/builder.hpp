@@ -11,7 +11,7 @@
 /// `embree-bvh:quality=high,leaf=8,ct=1,ci=1`. A primitive split divides the object's box at the
 /// plane (a box, not a clip of the object: conservative). The tree is at most 64 levels deep.
 ///
-/// Counting, as for the reference BVH (the counting conventions of the README's figures): the root's box is tested before the
+/// Counting, as for the reference BVH (the counting conventions of docs/method.md §2): the root's box is tested before the
 /// traversal starts (a ray that misses it takes no step); each node popped from the stack whose
 /// entry distance is not beyond the closest hit so far is one step, c.inner() for an inner node
 /// (its two child-box tests belong to it) and c.leaf(count) for a leaf; an entry beyond the
