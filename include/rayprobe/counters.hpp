@@ -156,16 +156,22 @@ struct query_counts {
   static constexpr bool counting = true;  ///< this type counts
 };
 
+/// What the hooks do, a run-time switch: nothing (a probe's timed runs and replays), count (at
+/// start), or time the intersection tests between them (a probe's T_IT run, test_timing_counts).
+enum class hook_mode : std::uint8_t { off = 0, count = 1, time_tests = 2 };
+
 namespace detail {
-/// Whether hooks, decorators and switched_counts count: a run-time switch, on at start; the
-/// probe (probe.hpp) turns it off for its timed runs and replays.
-inline std::atomic<bool> hooks_flag{true};
-RAYPROBE_ALWAYS_INLINE bool hooks_live() { return hooks_flag.load(std::memory_order_relaxed); }
+/// The program's hook_mode; decorators and switched_counts count only in `count`.
+inline std::atomic<std::uint8_t> hooks_flag{1};
+RAYPROBE_ALWAYS_INLINE std::uint8_t hooks_mode() { return hooks_flag.load(std::memory_order_relaxed); }
+RAYPROBE_ALWAYS_INLINE bool hooks_live() { return hooks_mode() == 1; }
 }  // namespace detail
 
-/// Turns every hook, counting decorator and switched_counts of the program on or off at run time
-/// (on at start). Set it only between runs, while no query is open.
-inline void set_hooks_active(bool on) { detail::hooks_flag.store(on, std::memory_order_relaxed); }
+/// Sets what every hook of the program does (count at start). Set it only between runs, while no
+/// query is open.
+inline void set_hook_mode(hook_mode m) { detail::hooks_flag.store(static_cast<std::uint8_t>(m), std::memory_order_relaxed); }
+/// Turns every hook, counting decorator and switched_counts on (count) or off at run time.
+inline void set_hooks_active(bool on) { set_hook_mode(on ? hook_mode::count : hook_mode::off); }
 /// Whether the hooks count.
 inline bool hooks_active() { return detail::hooks_live(); }
 

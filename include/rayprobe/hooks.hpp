@@ -18,26 +18,44 @@
 
 #include "config.hpp"
 #include "counters.hpp"
+#include "test_timing_counts.hpp"
 
 namespace rayprobe::detail {
 
-// Each hook counts only while the run-time switch is on (set_hooks_active; the probe's phase).
+// Each hook counts only while the run-time switch says count (set_hook_mode; the probe's phase),
+// times the tests between it and the next hook in a probe's T_IT run (time_tests), and is one
+// predictable branch when off.
+/// This thread's test timer for hook_mode::time_tests (the probe resets and commits it per query).
+inline test_timing_counts& hook_timer() {
+  static thread_local test_timing_counts t;
+  return t;
+}
+RAYPROBE_COLD inline void hook_timed_step(step_kind k) { hook_timer().step(k); }
+RAYPROBE_COLD inline void hook_timed_leaf(std::size_t refs) { hook_timer().leaf(refs); }
+RAYPROBE_COLD inline void hook_timed_test(bool success) { hook_timer().test(success); }
+
 RAYPROBE_ALWAYS_INLINE void hook_step(step_kind k) {
-  if (RAYPROBE_LIKELY(!hooks_live())) return;  // laid out for the timed runs
+  const std::uint8_t m = hooks_mode();
+  if (RAYPROBE_LIKELY(m == 0)) return;  // laid out for the timed runs
+  if (RAYPROBE_UNLIKELY(m == 2)) return hook_timed_step(k);
   pending_counts& p = pending;
   ++p.steps;
   p.elementary_steps += k != step_kind::generic;
   p.empty_steps += k == step_kind::empty_elementary;
 }
 RAYPROBE_ALWAYS_INLINE void hook_leaf(std::size_t refs) {
-  if (RAYPROBE_LIKELY(!hooks_live())) return;  // laid out for the timed runs
+  const std::uint8_t m = hooks_mode();
+  if (RAYPROBE_LIKELY(m == 0)) return;
+  if (RAYPROBE_UNLIKELY(m == 2)) return hook_timed_leaf(refs);
   pending_counts& p = pending;
   ++p.steps;
   ++p.elementary_steps;
   p.empty_steps += refs == 0;
 }
 RAYPROBE_ALWAYS_INLINE void hook_test(bool success) {
-  if (RAYPROBE_LIKELY(!hooks_live())) return;  // laid out for the timed runs
+  const std::uint8_t m = hooks_mode();
+  if (RAYPROBE_LIKELY(m == 0)) return;
+  if (RAYPROBE_UNLIKELY(m == 2)) return hook_timed_test(success);
   pending_counts& p = pending;
   ++p.tests;
   p.successes += success;

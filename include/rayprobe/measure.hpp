@@ -31,6 +31,7 @@
 #include "probe.hpp"
 #include "protocol.hpp"
 #include "report.hpp"
+#include "test_timing_counts.hpp"
 #include "timer.hpp"
 
 namespace rayprobe {
@@ -59,10 +60,18 @@ enum class tmin_estimator {
 
 /// How rayprobe::measure runs the protocol: the protocol's settings (repeats, warm-up, max_cv,
 /// summary, progress — which is also told of the "build") and the estimators.
+/// The estimator of T_IT (and so YRAT).
+enum class t_it_estimator {
+  per_call,    ///< the RSA's own tests timed by the hooks in a run of their own (test_timing_counts)
+  cost_model,  ///< N_succ·C_succ + N_fail·C_fail, C_succ from TMIN_RSA, C_fail from failing tests
+  none         ///< not measured: YRAT undefined
+};
+
 struct measure_settings : protocol_settings {
   tmin_estimator estimator = tmin_estimator::batch;
-  /// T_IT (and so YRAT) by the cost model N_succ·C_succ + N_fail·C_fail; false: not measured.
-  bool t_it_model = true;
+  /// T_IT by per-call timers (the default; the cost model where they timed no test), the cost
+  /// model, or not at all.
+  t_it_estimator t_it = t_it_estimator::per_call;
   /// Threads of the batch re-timing (0: as many as made queries in the counted run).
   unsigned threads = 0;
 };
@@ -102,7 +111,8 @@ observations observe_renderer(Probe& p, const renderer& r, const measure_setting
   e.TB_estimator = "process-cpu";
   e.TR_estimator = "process-cpu";
   e.TMIN_estimator = name(s.estimator);
-  if (s.t_it_model) e.T_IT_estimator = "cost model: N_succ*C_succ + N_fail*C_fail";
+  if (s.t_it == t_it_estimator::per_call) e.T_IT_estimator = "per-call";
+  if (s.t_it == t_it_estimator::cost_model) e.T_IT_estimator = "cost model: N_succ*C_succ + N_fail*C_fail";
   if (r.build) {
     note("build", 0, 1);
     set_hooks_active(false);  // the build's time, not its counts
@@ -178,15 +188,37 @@ observations observe_renderer(Probe& p, const renderer& r, const measure_setting
     }
     return t;
   };
-  if (s.t_it_model && r.tests_observable)
+  bool tit_fallback = false;  // the per-call timers timed no test: the cost model instead
+  auto cost_model = [&](const counts& c, double tmin) {
+    if (c_fail < 0) c_fail = p.failing_test_seconds();
+    return t_it_cost_model(c, tmin, replayed, c_fail);
+  };
+  auto per_call_tit = [&](const counts& c, double tmin) {
+    if (!tit_fallback) {  // a run of its own, its tests timed between the hooks
+      const counts_since window;
+      p.begin_time_tests();
+      const std::uint64_t h = r.render();
+      (void)p.end();
+      same_output(h, "the T_IT run after " + std::to_string(runs) + " timed runs");
+      const double t = test_time_seconds(window.elapsed(), static_cast<double>(c[counter::tests]));
+      if (t >= 0) return t;
+      tit_fallback = true;
+    }
+    return cost_model(c, tmin);
+  };
+  if (s.t_it != t_it_estimator::none && r.tests_observable)
     e.t_it_model = [&](const counts& c, double tmin) {
-      if (c_fail < 0) c_fail = p.failing_test_seconds();
-      return t_it_cost_model(c, tmin, replayed, c_fail);
+      return s.t_it == t_it_estimator::per_call ? per_call_tit(c, tmin) : cost_model(c, tmin);
     };
-  else if (!s.t_it_model)
-    e.notes.push_back("T_IT not measured (measure_settings::t_it_model off): YRAT undefined");
+  else if (s.t_it == t_it_estimator::none)
+    e.notes.push_back("T_IT not measured (measure_settings::t_it is none): YRAT undefined");
 
   observations o = observe(e, s);
+  if (tit_fallback) {
+    o.T_IT_estimator = "cost model: N_succ*C_succ + N_fail*C_fail";
+    o.notes.push_back("T_IT by the cost model: the per-call timers timed no test (no RAYPROBE_STEP_LEAF or "
+                      "elementary RAYPROBE_STEP before the tests, or tests counted without the hooks)");
+  }
   o.notes.push_back("batch re-timing on " + std::to_string(std::max(1u, threads)) + " thread(s)");
   return o;
 }
@@ -214,9 +246,13 @@ inline result_table measured_table(std::vector<minimum_test_output> rows, const 
                        (s.estimator == tmin_estimator::batch
                             ? " (the replay's single tests re-timed in tight loops, fastest of three passes)"
                             : " (a cycle-counter pair around each replayed test, the pair's cost subtracted)")},
-      {"T_IT (YRAT)", s.t_it_model ? "cost model: N_succ*C_succ + N_fail*C_fail (C_fail: the replay's queries "
-                                     "against other objects)"
-                                   : "not measured"},
+      {"T_IT (YRAT)", s.t_it == t_it_estimator::per_call
+                          ? "per-call: the RSA's own tests timed between the hooks by cycle-counter reads in a run of "
+                            "their own, a read's cost in context subtracted"
+                          : s.t_it == t_it_estimator::cost_model
+                                ? "cost model: N_succ*C_succ + N_fail*C_fail (C_fail: the replay's queries against "
+                                  "other objects)"
+                                : "not measured"},
       {"machine", detail::cpu_model() + ", " + std::to_string(std::thread::hardware_concurrency()) +
                       " hardware threads"},
   };

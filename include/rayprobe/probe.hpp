@@ -18,6 +18,8 @@
 ///           of the object hit, keyed by (work unit, index in the unit), with the query's
 ///           fingerprint — the ideal RSA's array
 ///   time    the RSA answers with every hook switched off at run time (set_hooks_active)
+///   time_tests  the RSA answers and the hooks time its intersection tests (test_timing_counts:
+///           T_IT by per-call timers), committed per query into the test_ticks counters
 ///   replay  the RSA is never called: the recorded object gets one test (none for a miss), which
 ///           fills the hit; `checked` replays compare fingerprints and keep the tests for the
 ///           batch estimator, `plain` ones make nothing but the test (TR_MIN), `per_call` ones
@@ -51,11 +53,12 @@
 #include "error.hpp"
 #include "hooks.hpp"
 #include "recording.hpp"
+#include "test_timing_counts.hpp"
 
 namespace rayprobe {
 
 /// What a probe does at its query site (see the file comment).
-enum class probe_phase : std::uint8_t { off, count, time, replay };
+enum class probe_phase : std::uint8_t { off, count, time, replay, time_tests };
 
 /// How a replay makes its single tests.
 enum class replay_kind : std::uint8_t {
@@ -129,6 +132,18 @@ class probe {
         s.hits[index(kind)] += found;
         return found;
       }
+      case probe_phase::time_tests: {
+        test_timing_counts& t = detail::hook_timer();
+        t = test_timing_counts{};  // this query's intervals only
+        const bool found = static_cast<bool>(rsa(q, h));
+        rayprobe::commit(kind, found, t);
+        const std::uint32_t u = detail::probe_unit;
+        if (RAYPROBE_UNLIKELY(u >= units_.size())) return fail_unit(u);
+        unit_state& s = units_[u];
+        ++s.issued[index(kind)];
+        s.hits[index(kind)] += found;
+        return found;
+      }
       case probe_phase::count: return counted(kind, q, h, rsa);
       case probe_phase::replay: return replayed(kind, q, h);
     }
@@ -158,10 +173,14 @@ class probe {
     threads_ = 0;
     for (unit_state& s : units_) s.ids = 0;
     epoch_ = ++detail::probe_epochs;
-    start(probe_phase::count, true);
+    start(probe_phase::count, hook_mode::count);
   }
   /// Starts a timed run: the RSA answers, every hook off.
-  void begin_time() { start(probe_phase::time, false); }
+  void begin_time() { start(probe_phase::time, hook_mode::off); }
+  /// Starts a run that times the RSA's intersection tests by the hooks (T_IT by per-call timers:
+  /// the test_ticks, timed_tests, paired_test_ticks and paired_tests counters; see
+  /// test_timing_counts.hpp and test_time_seconds()).
+  void begin_time_tests() { start(probe_phase::time_tests, hook_mode::time_tests); }
   /// Starts a replay of the last counted run's recording.
   void begin_replay(replay_kind k) {
     if (!rec_) RAYPROBE_THROW(usage_error("rayprobe.probe", "a replay needs a counted run first"));
@@ -169,7 +188,7 @@ class probe {
     replay_ = k;
     if (k == replay_kind::checked)
       for (unit_state& s : units_) s.keep.clear();  // their capacity kept: the next checked replay's memory
-    start(probe_phase::replay, false);
+    start(probe_phase::replay, hook_mode::off);
   }
   /// Starts a replay of `rec`, a recording another process's counted run wrote (a renderer run
   /// once per phase, process.hpp). Only objects with ids of their own (integral handles) can be
@@ -293,7 +312,7 @@ class probe {
   };
   static constexpr std::size_t index(query_kind k) { return static_cast<std::size_t>(k); }
 
-  void start(probe_phase ph, bool hooks) {
+  void start(probe_phase ph, hook_mode hooks) {
     if (phase_.load() != probe_phase::off)
       RAYPROBE_THROW(usage_error("rayprobe.probe", "a run was begun while another was open"));
     for (unit_state& s : units_) {
@@ -307,7 +326,7 @@ class probe {
       error_.clear();
     }
     detail::commit_pending();  // this thread's counts made before the run stay out of its window
-    set_hooks_active(hooks);
+    set_hook_mode(hooks);
     phase_ = ph;
   }
   std::uint32_t full_fingerprint(query_kind kind, const Query& q) {

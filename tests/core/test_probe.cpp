@@ -133,6 +133,16 @@ TEST_CASE("the probe counts and records in a counted run, counts nothing in a ti
   CHECK(p.per_call_ticks() > 0);
   CHECK(p.retime(1) > 0);
   CHECK(p.failing_test_seconds() > 0);
+  const rayprobe::counts_since tit_window;  // the hooks time the tests, count nothing
+  p.begin_time_tests();
+  CHECK(render(p, w, 200) == h0);
+  CHECK(p.end().invariants == c.invariants);
+  const rayprobe::counts tit = tit_window.elapsed();
+  CHECK(tit[rayprobe::counter::steps] == 0);
+  CHECK(tit[rayprobe::counter::tests] == 0);
+  CHECK(tit.queries() == 0);
+  CHECK(tit[rayprobe::counter::timed_tests] + tit[rayprobe::counter::paired_tests] > 0);
+  CHECK(rayprobe::test_time_seconds(tit, static_cast<double>(counted[rayprobe::counter::tests])) > 0);
   CHECK(rayprobe::hooks_active());  // end() leaves the hooks on
 }
 
@@ -236,7 +246,7 @@ TEST_CASE("measure runs the protocol over a renderer and gives its row, the same
   s.progress = [&](const char* phase, int, int) { phases.push_back(phase); };
   const rayprobe::minimum_test_output a = rayprobe::measure(p, r, s);
   CHECK(builds == 1);
-  CHECK(renders == 2 + 2 + 3 * 2);  // counted, checked replay; warm-up timed + replay; 3 repeats of both
+  CHECK(renders == 2 + 2 + 3 * 3);  // counted, checked replay; warm-up timed + replay; 3 repeats of timed, replay, T_IT
   CHECK(phases == std::vector<std::string>{"build", "counted", "warm-up", "timed", "replay", "timed", "replay",
                                            "timed", "replay"});
   CHECK(a.NRAYS.value() == 2000);
@@ -244,6 +254,9 @@ TEST_CASE("measure runs the protocol over a renderer and gives its row, the same
   CHECK(a.NE.value() == 10);
   CHECK(a.YRUN.value() > 1);  // the scan makes many tests a query; the ideal RSA one
   CHECK(a.TR.value() > 0);
+  REQUIRE(a.YRAT.has_value());  // T_IT by the hooks' per-call timers
+  CHECK(a.YRAT.value() >= 0);  // the toy's tests cost less than a counter read: at the timers' limit
+  CHECK(a.YRAT.estimator() == "per-call");
   const rayprobe::minimum_test_output b = rayprobe::measure(p, r, s);
   CHECK(a.NRAYS.value() == b.NRAYS.value());
   CHECK(a.rITM.value() == b.rITM.value());
