@@ -26,12 +26,6 @@ if(TARGET rayprobe_testbed AND RAYPROBE_BUILD_BENCHMARKS)
   target_link_libraries(bench_replay PRIVATE rayprobe::testbed)
 endif()
 
-if(TARGET rayprobe_testbed AND RAYPROBE_BUILD_BENCHMARKS)
-  # The probe's run-time switch against hooks compiled out, on the kd-tree's and BVH's traversals.
-  add_executable(bench_probe_cost bench_probe_cost.cpp)
-  target_link_libraries(bench_probe_cost PRIVATE rayprobe::testbed)
-endif()
-
 if(TARGET rayprobe_testbed)
   # The smallest RSA: the query interface implemented by hand and run under the SPD procedure.
   add_executable(minimal_rsa minimal_rsa.cpp)

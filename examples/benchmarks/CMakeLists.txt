@@ -20,6 +20,10 @@ if(TARGET rayprobe_benchmark)
     add_executable(rayprobe_gbench_throughput gbench_throughput.cpp)
     target_link_libraries(rayprobe_gbench_throughput PRIVATE rayprobe::benchmark rayprobe::testbed)
 
+    # The probe's run-time switch against hooks compiled out, on the kd-tree's and BVH's traversals.
+    add_executable(bench_probe_cost bench_probe_cost.cpp)
+    target_link_libraries(bench_probe_cost PRIVATE rayprobe::benchmark rayprobe::testbed)
+
     # Where the recordings of several RSAs differ (any-hit occluders) and what their replays test.
     add_executable(replay_answers replay_answers.cpp)
     target_link_libraries(replay_answers PRIVATE rayprobe::benchmark rayprobe::testbed)

@@ -66,11 +66,13 @@ std::map<std::string, std::string> read(const std::string& path) {
   return kv;
 }
 
-rayprobe::process_settings settings(rayprobe::process_phase ph, const std::string& stem) {
+// Each test case names its own recording: ctest runs the cases at once.
+rayprobe::process_settings settings(rayprobe::process_phase ph, const std::string& stem,
+                                    const std::string& recording = "process.rprec") {
   rayprobe::process_settings s;
   s.phase = ph;
   s.report = out(stem + ".report");
-  s.recording = out("process.rprec");
+  s.recording = out(recording);
   s.run = stem;
   std::remove(s.report.c_str());
   return s;
@@ -161,13 +163,13 @@ TEST_CASE("process: counted run, timed run and replays of the recording, each re
 TEST_CASE("process: a divergent replay and another scene's recording go into the report", "[process]") {
   {
     auto p = make();
-    rayprobe::process_run<decltype(p)> run(p, info, settings(rayprobe::process_phase::count, "count2"));
+    rayprobe::process_run<decltype(p)> run(p, info, settings(rayprobe::process_phase::count, "count2", "process_divergent.rprec"));
     (void)run.render([&] { return render(p); });
     REQUIRE(run.finish());
   }
   {
     auto p = make();
-    rayprobe::process_run<decltype(p)> run(p, info, settings(rayprobe::process_phase::replay, "diverged"));
+    rayprobe::process_run<decltype(p)> run(p, info, settings(rayprobe::process_phase::replay, "diverged", "process_divergent.rprec"));
     (void)run.render([&] { return render(p, 1); });
     CHECK_FALSE(run.finish());
     auto r = read(out("diverged.report"));
@@ -179,7 +181,7 @@ TEST_CASE("process: a divergent replay and another scene's recording go into the
     auto p = make();
     rayprobe::recording_info other = info;
     other.scene = "another";
-    rayprobe::process_run<decltype(p)> run(p, other, settings(rayprobe::process_phase::replay, "other"));
+    rayprobe::process_run<decltype(p)> run(p, other, settings(rayprobe::process_phase::replay, "other", "process_divergent.rprec"));
     const rayprobe::counts_since w;
     (void)run.render([&] { return render(p); });
     CHECK_FALSE(run.finish());

@@ -28,6 +28,8 @@
 #include <string>
 #include <vector>
 
+#include "bench_common.hpp"
+
 namespace {
 
 using namespace rayprobe;
@@ -122,10 +124,8 @@ int main(int argc, char** argv) {
     std::string spec;
     std::vector<double> all_off;
     while (std::getline(list, spec, ',')) {
-      const auto colon = spec.find(':');
-      const std::string name = spec.substr(0, colon);
-      const int size = colon == std::string::npos ? 0 : std::atoi(spec.c_str() + colon + 1);
-      const scene::scene s = scene::spd::generate(name, size);
+      const bench::scene_spec sc = bench::parse_scene(spec, "bench_probe_cost");  // name[:size], checked
+      const scene::scene s = scene::spd::generate(sc.name, sc.size);
       auto prepared = std::make_shared<const scene::prepared_scene>(s);
       for (const char* rsa_name : {"kdtree", "bvh"}) {
         const rsa::built_rsa built = rsa::build(rsa_name, prepared, &s);
@@ -141,7 +141,7 @@ int main(int argc, char** argv) {
         else
           r = measure(dynamic_cast<const rsa::rsa_shooter<rsa::bvh, no_counts>&>(*built.timed).rsa(), qs, rounds);
         all_off.push_back(r.r_off);
-        std::printf("| %s | %s | %zu | %.2f | %.2f | %.4f | %.2f | %.4f |\n", spec.c_str(), rsa_name, qs.size(),
+        std::printf("| %s | %s | %zu | %.2f | %.2f | %.4f | %.2f | %.4f |\n", sc.text().c_str(), rsa_name, qs.size(),
                     r.out * 1e3, r.off * 1e3, r.r_off, r.on * 1e3, r.r_on);
         std::fflush(stdout);
       }
