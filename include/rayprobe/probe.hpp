@@ -123,26 +123,13 @@ class probe {
   bool shoot(query_kind kind, const Query& q, Hit& h, Rsa&& rsa) {
     switch (phase_.load(std::memory_order_relaxed)) {
       case probe_phase::off: return static_cast<bool>(rsa(q, h));
-      case probe_phase::time: {
-        const bool found = static_cast<bool>(rsa(q, h));
-        const std::uint32_t u = detail::probe_unit;
-        if (RAYPROBE_UNLIKELY(u >= units_.size())) return fail_unit(u);
-        unit_state& s = units_[u];
-        ++s.issued[index(kind)];
-        s.hits[index(kind)] += found;
-        return found;
-      }
+      case probe_phase::time: return tally(kind, static_cast<bool>(rsa(q, h)));
       case probe_phase::time_tests: {
         test_timing_counts& t = detail::hook_timer();
         t = test_timing_counts{};  // this query's intervals only
         const bool found = static_cast<bool>(rsa(q, h));
         rayprobe::commit(kind, found, t);
-        const std::uint32_t u = detail::probe_unit;
-        if (RAYPROBE_UNLIKELY(u >= units_.size())) return fail_unit(u);
-        unit_state& s = units_[u];
-        ++s.issued[index(kind)];
-        s.hits[index(kind)] += found;
-        return found;
+        return tally(kind, found);
       }
       case probe_phase::count: return counted(kind, q, h, rsa);
       case probe_phase::replay: return replayed(kind, q, h);
@@ -411,6 +398,15 @@ class probe {
   // The renderer's single test, out of line: the replay and the batch's re-timing run the same
   // machine code (inlined into each, one test compiled to loops up to 3x apart in speed).
   RAYPROBE_NOINLINE bool single(const object& o, const Query& q, Hit& h) const { return static_cast<bool>(test_(o, q, h)); }
+  // Counts a query the RSA answered into its unit's invariants; returns whether it hit.
+  bool tally(query_kind kind, bool found) {
+    const std::uint32_t u = detail::probe_unit;
+    if (RAYPROBE_UNLIKELY(u >= units_.size())) return fail_unit(u);
+    unit_state& s = units_[u];
+    ++s.issued[index(kind)];
+    s.hits[index(kind)] += found;
+    return found;
+  }
   object handle(std::int32_t id) const {
     if constexpr (own_ids) return static_cast<object>(id);
     else return objects_[static_cast<std::size_t>(id)];
