@@ -371,14 +371,7 @@ int run_measure(const std::vector<std::string>& argv_all) {
                                                               ", the counted run " +
                                                               rayprobe::detail::invariants_text(counted->invariants) +
                                                               ": the renderer's queries differ between its processes"));
-    if (x.hash != counted->hash) {
-      char buf[160];
-      std::snprintf(buf, sizeof buf, "'s output hash %016llx differs from the counted run's %016llx",
-                    static_cast<unsigned long long>(x.hash), static_cast<unsigned long long>(counted->hash));
-      RAYPROBE_THROW(divergence_error("rayprobe.measure", x.name + buf +
-                                                              ": the render is not deterministic, or the hit the single "
-                                                              "test fills differs from the RSA's"));
-    }
+    if (x.hash != counted->hash) rayprobe::detail::different_output(x.name, x.hash, counted->hash);
     rayprobe::detail::add_counts(x.counted);  // the protocol's windows see what the run counted
   };
 
@@ -502,8 +495,7 @@ int run_measure(const std::vector<std::string>& argv_all) {
                                           : "not measured"},
       {"CPU", cpu >= 0 ? "every run on CPU " + std::to_string(cpu) + " (cores may differ in speed)"
                        : "not pinned (the scheduler places every process)"},
-      {"machine", rayprobe::detail::cpu_model() + ", " + std::to_string(std::thread::hardware_concurrency()) +
-                      " hardware threads"},
+      {"machine", rayprobe::detail::machine_text()},
   };
   t.rows.push_back(row);
   render(std::cout, t, fmt);

@@ -62,7 +62,6 @@ int pin_to_cpu(int cpu) {
   return -1;
 }
 
-using rayprobe::detail::cpu_model;
 
 std::string build_kind() {
 #ifdef NDEBUG
@@ -273,7 +272,7 @@ int run_run(const std::vector<std::string>& argv) {
                            "identical their replays are pooled (each repeat's TMIN_RSA and TAPP the median over the RSAs)"
                          : "one per scene, every replay on its thread; each RSA's row from its own replays"},
       {"CPU", cpu_text},
-      {"machine", cpu_model() + ", " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads"},
+      {"machine", rayprobe::detail::machine_text()},
       {"compiler", std::string("g++ ") + __VERSION__},
       {"build", build_kind()},
   };

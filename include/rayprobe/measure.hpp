@@ -127,14 +127,7 @@ observations observe_renderer(Probe& p, const renderer& r, const measure_setting
   unsigned threads = s.threads;
   double c_fail = -1;
   auto same_output = [&](std::uint64_t h, const std::string& run) {
-    if (h == hash) return;
-    char buf[200];
-    std::snprintf(buf, sizeof buf, "%s's output hash %016llx differs from the counted run's %016llx", run.c_str(),
-                  static_cast<unsigned long long>(h), static_cast<unsigned long long>(hash));
-    RAYPROBE_THROW(divergence_error(
-        "rayprobe.measure",
-        std::string(buf) + ": the render is not deterministic (seed its random numbers at the start of each "
-                           "render) or the hit the single test fills differs from the RSA's"));
+    if (h != hash) detail::different_output(run, h, hash);
   };
   int runs = 0;
   e.counted_run = [&] {
@@ -178,13 +171,12 @@ observations observe_renderer(Probe& p, const renderer& r, const measure_setting
     if (s.estimator == tmin_estimator::batch) {
       t.TMIN_RSA = p.retime(threads);
     } else {
-      const double pair = cycle_pair_ticks();
+      (void)cycle_pair_ticks();  // calibrated before the replay
       p.begin_replay(replay_kind::per_call);
       const std::uint64_t hp = r.render();
-      const probe_run pr = p.end();
+      (void)p.end();
       same_output(hp, which + " (per-call timers)");
-      const double ticks = static_cast<double>(p.per_call_ticks()) - pair * static_cast<double>(pr.replayed);
-      t.TMIN_RSA = std::max(0.0, ticks) * cycle_clock::seconds_per_tick();
+      t.TMIN_RSA = p.per_call_seconds();
     }
     return t;
   };
@@ -253,8 +245,7 @@ inline result_table measured_table(std::vector<minimum_test_output> rows, const 
                                 ? "cost model: N_succ*C_succ + N_fail*C_fail (C_fail: the replay's queries against "
                                   "other objects)"
                                 : "not measured"},
-      {"machine", detail::cpu_model() + ", " + std::to_string(std::thread::hardware_concurrency()) +
-                      " hardware threads"},
+      {"machine", detail::machine_text()},
   };
   t.rows = std::move(rows);
   return t;

@@ -123,13 +123,13 @@ class probe {
   bool shoot(query_kind kind, const Query& q, Hit& h, Rsa&& rsa) {
     switch (phase_.load(std::memory_order_relaxed)) {
       case probe_phase::off: return static_cast<bool>(rsa(q, h));
-      case probe_phase::time: return tally(kind, static_cast<bool>(rsa(q, h)));
+      case probe_phase::time: return answered(kind, static_cast<bool>(rsa(q, h)));
       case probe_phase::time_tests: {
         test_timing_counts& t = detail::hook_timer();
         t = test_timing_counts{};  // this query's intervals only
         const bool found = static_cast<bool>(rsa(q, h));
         rayprobe::commit(kind, found, t);
-        return tally(kind, found);
+        return answered(kind, found);
       }
       case probe_phase::count: return counted(kind, q, h, rsa);
       case probe_phase::replay: return replayed(kind, q, h);
@@ -243,15 +243,7 @@ class probe {
   /// TMIN_RSA by the batch estimator: the tests kept by the last checked replay, re-timed on
   /// `threads` threads at once, in CPU time summed over them.
   double retime(unsigned threads) const {
-    struct view {
-      const std::vector<kept>* v;
-      std::size_t size() const { return v->size(); }
-      auto begin() const { return v->begin(); }
-      auto end() const { return v->end(); }
-    };
-    std::vector<view> units;
-    for (const unit_state& s : units_) units.push_back(view{&s.keep});
-    return detail::retime_kept(units, threads, [this](const kept& k) {
+    return detail::retime_kept(kept_view(), threads, [this](const kept& k) {
       Hit h;
       return single(handle(k.id), k.q, h);
     });
@@ -262,27 +254,27 @@ class probe {
     for (const unit_state& s : units_) t += s.ticks;
     return t;
   }
+  /// TMIN_RSA by the per-call estimator: the last per_call replay's ticks less a calibrated read
+  /// pair's cost per test, in seconds (never below 0).
+  double per_call_seconds() const {
+    std::uint64_t tests = 0;
+    for (const unit_state& s : units_) tests += s.tests;
+    const double ticks = static_cast<double>(per_call_ticks()) - cycle_pair_ticks() * static_cast<double>(tests);
+    return (ticks > 0 ? ticks : 0.0) * cycle_clock::seconds_per_tick();
+  }
   /// Seconds of one failing test: the kept queries against other objects, keeping the pairs
   /// that miss, re-timed as the batch (0 with fewer than two objects or no such pair).
   double failing_test_seconds() const {
-    const std::size_t n = objects();
-    if (n < 2) return 0;
-    std::vector<std::vector<kept>> misses(1);
-    std::uint64_t k = 0;
-    for (const unit_state& s : units_)
-      for (const kept& t : s.keep) {
-        if (misses[0].size() >= 200000) break;
-        const auto other = static_cast<std::int32_t>(
-            (static_cast<std::uint64_t>(t.id) + 1 + (k++ * 2654435761ull) % (n - 1)) % n);
-        Hit h;
-        if (!single(handle(other), t.q, h)) misses[0].push_back(kept{other, t.q});
-      }
-    if (misses[0].empty()) return 0;
-    const double s = detail::fastest_pass(misses, 0, 1, [this](const kept& t) {
-      Hit h;
-      return single(handle(t.id), t.q, h);
-    });
-    return s / static_cast<double>(misses[0].size());
+    return detail::failing_test_seconds(
+        kept_view(), objects(),
+        [this](std::uint32_t other, const kept& t) {
+          Hit h;
+          return !single(handle(static_cast<std::int32_t>(other)), t.q, h);
+        },
+        [this](std::uint32_t other, const kept& t) {
+          Hit h;
+          return single(handle(static_cast<std::int32_t>(other)), t.q, h);
+        });
   }
 
  private:
@@ -298,6 +290,18 @@ class probe {
     std::vector<kept> keep;  ///< the tests of the last checked replay
   };
   static constexpr std::size_t index(query_kind k) { return static_cast<std::size_t>(k); }
+  // The units' kept tests as the re-timing takes them: a vector per unit.
+  struct kept_unit {
+    const std::vector<kept>* v;
+    std::size_t size() const { return v->size(); }
+    auto begin() const { return v->begin(); }
+    auto end() const { return v->end(); }
+  };
+  std::vector<kept_unit> kept_view() const {
+    std::vector<kept_unit> units;
+    for (const unit_state& s : units_) units.push_back(kept_unit{&s.keep});
+    return units;
+  }
 
   void start(probe_phase ph, hook_mode hooks) {
     if (phase_.load() != probe_phase::off)
@@ -322,8 +326,8 @@ class probe {
 
   template <class Rsa>
   bool counted(query_kind kind, const Query& q, Hit& h, Rsa& rsa) {
-    const std::uint32_t u = detail::probe_unit;
-    if (RAYPROBE_UNLIKELY(u >= units_.size())) return fail_unit(u);
+    unit_state* const s = here();
+    if (RAYPROBE_UNLIKELY(!s)) return false;
     if (detail::probe_seen != epoch_) {
       detail::probe_seen = epoch_;
       std::lock_guard<std::mutex> lock(m_);
@@ -332,14 +336,12 @@ class probe {
     detail::hook_begin(kind);
     const bool found = static_cast<bool>(rsa(q, h));
     detail::end_query(kind, found);
-    unit_state& s = units_[u];
-    ++s.issued[index(kind)];
-    s.hits[index(kind)] += found;
-    const query_key key{u, s.next++};
+    tally(*s, kind, found);
+    const query_key key{detail::probe_unit, s->next++};
 #if RAYPROBE_HAS_EXCEPTIONS
     try {
 #endif
-      rec_->append(key, record{found ? id_of(s, object_of_(h)) : no_id, full_fingerprint(kind, q)});
+      rec_->append(key, record{found ? id_of(*s, object_of_(h)) : no_id, full_fingerprint(kind, q)});
 #if RAYPROBE_HAS_EXCEPTIONS
     } catch (const std::exception& e) {
       keep_error(e.what());
@@ -349,11 +351,10 @@ class probe {
   }
 
   bool replayed(query_kind kind, const Query& q, Hit& h) {
-    const std::uint32_t u = detail::probe_unit;
-    if (RAYPROBE_UNLIKELY(u >= units_.size())) return fail_unit(u);
-    unit_state& s = units_[u];
-    ++s.issued[index(kind)];
-    const query_key key{u, s.next++};
+    unit_state* const u = here();
+    if (RAYPROBE_UNLIKELY(!u)) return false;
+    unit_state& s = *u;
+    const query_key key{detail::probe_unit, s.next++};
     std::int32_t id = no_id;
 #if RAYPROBE_HAS_EXCEPTIONS
     try {
@@ -362,11 +363,11 @@ class probe {
 #if RAYPROBE_HAS_EXCEPTIONS
     } catch (const std::exception& e) {
       keep_error(e.what());
-      return false;
+      return tally(s, kind, false);
     }
 #endif
-    if (id == no_id) return false;
-    ++s.hits[index(kind)];
+    if (id == no_id) return tally(s, kind, false);
+    tally(s, kind, true);
     ++s.tests;
     const object o = handle(id);
     bool met;
@@ -398,14 +399,22 @@ class probe {
   // The renderer's single test, out of line: the replay and the batch's re-timing run the same
   // machine code (inlined into each, one test compiled to loops up to 3x apart in speed).
   RAYPROBE_NOINLINE bool single(const object& o, const Query& q, Hit& h) const { return static_cast<bool>(test_(o, q, h)); }
-  // Counts a query the RSA answered into its unit's invariants; returns whether it hit.
-  bool tally(query_kind kind, bool found) {
+  // This thread's unit, or null (the error kept for end()) when the unit is out of range.
+  unit_state* here() {
     const std::uint32_t u = detail::probe_unit;
-    if (RAYPROBE_UNLIKELY(u >= units_.size())) return fail_unit(u);
-    unit_state& s = units_[u];
+    if (RAYPROBE_UNLIKELY(u >= units_.size())) return fail_unit(u), nullptr;
+    return &units_[u];
+  }
+  // Counts a query into its unit's invariants (issued, and hit); returns whether it hit.
+  static bool tally(unit_state& s, query_kind kind, bool found) {
     ++s.issued[index(kind)];
     s.hits[index(kind)] += found;
     return found;
+  }
+  // A query the RSA answered (time phases): counted into this thread's unit.
+  bool answered(query_kind kind, bool found) {
+    unit_state* const s = here();
+    return s ? tally(*s, kind, found) : false;
   }
   object handle(std::int32_t id) const {
     if constexpr (own_ids) return static_cast<object>(id);

@@ -47,6 +47,7 @@
 #include "census.hpp"
 #include "clock.hpp"
 #include "counters.hpp"
+#include "detail/number.hpp"
 #include "error.hpp"
 #include "probe.hpp"
 #include "recording.hpp"
@@ -121,16 +122,6 @@ inline process_settings process_settings_from_env() {
 }
 
 namespace detail {
-inline std::string exact_number(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
-}
-inline std::string hex64(std::uint64_t v) {
-  char b[20];
-  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(v));
-  return b;
-}
 /// One line of a report's value: line breaks become spaces.
 inline std::string one_line(std::string s) {
   for (char& c : s)
@@ -305,13 +296,12 @@ class process_run {
         }
       }
       if (error_.empty() && s_.phase == process_phase::replay && retimable_) {
-        put("tmin_batch", detail::exact_number(p_.retime(s_.threads)));
+        put("tmin_batch", detail::shortest(p_.retime(s_.threads)));
         put("batch_threads", std::to_string(s_.threads));
-        put("c_fail", detail::exact_number(p_.failing_test_seconds()));
+        put("c_fail", detail::shortest(p_.failing_test_seconds()));
       }
       if (error_.empty() && s_.phase == process_phase::replay_per_call) {
-        const double ticks = static_cast<double>(p_.per_call_ticks()) - cycle_pair_ticks() * static_cast<double>(run_.replayed);
-        put("tmin_per_call", detail::exact_number((ticks > 0 ? ticks : 0.0) * cycle_clock::seconds_per_tick()));
+        put("tmin_per_call", detail::shortest(p_.per_call_seconds()));
       }
 #if RAYPROBE_HAS_EXCEPTIONS
     } catch (const std::exception& e) {
@@ -325,9 +315,9 @@ class process_run {
     if (!scene_.empty()) out << "scene " << detail::one_line(scene_) << '\n';
     if (!rsa_.empty()) out << "rsa " << detail::one_line(rsa_) << '\n';
     out << "objects " << objects_ << '\n';
-    if (TB_ >= 0) out << "TB " << detail::exact_number(TB_) << '\n';
-    if (TR_ >= 0) out << "TR " << detail::exact_number(TR_) << '\n';
-    if (wall_seconds_ >= 0) out << "wall " << detail::exact_number(wall_seconds_) << '\n';
+    if (TB_ >= 0) out << "TB " << detail::shortest(TB_) << '\n';
+    if (TR_ >= 0) out << "TR " << detail::shortest(TR_) << '\n';
+    if (wall_seconds_ >= 0) out << "wall " << detail::shortest(wall_seconds_) << '\n';
     out << "output_hash " << detail::hex64(hash_) << '\n';
     out << "threads " << run_.threads << '\n';
     out << "replayed " << run_.replayed << '\n';

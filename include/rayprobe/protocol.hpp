@@ -14,6 +14,7 @@
 
 #include "census.hpp"
 #include "counters.hpp"
+#include "detail/number.hpp"
 #include "error.hpp"
 #include "minimum_test_output.hpp"
 
@@ -98,6 +99,13 @@ inline std::string counted_in(const counts& d) {
     if (d[c]) s += (s.empty() ? "" : ", ") + std::to_string(d[c]) + " " + name(c);
   if (d.queries()) s += (s.empty() ? "" : ", ") + std::to_string(d.queries()) + " queries";
   return s;
+}
+/// The error of a run whose output hash differs from the counted run's.
+[[noreturn]] inline void different_output(const std::string& run, std::uint64_t got, std::uint64_t counted) {
+  RAYPROBE_THROW(divergence_error(
+      "rayprobe.measure", run + "'s output hash " + hex64(got) + " differs from the counted run's " + hex64(counted) +
+                              ": the render is not deterministic (seed its random numbers at the start of each "
+                              "render) or the hit the single test fills differs from the RSA's"));
 }
 inline std::string invariants_text(const counts& c) {
   std::string s;

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "detail/hash.hpp"
+#include "detail/number.hpp"
 #include "error.hpp"
 #include "recording.hpp"
 
@@ -202,8 +203,8 @@ class recording_reader final : public unit_source {
   /// Refuses a recording of another scene or testing procedure.
   void expect(const recording_info& want) const {
     if (want.scene_fingerprint != info_.scene_fingerprint || want.scene != info_.scene)
-      fail(16, "recorded on scene '" + info_.scene + "' (fingerprint " + hex(info_.scene_fingerprint) +
-                   "), this run is on scene '" + want.scene + "' (fingerprint " + hex(want.scene_fingerprint) + ")");
+      fail(16, "recorded on scene '" + info_.scene + "' (fingerprint " + detail::hex64(info_.scene_fingerprint) +
+                   "), this run is on scene '" + want.scene + "' (fingerprint " + detail::hex64(want.scene_fingerprint) + ")");
     if (want.tp != info_.tp)
       fail(36, "recorded with testing procedure '" + info_.tp + "', this run uses '" + want.tp + "'");
     if (want.payload_bytes != info_.payload_bytes)
@@ -259,11 +260,6 @@ class recording_reader final : public unit_source {
   }
 
  private:
-  static std::string hex(std::uint64_t v) {
-    char b[24];
-    std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(v));
-    return b;
-  }
   bool read_at(std::uint64_t at, unsigned char* out, std::uint64_t n) {
     if (at > size_ || n > size_ - at) return false;
     f_.clear();

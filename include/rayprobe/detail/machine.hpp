@@ -4,6 +4,7 @@
 
 #include <fstream>
 #include <string>
+#include <thread>
 
 namespace rayprobe::detail {
 
@@ -17,6 +18,11 @@ inline std::string cpu_model() {
       if (c != std::string::npos) return line.substr(c + 2);
     }
   return "unknown CPU";
+}
+
+/// The machine line of a report's settings: "AMD EPYC, 2 hardware threads".
+inline std::string machine_text() {
+  return cpu_model() + ", " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads";
 }
 
 }  // namespace rayprobe::detail

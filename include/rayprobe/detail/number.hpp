@@ -52,6 +52,13 @@ inline std::string significant(double v, int digits) {
   return buf;
 }
 
+/// A 64-bit value as 16 hexadecimal digits (a hash, a digest).
+inline std::string hex64(std::uint64_t v) {
+  char b[24];
+  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(v));
+  return b;
+}
+
 /// An unsigned integer.
 inline std::string integer(std::uint64_t v) { return std::to_string(v); }
 

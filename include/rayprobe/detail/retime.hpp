@@ -9,7 +9,10 @@
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <iterator>
 #include <thread>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "../clock.hpp"
@@ -77,6 +80,28 @@ double retime_kept(const Units& units, unsigned threads, Test&& test) {
   double sum = 0;
   for (double x : secs) sum += x;
   return sum;
+}
+
+/// Seconds of one failing test (the cost model's C_fail): each kept test (an item with an `id`) paired
+/// with another of the `objects` objects, chosen by a hash of its position, the pairs that
+/// `misses(other, item)` keep (at most 200 000), re-timed by `test(other, item)` as fastest_pass
+/// does; 0 with fewer than two objects or no such pair.
+template <class Units, class Misses, class Test>
+double failing_test_seconds(const Units& units, std::size_t objects, Misses&& misses, Test&& test) {
+  if (objects < 2) return 0;
+  using item = std::decay_t<decltype(*std::begin(units[0]))>;
+  std::vector<std::vector<std::pair<std::uint32_t, const item*>>> pairs(1);
+  std::uint64_t k = 0;
+  for (const auto& unit : units)
+    for (const item& t : unit) {
+      if (pairs[0].size() >= 200000) break;
+      const auto other = static_cast<std::uint32_t>(
+          (static_cast<std::uint64_t>(t.id) + 1 + (k++ * 2654435761ull) % (objects - 1)) % objects);
+      if (misses(other, t)) pairs[0].emplace_back(other, &t);
+    }
+  if (pairs[0].empty()) return 0;
+  const double s = fastest_pass(pairs, 0, 1, [&](const auto& p) { return test(p.first, *p.second); });
+  return s / static_cast<double>(pairs[0].size());
 }
 
 }  // namespace rayprobe::detail

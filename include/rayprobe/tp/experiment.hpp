@@ -147,23 +147,13 @@ namespace detail {
 /// Seconds per failing test: the kept rays against other objects, keeping the tests that fail.
 inline double failing_test_seconds(const scene::prepared_scene& p,
                                    const std::vector<std::vector<rsa::replay_shooter::kept_test>>& kept) {
-  const std::size_t n = p.size();
-  if (n < 2) return 0;
-  std::vector<std::pair<std::uint32_t, const scene::ray*>> tests;
-  std::uint64_t k = 0;
-  for (const auto& unit : kept)
-    for (const auto& t : unit) {
-      if (tests.size() >= 200000) break;
-      const auto other = static_cast<std::uint32_t>((t.id + 1 + (k++ * 2654435761ull) % (n - 1)) % n);
-      if (!p.occludes(other, t.r)) tests.emplace_back(other, &t.r);
-    }
-  if (tests.empty()) return 0;
-  const std::vector<decltype(tests)> one{std::move(tests)};
-  const double best = rayprobe::detail::fastest_pass(one, 0, 1, [&](const auto& t) {
-    scene::hit h;
-    return rsa::single_test(p, t.first, *t.second, h);
-  });
-  return best / static_cast<double>(one[0].size());
+  using kept_test = rsa::replay_shooter::kept_test;
+  return rayprobe::detail::failing_test_seconds(
+      kept, p.size(), [&](std::uint32_t other, const kept_test& t) { return !p.occludes(other, t.r); },
+      [&](std::uint32_t other, const kept_test& t) {
+        scene::hit h;
+        return rsa::single_test(p, other, t.r, h);
+      });
 }
 
 }  // namespace detail
