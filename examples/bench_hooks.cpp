@@ -8,7 +8,7 @@
 #include "bench_hooks_work.hpp"
 
 #include <benchmark/benchmark.h>
-#include <rayprobe/counters.hpp>
+#include <rayprobe/probe/counters.hpp>
 
 #include <cstdio>
 #include <map>

@@ -2,7 +2,7 @@
 // one with them off. Each query walks `depth` inner nodes doing a slab test per node, then a
 // leaf with `leaf_prims` sphere-like tests; every node entry is a step, every primitive a test.
 #pragma once
-#include <rayprobe/hooks.hpp>
+#include <rayprobe/probe/hooks.hpp>
 
 #include <atomic>
 #include <cstdint>

@@ -30,9 +30,9 @@
 #include <string>
 #include <vector>
 
-#include <rayprobe/clock.hpp>
-#include <rayprobe/recording.hpp>
-#include <rayprobe/recording_file.hpp>
+#include <rayprobe/probe/clock.hpp>
+#include <rayprobe/probe/recording.hpp>
+#include <rayprobe/method/recording_file.hpp>
 #include <rayprobe/rsa/ideal.hpp>
 #include <rayprobe/rsa/capture.hpp>
 #include <rayprobe/rsa/registry.hpp>

@@ -5,7 +5,7 @@
 //
 //   instrument_example [--size N] [--image out.ppm] [--format text|markdown|csv|json|latex]
 
-#include <rayprobe/measure.hpp>
+#include <rayprobe/method/measure.hpp>
 #include <rayprobe/rayprobe.hpp>
 
 #include <algorithm>

@@ -8,8 +8,8 @@
 #include <memory>
 #include <string>
 
-#include <rayprobe/counters.hpp>
-#include <rayprobe/hooks.hpp>
+#include <rayprobe/probe/counters.hpp>
+#include <rayprobe/probe/hooks.hpp>
 #include <rayprobe/rsa/shooter.hpp>
 #include <rayprobe/scene/prepared.hpp>
 #include <rayprobe/scene/spd/spd.hpp>

@@ -44,7 +44,7 @@ san="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-poin
 # -O0 with line tables only: compiles in about a third of the time of -O1 -g (measured on
 # test_experiment.cpp: 45-54 s against 146 s), and the tests, about 30 s at -O1, stay short.
 cmake -S . -B build/asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-g1 -DCMAKE_CXX_FLAGS="-O0 $san" \
-  -DCMAKE_EXE_LINKER_FLAGS="$san" -DRAYPROBE_CONSUMER_TEST=OFF -DRAYPROBE_BUILD_BENCHMARKS=OFF \
+  -DCMAKE_EXE_LINKER_FLAGS="$san" -DRAYPROBE_CONSUMER_TEST=OFF -DRAYPROBE_LAYER_TEST=OFF -DRAYPROBE_BUILD_BENCHMARKS=OFF \
   -DRAYPROBE_REQUIRE_ALL=ON > build-asan-configure.log 2>&1 ||
   { cat build-asan-configure.log; exit 1; }
 rm -f build-asan-configure.log
@@ -59,7 +59,7 @@ stage "tests that start threads under ThreadSanitizer"
 # programs that hold them are built; check_test_count.py checks that exactly those tests ran.
 tsan="-fsanitize=thread -fno-omit-frame-pointer"
 cmake -S . -B build/tsan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-g1 -DCMAKE_CXX_FLAGS="-O1 $tsan" \
-  -DCMAKE_EXE_LINKER_FLAGS="$tsan" -DRAYPROBE_CONSUMER_TEST=OFF -DRAYPROBE_BUILD_BENCHMARKS=OFF \
+  -DCMAKE_EXE_LINKER_FLAGS="$tsan" -DRAYPROBE_CONSUMER_TEST=OFF -DRAYPROBE_LAYER_TEST=OFF -DRAYPROBE_BUILD_BENCHMARKS=OFF \
   -DRAYPROBE_REQUIRE_ALL=ON > build-tsan-configure.log 2>&1 || { cat build-tsan-configure.log; exit 1; }
 rm -f build-tsan-configure.log
 cmake --build build/tsan -j "$jobs" --target core_tests testbed_tests cli_args_tests embree_tests \

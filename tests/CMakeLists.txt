@@ -116,6 +116,25 @@ add_test(NAME consumer/add_subdirectory_and_find_package
 set_tests_properties(consumer/add_subdirectory_and_find_package PROPERTIES TIMEOUT 600)
 endif()
 
+# The layers (tests/layers/check_layers.py): each header compiles on its own and includes only
+# headers of its layer, of the layers below it and of the libraries that layer may use; no file
+# includes another folder's detail header. The sanitizer builds leave it out (it compiles no test
+# program, so they would only repeat it).
+option(RAYPROBE_LAYER_TEST "Check that each layer's headers compile with only the layers below it" ON)
+if(RAYPROBE_LAYER_TEST)
+  find_package(Python3 COMPONENTS Interpreter)
+  if(Python3_Interpreter_FOUND)
+    foreach(layer probe method scene testbed benchmark embree povray detail)
+      add_test(NAME layers/${layer}
+        COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/layers/check_layers.py
+          --root ${PROJECT_SOURCE_DIR} --cxx ${CMAKE_CXX_COMPILER} --layer ${layer} --jobs 1)
+      set_tests_properties(layers/${layer} PROPERTIES TIMEOUT 600)
+    endforeach()
+  elseif(RAYPROBE_REQUIRE_ALL)
+    message(FATAL_ERROR "the layer tests need python3 (Debian: python3)")
+  endif()
+endif()
+
 # Tests of the command-line driver (they run the built program).
 if(TARGET rayprobe_cli AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/CMakeLists.txt)
   add_subdirectory(cli)

@@ -5,7 +5,7 @@
 
 #include <benchmark/benchmark.h>
 
-#include <rayprobe/error.hpp>
+#include <rayprobe/probe/error.hpp>
 #include <rayprobe/scene/spd/spd.hpp>
 
 #include <cstdio>

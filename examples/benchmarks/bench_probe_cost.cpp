@@ -10,8 +10,8 @@
 //
 //   bench_probe_cost [--scenes LIST] [--rounds N] [--resolution N]
 
-#include <rayprobe/clock.hpp>
-#include <rayprobe/counters.hpp>
+#include <rayprobe/probe/clock.hpp>
+#include <rayprobe/probe/counters.hpp>
 #include <rayprobe/rsa/bvh.hpp>
 #include <rayprobe/rsa/capture.hpp>
 #include <rayprobe/rsa/kdtree.hpp>

@@ -15,9 +15,9 @@
 //   rayprobe_gbench_costs [--scenes=LIST] [--rsa=SPEC]... [--rays=N] [--bench-threads=N]
 //                         [Google Benchmark flags]
 
-#include <rayprobe/benchmark.hpp>
-#include <rayprobe/clock.hpp>
-#include <rayprobe/counters.hpp>
+#include <rayprobe/benchmark/benchmark.hpp>
+#include <rayprobe/probe/clock.hpp>
+#include <rayprobe/probe/counters.hpp>
 #include <rayprobe/rsa/registry.hpp>
 #include <rayprobe/scene/prepared.hpp>
 #include <rayprobe/scene/spd/spd.hpp>

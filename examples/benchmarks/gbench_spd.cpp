@@ -1,14 +1,14 @@
 // The SPD scenes × the reference RSAs as Google Benchmark benchmarks: one benchmark per cell runs
 // the SPD experiment (tp/experiment.hpp) and carries its row of the minimum test output as
-// counters and label (rayprobe/benchmark.hpp). Small sizes by default so a run takes about a
+// counters and label (rayprobe/benchmark/benchmark.hpp). Small sizes by default so a run takes about a
 // minute; rayprobe_gbench_table turns its --benchmark_out file into the paper-style table.
 //
 //   rayprobe_gbench --benchmark_out=spd.json [--scenes=tetra:3,balls:2] [--rsa=grid:rule=woo,D=1]
 //                   [--rsa=kdtree] [--resolution=128] [--repeats=3] [--threads=1]
 //                   [--estimator=per-call] [Google Benchmark flags]
 
-#include <rayprobe/detail/machine.hpp>
-#include <rayprobe/benchmark.hpp>
+#include <rayprobe/method/machine.hpp>
+#include <rayprobe/benchmark/benchmark.hpp>
 #include <rayprobe/scene/prepared.hpp>
 #include <rayprobe/scene/spd/spd.hpp>
 #include <rayprobe/tp/experiment.hpp>
@@ -45,11 +45,11 @@ const char* usage =
 const char* default_scenes = "balls:2,gears:2,jacks:2,lattice:4,mount:4,rings:3,sombrero:1,teapot:6,tetra:4,tree:6";
 
 
-int number(const std::string& v, const char* name, int lo, int hi) {
+int read_number(const std::string& v, const char* name, int lo, int hi) {
   return bench::number(v, name, lo, hi, "rayprobe_gbench", usage);
 }
 
-using rayprobe::detail::cpu_model;
+using rayprobe::cpu_model;
 
 // Scenes generated once and shared by every cell of the scene.
 struct scene_cache {
@@ -92,9 +92,9 @@ int main(int argc, char** argv) {
     }
     if (bench::option_value(a, "scenes", v)) scenes = v;
     else if (bench::option_value(a, "rsa", v)) rsas.push_back(v);
-    else if (bench::option_value(a, "resolution", v)) st.tp.resolution = number(v, "resolution", 1, 16384);
-    else if (bench::option_value(a, "repeats", v)) st.repeats = number(v, "repeats", 1, 1000);
-    else if (bench::option_value(a, "threads", v)) st.tp.threads = static_cast<unsigned>(number(v, "threads", 0, 256));
+    else if (bench::option_value(a, "resolution", v)) st.tp.resolution = read_number(v, "resolution", 1, 16384);
+    else if (bench::option_value(a, "repeats", v)) st.repeats = read_number(v, "repeats", 1, 1000);
+    else if (bench::option_value(a, "threads", v)) st.tp.threads = static_cast<unsigned>(read_number(v, "threads", 0, 256));
     else if (bench::option_value(a, "estimator", v)) st.estimator = v;
     else if (bench::option_value(a, "tit-estimator", v)) st.t_it_estimator = v;
     else {
@@ -144,7 +144,7 @@ int main(int argc, char** argv) {
   benchmark::AddCustomContext("T_IT (YRAT)", tp::t_it_estimator_text(st.t_it_estimator));
   benchmark::AddCustomContext("shadow replays", tp::occluder_text(st.nearest_occluder));
   benchmark::AddCustomContext("machine", cpu_model());
-  benchmark::AddCustomContext("compiler", std::string("g++ ") + __VERSION__);
+  benchmark::AddCustomContext("compiler", rayprobe::compiler_text());
 #ifdef NDEBUG
   benchmark::AddCustomContext("build", "optimised (NDEBUG)");
 #else

@@ -1,12 +1,12 @@
 // Converts a Google Benchmark --benchmark_out file of a rayprobe matrix (rayprobe_gbench, or any
-// program registering through rayprobe/benchmark.hpp) back to rows of the minimum test output and
+// program registering through rayprobe/benchmark/benchmark.hpp) back to rows of the minimum test output and
 // prints the paper-style table, then the performance model's costs fitted per RSA (eq. 1).
 //
 //   rayprobe_gbench_table spd.json [--markdown | --format text|markdown|csv|json|latex]
 
-#include <rayprobe/benchmark.hpp>
-#include <rayprobe/performance_model.hpp>
-#include <rayprobe/report.hpp>
+#include <rayprobe/benchmark/benchmark.hpp>
+#include <rayprobe/method/performance_model.hpp>
+#include <rayprobe/method/report.hpp>
 
 #include <cstdio>
 #include <iostream>

@@ -10,7 +10,7 @@
 //   rayprobe_gbench_throughput [--scenes=LIST] [--rsa=SPEC]... [--threads=1,2] [--runs=N]
 //                              [--resolution=N] [Google Benchmark flags]
 
-#include <rayprobe/detail/machine.hpp>
+#include <rayprobe/method/machine.hpp>
 #include <rayprobe/rsa/registry.hpp>
 #include <rayprobe/scene/prepared.hpp>
 #include <rayprobe/scene/spd/spd.hpp>
@@ -40,7 +40,7 @@ const char* usage =
 
 const char* paper_scenes = "balls,gears,jacks,lattice,mount,rings,sombrero,teapot,tetra,tree";
 
-int number(const std::string& v, const char* name, int lo, int hi) {
+int read_number(const std::string& v, const char* name, int lo, int hi) {
   return bench::number(v, name, lo, hi, program, usage);
 }
 
@@ -133,8 +133,8 @@ int main(int argc, char** argv) {
     if (value("scenes", v)) scenes = v;
     else if (value("rsa", v)) rsas.push_back(v);
     else if (value("threads", v)) thread_list = v;
-    else if (value("runs", v)) runs = number(v, "runs", 1, 1000);
-    else if (value("resolution", v)) resolution = number(v, "resolution", 1, 16384);
+    else if (value("runs", v)) runs = read_number(v, "runs", 1, 1000);
+    else if (value("resolution", v)) resolution = read_number(v, "resolution", 1, 16384);
     else {
       std::fprintf(stderr, "%s: unknown argument '%s'\n%s", program, a.c_str(), usage);
       return 2;
@@ -142,7 +142,7 @@ int main(int argc, char** argv) {
   }
   if (rsas.empty()) rsas = {"grid:rule=woo,D=1", "kdtree", "bvh"};
   std::vector<int> threads;
-  for (const auto& t : bench::split(thread_list)) threads.push_back(number(t, "threads", 1, 256));
+  for (const auto& t : bench::split(thread_list)) threads.push_back(read_number(t, "threads", 1, 256));
   std::vector<bench::scene_spec> specs;
   try {
     for (const auto& s : bench::split(scenes)) specs.push_back(bench::parse_scene(s, program));
@@ -173,7 +173,7 @@ int main(int argc, char** argv) {
   benchmark::AddCustomContext("testing procedure",
                               "SPD ray tracer, counters compiled out, no image");
   benchmark::AddCustomContext("time", "wall clock (steady_clock) around the build / the run");
-  benchmark::AddCustomContext("machine", rayprobe::detail::cpu_model());
+  benchmark::AddCustomContext("machine", rayprobe::cpu_model());
 #ifndef NDEBUG
   benchmark::AddCustomContext("build", "without NDEBUG: times are not representative");
 #endif

@@ -19,7 +19,7 @@
 #include <variant>
 #include <vector>
 
-#include <rayprobe/recording.hpp>
+#include <rayprobe/probe/recording.hpp>
 #include <rayprobe/rsa/capture.hpp>
 #include <rayprobe/rsa/ideal.hpp>
 #include <rayprobe/rsa/registry.hpp>

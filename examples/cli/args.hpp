@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-#include <rayprobe/error.hpp>
+#include <rayprobe/probe/error.hpp>
 
 namespace rayprobe::cli {
 

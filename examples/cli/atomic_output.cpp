@@ -17,7 +17,7 @@
 #define RAYPROBE_UNLINK ::unlink
 #endif
 
-#include <rayprobe/error.hpp>
+#include <rayprobe/probe/error.hpp>
 
 namespace rayprobe::cli {
 

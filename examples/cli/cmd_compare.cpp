@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include <rayprobe/compare.hpp>
+#include <rayprobe/method/compare.hpp>
 
 #include "args.hpp"
 #include "commands.hpp"

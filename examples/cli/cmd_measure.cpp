@@ -1,6 +1,6 @@
 // `rayprobe measure [options] -- CMD ARGS…`: the experiment protocol over a renderer whose render
 // is a whole process. Each run of the protocol is one process of CMD with its phase in the
-// environment (include/rayprobe/process.hpp): the counted run (S, D, the recording), a checked
+// environment (include/rayprobe/method/process.hpp): the counted run (S, D, the recording), a checked
 // replay, a warm-up, then interleaved timed runs and replays. Every run is checked against the
 // counted one (queries by kind, output hash, what it counted), and the row is printed with the
 // same tables and files as `rayprobe run`.
@@ -28,13 +28,13 @@
 #define RAYPROBE_CLI_HAVE_FORK 1
 #endif
 
-#include <rayprobe/clock.hpp>
-#include <rayprobe/detail/machine.hpp>
-#include <rayprobe/measure.hpp>
-#include <rayprobe/process.hpp>
-#include <rayprobe/protocol.hpp>
-#include <rayprobe/report.hpp>
-#include <rayprobe/timer.hpp>
+#include <rayprobe/probe/clock.hpp>
+#include <rayprobe/method/machine.hpp>
+#include <rayprobe/method/measure.hpp>
+#include <rayprobe/method/process.hpp>
+#include <rayprobe/method/protocol.hpp>
+#include <rayprobe/method/report.hpp>
+#include <rayprobe/probe/timer.hpp>
 
 #include "args.hpp"
 #include "atomic_output.hpp"
@@ -309,7 +309,7 @@ int run_measure(const std::vector<std::string>& argv_all) {
       "                 [--json FILE] [--csv FILE] [--markdown FILE] [--latex FILE] [--format FMT] [--keep DIR]\n"
       "                 [--cpu start|none|N] [--show-output] -- CMD ARGS...",
       "Measures a renderer whose render is a whole process, instrumented with rayprobe's probe and\n"
-      "rayprobe::process_run (include/rayprobe/process.hpp): runs CMD once per run of the protocol, its\n"
+      "rayprobe::process_run (include/rayprobe/method/process.hpp): runs CMD once per run of the protocol, its\n"
       "phase in the environment (RAYPROBE_PHASE and the rest) — the counted run (S, D, the recording),\n"
       "a checked replay, W warm-up runs, then K timed runs (TR) interleaved with K replays of the ideal\n"
       "RSA (TR_MIN, TMIN_RSA) — checks every run against the counted one (queries by kind, output hash,\n"
@@ -495,7 +495,7 @@ int run_measure(const std::vector<std::string>& argv_all) {
                                           : "not measured"},
       {"CPU", cpu >= 0 ? "every run on CPU " + std::to_string(cpu) + " (cores may differ in speed)"
                        : "not pinned (the scheduler places every process)"},
-      {"machine", rayprobe::detail::machine_text()},
+      {"machine", rayprobe::machine_text()},
   };
   t.rows.push_back(row);
   render(std::cout, t, fmt);

@@ -22,13 +22,13 @@
 #include <sched.h>
 #endif
 
-#include <rayprobe/compare.hpp>
-#include <rayprobe/consistency.hpp>
-#include <rayprobe/detail/grid.hpp>
-#include <rayprobe/detail/machine.hpp>
-#include <rayprobe/ideal_pool.hpp>
-#include <rayprobe/performance_model.hpp>
-#include <rayprobe/report.hpp>
+#include <rayprobe/method/compare.hpp>
+#include <rayprobe/method/consistency.hpp>
+#include <rayprobe/method/text_table.hpp>
+#include <rayprobe/method/machine.hpp>
+#include <rayprobe/method/ideal_pool.hpp>
+#include <rayprobe/method/performance_model.hpp>
+#include <rayprobe/method/report.hpp>
 #include <rayprobe/rsa/registry.hpp>
 #include <rayprobe/scene/prepared.hpp>
 #include <rayprobe/tp/experiment.hpp>
@@ -85,7 +85,7 @@ void write_table(const std::string& path, const result_table& t, output_format f
 
 /// The invariants of every scene (identical for every RSA) as a small table.
 void print_invariants(const std::vector<std::pair<std::string, tp::ray_counts>>& rows, std::ostream& out) {
-  rayprobe::detail::grid g;
+  rayprobe::text_table g;
   g.title = "Invariants of the testing procedure (issued/hit per query kind; identical for every RSA)";
   g.header = {"scene", "primary", "eye hits", "reflected", "refracted", "tir", "shadow", "occluded"};
   g.left = {true, false, false, false, false, false, false, false};
@@ -96,7 +96,7 @@ void print_invariants(const std::vector<std::pair<std::string, tp::ray_counts>>&
                       std::to_string(c.issued_of(query_kind::refracted)), std::to_string(c.tir),
                       std::to_string(c.issued_of(query_kind::shadow)),
                       std::to_string(c.hits_of(query_kind::shadow))});
-  rayprobe::detail::render_text(g, out);
+  rayprobe::render_text(g, out);
 }
 
 /// The fitted costs of the performance model and how well they predict TR.
@@ -272,8 +272,8 @@ int run_run(const std::vector<std::string>& argv) {
                            "identical their replays are pooled (each repeat's TMIN_RSA and TAPP the median over the RSAs)"
                          : "one per scene, every replay on its thread; each RSA's row from its own replays"},
       {"CPU", cpu_text},
-      {"machine", rayprobe::detail::machine_text()},
-      {"compiler", std::string("g++ ") + __VERSION__},
+      {"machine", rayprobe::machine_text()},
+      {"compiler", rayprobe::compiler_text()},
       {"build", build_kind()},
   };
   if (resolution) settings.push_back({"resolution", std::to_string(resolution) + " (not the SPD's 512)"});

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include <rayprobe/error.hpp>
+#include <rayprobe/probe/error.hpp>
 #include <rayprobe/scene/nff.hpp>
 #include <rayprobe/scene/pov.hpp>
 #include <rayprobe/scene/scene.hpp>

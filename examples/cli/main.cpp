@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include <rayprobe/error.hpp>
+#include <rayprobe/probe/error.hpp>
 
 #include "args.hpp"
 #include "commands.hpp"

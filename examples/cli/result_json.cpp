@@ -4,7 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include <rayprobe/error.hpp>
+#include <rayprobe/probe/error.hpp>
 
 namespace rayprobe::cli {
 

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include <rayprobe/minimum_test_output.hpp>
+#include <rayprobe/method/minimum_test_output.hpp>
 
 namespace rayprobe::cli {
 

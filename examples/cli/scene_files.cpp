@@ -8,7 +8,7 @@
 #include <iomanip>
 #include <sstream>
 
-#include <rayprobe/error.hpp>
+#include <rayprobe/probe/error.hpp>
 #include <rayprobe/scene/aabb.hpp>
 #include <rayprobe/scene/nff.hpp>
 

@@ -24,13 +24,13 @@
 #include <thread>
 #include <vector>
 
-#include <rayprobe/clock.hpp>
-#include <rayprobe/counters.hpp>
-#include <rayprobe/protocol.hpp>
-#include <rayprobe/recording.hpp>
+#include <rayprobe/probe/clock.hpp>
+#include <rayprobe/probe/counters.hpp>
+#include <rayprobe/method/protocol.hpp>
+#include <rayprobe/probe/recording.hpp>
 #include <rayprobe/rsa/ideal.hpp>
 #include <rayprobe/scene/prepared.hpp>
-#include <rayprobe/timer.hpp>
+#include <rayprobe/probe/timer.hpp>
 
 #if defined(__linux__)
 #include <pthread.h>

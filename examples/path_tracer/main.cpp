@@ -9,7 +9,7 @@
 #include "tracer.hpp"
 
 #ifndef PATH_TRACER_PLAIN
-#include <rayprobe/measure.hpp>
+#include <rayprobe/method/measure.hpp>
 #endif
 
 #include <cstdint>

@@ -8,7 +8,7 @@
 // build makes both, and a test checks that they render the same image.
 #pragma once
 
-#include <rayprobe/probe.hpp>  // +rayprobe
+#include <rayprobe/probe/probe.hpp>  // +rayprobe
 
 #include <algorithm>
 #include <cmath>

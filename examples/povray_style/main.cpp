@@ -12,9 +12,9 @@
 #include <string>
 
 #include "povray_style.hpp"
-#include "rayprobe/detail/hash.hpp"
+#include "rayprobe/probe/hash.hpp"
 #include "rayprobe/povray/povray.hpp"
-#include "rayprobe/report.hpp"
+#include "rayprobe/method/report.hpp"
 #include "rayprobe/scene/spd/spd.hpp"
 
 namespace {
@@ -27,7 +27,7 @@ int usage(const std::string& why) {
 }
 
 std::uint64_t image_hash(const rayprobe::tp::image& img) {
-  return rayprobe::detail::fnv1a64(img.rgb.data(), img.rgb.size() * sizeof(img.rgb[0]));
+  return rayprobe::hash::fnv1a64(img.rgb.data(), img.rgb.size() * sizeof(img.rgb[0]));
 }
 
 }  // namespace

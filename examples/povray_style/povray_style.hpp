@@ -22,7 +22,7 @@
 #include "rayprobe/tp/image.hpp"
 
 namespace povray_style {
-// Bodies depend on RAYPROBE_ENABLE: one copy per setting (rayprobe/config.hpp).
+// Bodies depend on RAYPROBE_ENABLE: one copy per setting (rayprobe/probe/config.hpp).
 RAYPROBE_SWITCHED_BEGIN
 
 using rayprobe::scene::vec3;

@@ -1,4 +1,4 @@
-# Tests of rayprobe/benchmark.hpp: matrix registration (one benchmark per cell, counters equal to
+# Tests of rayprobe/benchmark/benchmark.hpp: matrix registration (one benchmark per cell, counters equal to
 # the row's), the converter of Google Benchmark's JSON (round trip, repetitions, malformed input).
 # nlohmann/json reads the committed JSON independently of the converter's own reader.
 

@@ -3,7 +3,7 @@
 // keeps the runs, or with Google Benchmark's JSON reporter writing to a string.
 
 #include <benchmark/benchmark.h>
-#include <rayprobe/benchmark.hpp>
+#include <rayprobe/benchmark/benchmark.hpp>
 
 #include <sstream>
 #include <string>

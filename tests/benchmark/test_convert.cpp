@@ -2,8 +2,8 @@
 
 #include "bench_helpers.hpp"
 
-#include <rayprobe/benchmark.hpp>
-#include <rayprobe/report.hpp>
+#include <rayprobe/benchmark/benchmark.hpp>
+#include <rayprobe/method/report.hpp>
 
 #if RAYPROBE_HAVE_NLOHMANN_JSON
 #include <nlohmann/json.hpp>

@@ -2,7 +2,7 @@
 
 #include "bench_helpers.hpp"
 
-#include <rayprobe/benchmark.hpp>
+#include <rayprobe/benchmark/benchmark.hpp>
 #include <rayprobe/scene/spd/spd.hpp>
 #include <rayprobe/tp/experiment.hpp>
 

@@ -4,8 +4,8 @@
 #undef RAYPROBE_ENABLE
 #define RAYPROBE_ENABLE HOOKS_TU_FORCE
 #endif
-#include <rayprobe/decorators.hpp>
-#include <rayprobe/hooks.hpp>
+#include <rayprobe/probe/decorators.hpp>
+#include <rayprobe/probe/hooks.hpp>
 
 #include <cstdint>
 #include <vector>

@@ -1,7 +1,7 @@
 #include <catch2/catch.hpp>
-#include <rayprobe/census.hpp>
-#include <rayprobe/counters.hpp>
-#include <rayprobe/hooks.hpp>
+#include <rayprobe/probe/census.hpp>
+#include <rayprobe/probe/counters.hpp>
+#include <rayprobe/probe/hooks.hpp>
 
 #include <thread>
 #include <vector>

@@ -1,6 +1,6 @@
 #include <catch2/catch.hpp>
-#include <rayprobe/clock.hpp>
-#include <rayprobe/timer.hpp>
+#include <rayprobe/probe/clock.hpp>
+#include <rayprobe/probe/timer.hpp>
 
 #include <cmath>
 #include <cstdint>

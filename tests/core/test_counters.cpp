@@ -1,7 +1,7 @@
 #include <catch2/catch.hpp>
-#include <rayprobe/counters.hpp>
-#include <rayprobe/hooks.hpp>
-#include <rayprobe/test_timing_counts.hpp>
+#include <rayprobe/probe/counters.hpp>
+#include <rayprobe/probe/hooks.hpp>
+#include <rayprobe/probe/test_timing_counts.hpp>
 
 #include <atomic>
 #include <chrono>

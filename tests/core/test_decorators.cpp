@@ -1,5 +1,5 @@
 #include <catch2/catch.hpp>
-#include <rayprobe/decorators.hpp>
+#include <rayprobe/probe/decorators.hpp>
 
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
 #include <catch2/catch.hpp>
-#include <rayprobe/error.hpp>
+#include <rayprobe/probe/error.hpp>
 
 TEST_CASE("errors carry an id, a position and a message") {
   const rayprobe::parse_error e("rayprobe.nff", "expected 3 numbers after 'from', found 2",

@@ -1,5 +1,5 @@
 #include <catch2/catch.hpp>
-#include <rayprobe/counters.hpp>
+#include <rayprobe/probe/counters.hpp>
 
 int hooks_tu_on(int n, bool* compiled_on);
 int hooks_tu_off(int n, bool* compiled_on);

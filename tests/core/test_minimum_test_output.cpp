@@ -1,9 +1,9 @@
 #include <catch2/catch.hpp>
-#include <rayprobe/compare.hpp>
-#include <rayprobe/consistency.hpp>
-#include <rayprobe/ideal_pool.hpp>
-#include <rayprobe/minimum_test_output.hpp>
-#include <rayprobe/report.hpp>
+#include <rayprobe/method/compare.hpp>
+#include <rayprobe/method/consistency.hpp>
+#include <rayprobe/method/ideal_pool.hpp>
+#include <rayprobe/method/minimum_test_output.hpp>
+#include <rayprobe/method/report.hpp>
 
 #include <cmath>
 #include <cstdlib>

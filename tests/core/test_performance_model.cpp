@@ -1,5 +1,5 @@
 #include <catch2/catch.hpp>
-#include <rayprobe/performance_model.hpp>
+#include <rayprobe/method/performance_model.hpp>
 
 namespace {
 // A row whose TR follows eq. 2 exactly: tests per query nit (a share s of them successful), steps

@@ -1,7 +1,7 @@
 #include <catch2/catch.hpp>
-#include <rayprobe/hooks.hpp>
-#include <rayprobe/measure.hpp>
-#include <rayprobe/probe.hpp>
+#include <rayprobe/probe/hooks.hpp>
+#include <rayprobe/method/measure.hpp>
+#include <rayprobe/probe/probe.hpp>
 
 #include <atomic>
 #include <cstdint>

@@ -9,8 +9,8 @@
 #include <sstream>
 #include <string>
 
-#include <rayprobe/hooks.hpp>
-#include <rayprobe/process.hpp>
+#include <rayprobe/probe/hooks.hpp>
+#include <rayprobe/method/process.hpp>
 
 namespace {
 

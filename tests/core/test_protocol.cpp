@@ -1,6 +1,6 @@
 #include <catch2/catch.hpp>
-#include <rayprobe/hooks.hpp>
-#include <rayprobe/protocol.hpp>
+#include <rayprobe/probe/hooks.hpp>
+#include <rayprobe/method/protocol.hpp>
 
 #include <string>
 #include <vector>

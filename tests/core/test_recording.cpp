@@ -1,7 +1,7 @@
 #include <catch2/catch.hpp>
 #include <limits>
-#include <rayprobe/recording.hpp>
-#include <rayprobe/recording_file.hpp>
+#include <rayprobe/probe/recording.hpp>
+#include <rayprobe/method/recording_file.hpp>
 
 #include <atomic>
 #include <cmath>
@@ -67,10 +67,10 @@ TEST_CASE("fingerprints: float quantisation, signed zero, order") {
   for (const double a : values)
     for (const double b : values) {
       CAPTURE(a, b);
-      CHECK(rayprobe::detail::float_pair_bits(a, b) == rayprobe::detail::float_pair_bits_portable(a, b));
+      CHECK(rayprobe::hash::float_pair_bits(a, b) == rayprobe::hash::float_pair_bits_portable(a, b));
       CHECK(fingerprint().add(a, b).add_int(1).value() == fingerprint().add(a).add(b).add_int(1).value());
     }
-  CHECK(rayprobe::detail::float_pair_bits(-0.0, 0.0) == 0);
+  CHECK(rayprobe::hash::float_pair_bits(-0.0, 0.0) == 0);
   // Eight at once: the same value as one by one, from the first word and from a later one.
   for (std::size_t i = 0; i < std::size(values); ++i) {
     double eight[8];

@@ -7,9 +7,9 @@
 
 #include <catch2/catch.hpp>
 #include <unistd.h>
-#include <rayprobe/detail/hash.hpp>
-#include <rayprobe/recording.hpp>
-#include <rayprobe/recording_file.hpp>
+#include <rayprobe/probe/hash.hpp>
+#include <rayprobe/probe/recording.hpp>
+#include <rayprobe/method/recording_file.hpp>
 
 #include <cstdint>
 #include <fstream>
@@ -20,7 +20,7 @@
 namespace {
 
 using bytes = std::vector<unsigned char>;
-using rayprobe::detail::crc32;
+using rayprobe::hash::crc32;
 using rayprobe::detail::get32;
 using rayprobe::detail::get64;
 

@@ -9,14 +9,14 @@
 #include <string>
 #include <vector>
 
-#include <rayprobe/recording.hpp>
-#include <rayprobe/recording_file.hpp>
+#include <rayprobe/probe/recording.hpp>
+#include <rayprobe/method/recording_file.hpp>
 
 #include "fuzz_target.hpp"
 
 namespace {
 
-using rayprobe::detail::crc32;
+using rayprobe::hash::crc32;
 using rayprobe::detail::get32;
 using rayprobe::detail::get64;
 

@@ -15,7 +15,7 @@
 
 #include <unistd.h>
 
-#include <rayprobe/error.hpp>
+#include <rayprobe/probe/error.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size);
 

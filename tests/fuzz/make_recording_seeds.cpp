@@ -4,8 +4,8 @@
 #include <cstdio>
 #include <string>
 
-#include <rayprobe/recording.hpp>
-#include <rayprobe/recording_file.hpp>
+#include <rayprobe/probe/recording.hpp>
+#include <rayprobe/method/recording_file.hpp>
 
 namespace {
 

@@ -9,7 +9,7 @@
 
 #include "povray_style.hpp"
 #include "rayprobe/povray/povray.hpp"
-#include "rayprobe/recording_file.hpp"
+#include "rayprobe/method/recording_file.hpp"
 #include "rayprobe/scene/spd/spd.hpp"
 #include "tracer_off.hpp"
 

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include <rayprobe/error.hpp>
+#include <rayprobe/probe/error.hpp>
 #include <rayprobe/scene/nff.hpp>
 #include <rayprobe/scene/spd/rings.hpp>
 #include <rayprobe/scene/spd/sombrero.hpp>

@@ -16,7 +16,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
-#include <rayprobe/counters.hpp>
+#include <rayprobe/probe/counters.hpp>
 #include <rayprobe/rsa/naive.hpp>
 #include <rayprobe/rsa/shooter.hpp>
 #include <rayprobe/scene/prepared.hpp>

@@ -5,7 +5,7 @@
 #include <catch2/catch.hpp>
 #include <cstdio>
 #include <rayprobe/rsa/bvh.hpp>
-#include <rayprobe/timer.hpp>
+#include <rayprobe/probe/timer.hpp>
 #include <thread>
 
 #include "rsa_check.hpp"
@@ -20,7 +20,7 @@ std::shared_ptr<const scene::prepared_scene> prepare(const scene::scene& s) {
 }
 
 /// The box of child k of a pair.
-scene::aabb child_box(const rsa::detail::bvh_pair& p, int k) {
+scene::aabb child_box(const rsa::bvh_pair& p, int k) {
   return scene::aabb{vec3(p.box[0][k], p.box[1][k], p.box[2][k]),
                      vec3(p.box[0][2 + k], p.box[1][2 + k], p.box[2][2 + k])};
 }
@@ -44,7 +44,7 @@ void check_structure(const rsa::bvh& b, std::size_t n, std::uint32_t max_leaf) {
   std::vector<int> seen(n, 0), reached(b.pairs().size(), 0);
   std::size_t bad_box = 0, bad_leaf = 0;
   struct slot {
-    const rsa::detail::bvh_pair* p;
+    const rsa::bvh_pair* p;
     int k;
   };
   std::vector<slot> todo{{&b.root(), 0}};

@@ -8,7 +8,7 @@
 #include <thread>
 #include <vector>
 
-#include <rayprobe/ideal_pool.hpp>
+#include <rayprobe/method/ideal_pool.hpp>
 
 #include "rsa_check.hpp"
 

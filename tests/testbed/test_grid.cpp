@@ -128,7 +128,7 @@ struct unit_cells {
     prepared = std::make_shared<const scene::prepared_scene>(source);
     const double D = 64.0 / double(source.objects.size());
     grid = std::make_unique<rsa::grid>(
-        prepared, source, rsa::settings("grid:rule=regular,D=" + rayprobe::detail::shortest(D)));
+        prepared, source, rsa::settings("grid:rule=regular,D=" + rayprobe::number::shortest(D)));
     REQUIRE(grid->resolution() == std::array<std::uint32_t, 3>{4, 4, 4});
     REQUIRE(grid->bounds().lo == vec3(0));
     REQUIRE(grid->bounds().hi == vec3(4));
@@ -225,7 +225,7 @@ TEST_CASE("grid: resolution rules", "[grid]") {
   const auto& tc = cached_case("tetra", 4);  // 256 triangles in a cube-like box
   const double N = double(tc.prepared->size());
   for (double D : {0.5, 1.0, 4.0}) {
-    const std::string d = rayprobe::detail::shortest(D);
+    const std::string d = rayprobe::number::shortest(D);
     const rsa::grid reg(tc.prepared, tc.source, rsa::settings("grid:rule=regular,D=" + d));
     const rsa::grid woo(tc.prepared, tc.source, rsa::settings("grid:rule=woo,D=" + d));
     const rsa::grid kl(tc.prepared, tc.source, rsa::settings("grid:rule=klimaszewski,D=" + d));
@@ -569,7 +569,7 @@ TEST_CASE("grid: a coordinate on a cell plane belongs to the cell above it", "[g
   // Planes that are not exact in binary: lo + k·cell rounds, and so may (x − lo)/cell.
   for (const auto& [lo, hi, n] : {std::tuple<double, double, std::uint32_t>{0.1, 0.7, 7},
                                   {-0.3, 0.9, 13}, {1.0 / 3, 10.0 / 3, 29}, {-7.7, 3.1, 97}}) {
-    rsa::detail::grid_layout layout;
+    rsa::grid_layout layout;
     layout.n = {n, 1, 1};
     layout.box = scene::aabb{vec3(lo, 0, 0), vec3(hi, 1, 1)};
     const rsa::detail::grid_frame f(layout);

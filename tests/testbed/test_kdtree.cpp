@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include <rayprobe/census.hpp>
+#include <rayprobe/probe/census.hpp>
 #include <rayprobe/rsa/kdtree.hpp>
 #include <rayprobe/rsa/naive.hpp>
 

@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include <rayprobe/recording.hpp>
+#include <rayprobe/probe/recording.hpp>
 #include <rayprobe/rsa/registry.hpp>
 #include <rayprobe/rsa/shooter.hpp>
 #include <rayprobe/scene/prepared.hpp>

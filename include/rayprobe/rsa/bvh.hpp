@@ -18,11 +18,11 @@
 #include <string>
 #include <vector>
 
-#include "../census.hpp"
-#include "../error.hpp"
+#include "../probe/census.hpp"
+#include "../probe/error.hpp"
 #include "../scene/prepared.hpp"
 #include "detail/bvh_build.hpp"
-#include "detail/bvh_node.hpp"
+#include "bvh_node.hpp"
 #include "settings.hpp"
 #include "shooter.hpp"
 
@@ -50,9 +50,9 @@ class bvh {
   /// Depth of the deepest node (the root is 0).
   int depth() const { return depth_; }
   /// The root as child 0 of a pair whose child 1 is an empty box (for tests and tools).
-  const detail::bvh_pair& root() const { return root_; }
+  const rsa::bvh_pair& root() const { return root_; }
   /// The inner nodes, each with its two children (for tests and tools).
-  const std::vector<detail::bvh_pair>& pairs() const { return pairs_; }
+  const std::vector<rsa::bvh_pair>& pairs() const { return pairs_; }
   /// The object ids the leaves refer to.
   const std::vector<std::uint32_t>& refs() const { return refs_; }
 
@@ -65,8 +65,8 @@ class bvh {
 
   std::shared_ptr<const scene::prepared_scene> keep_;
   const scene::prepared_scene* scene_;
-  detail::bvh_pair root_;
-  std::vector<detail::bvh_pair> pairs_;
+  rsa::bvh_pair root_;
+  std::vector<rsa::bvh_pair> pairs_;
   std::vector<std::uint32_t> refs_;
   int depth_ = 0;
   std::string name_;
@@ -80,7 +80,7 @@ inline bvh::bvh(std::shared_ptr<const scene::prepared_scene> s, const settings& 
   o.ci = set.get_double("ci", 1.0, 0.0, 1e30);
   o.max_leaf = set.get_int("leaf", 8, 1, 65535);
   o.bins = set.get_int("bins", 16, 2, 1024);
-  if (!(o.ci > 0)) set.fail("ci must be > 0, got " + rayprobe::detail::shortest(o.ci));
+  if (!(o.ci > 0)) set.fail("ci must be > 0, got " + rayprobe::number::shortest(o.ci));
   set.check_unused();
   name_ = set.canonical("bvh");
   detail::bvh_arrays a = detail::build_bvh(*scene_, o);
@@ -88,14 +88,14 @@ inline bvh::bvh(std::shared_ptr<const scene::prepared_scene> s, const settings& 
   depth_ = a.depth;
 
   // Inner nodes keep their depth-first order; each becomes a pair holding its children.
-  const std::vector<detail::bvh_node>& nodes = a.nodes;
+  const std::vector<rsa::bvh_node>& nodes = a.nodes;
   std::vector<std::uint32_t> index(nodes.size(), 0);
   std::uint32_t inner = 0;
   for (std::size_t i = 0; i < nodes.size(); ++i)
     if (!nodes[i].leaf) index[i] = inner++;
   pairs_.resize(inner);
-  auto link = [&](detail::bvh_pair& p, int k, std::uint32_t c) {
-    detail::set_child_box(p, k, nodes[c]);
+  auto link = [&](rsa::bvh_pair& p, int k, std::uint32_t c) {
+    rsa::set_child_box(p, k, nodes[c]);
     p.child[k] = nodes[c].leaf ? nodes[c].first : index[c];
     p.count[k] = nodes[c].leaf ? nodes[c].count : 0;
   };
@@ -104,9 +104,9 @@ inline bvh::bvh(std::shared_ptr<const scene::prepared_scene> s, const settings& 
       link(pairs_[index[i]], 0, nodes[i].first);
       link(pairs_[index[i]], 1, nodes[i].first + 1);
     }
-  detail::set_empty_child(root_, 1);
+  rsa::set_empty_child(root_, 1);
   if (refs_.empty())
-    detail::set_empty_child(root_, 0);  // an empty scene: nothing is ever entered
+    rsa::set_empty_child(root_, 0);  // an empty scene: nothing is ever entered
   else
     link(root_, 0, 0);
 }
@@ -115,11 +115,11 @@ template <class Counts>
 closest_hit bvh::closest(const ray& r, Counts& c) const {
   closest_hit best;
   if (unusable(r)) return best;
-  const detail::box_ray br(r);
-  const detail::bvh_pair* pairs = pairs_.data();
+  const rsa::box_ray br(r);
+  const rsa::bvh_pair* pairs = pairs_.data();
   const std::uint32_t* refs = refs_.data();
   double entry[2];
-  if (!(detail::hit_pair(root_, br, r.tmin, r.tmax, entry) & 1u)) return best;
+  if (!(rsa::hit_pair(root_, br, r.tmin, r.tmax, entry) & 1u)) return best;
 
   ray q = r;  // q.tmax shrinks to the closest hit so far
   struct item {
@@ -145,8 +145,8 @@ closest_hit bvh::closest(const ray& r, Counts& c) const {
       }
     } else {
       c.inner();
-      const detail::bvh_pair& p = pairs[cur];
-      const unsigned m = detail::hit_pair(p, br, q.tmin, q.tmax, entry);
+      const rsa::bvh_pair& p = pairs[cur];
+      const unsigned m = rsa::hit_pair(p, br, q.tmin, q.tmax, entry);
       if (m == 3u) {
         const int k = entry[1] < entry[0];  // the nearer child first
         stack[sp++] = {p.child[1 - k], p.count[1 - k], entry[1 - k]};
@@ -175,11 +175,11 @@ closest_hit bvh::closest(const ray& r, Counts& c) const {
 template <class Counts>
 std::uint32_t bvh::occluded(const ray& r, Counts& c) const {
   if (unusable(r)) return no_object;
-  const detail::box_ray br(r);
-  const detail::bvh_pair* pairs = pairs_.data();
+  const rsa::box_ray br(r);
+  const rsa::bvh_pair* pairs = pairs_.data();
   const std::uint32_t* refs = refs_.data();
   double entry[2];
-  if (!(detail::hit_pair(root_, br, r.tmin, r.tmax, entry) & 1u)) return no_object;
+  if (!(rsa::hit_pair(root_, br, r.tmin, r.tmax, entry) & 1u)) return no_object;
   struct item {
     std::uint32_t child, count;
   };
@@ -196,8 +196,8 @@ std::uint32_t bvh::occluded(const ray& r, Counts& c) const {
       }
     } else {
       c.inner();
-      const detail::bvh_pair& p = pairs[cur];
-      const unsigned m = detail::hit_pair(p, br, r.tmin, r.tmax, entry);
+      const rsa::bvh_pair& p = pairs[cur];
+      const unsigned m = rsa::hit_pair(p, br, r.tmin, r.tmax, entry);
       if (m == 3u) {
         const int k = entry[1] < entry[0];
         stack[sp++] = {p.child[1 - k], p.count[1 - k]};
@@ -227,7 +227,7 @@ inline rayprobe::census bvh::census() const {
   }
   c.add_generic(pairs_.size());
   if (root_.count[0] != 0) c.add_elementary(root_.count[0]);
-  for (const detail::bvh_pair& p : pairs_)
+  for (const rsa::bvh_pair& p : pairs_)
     for (int k = 0; k < 2; ++k)
       if (p.count[k] != 0) c.add_elementary(p.count[k]);
   return c;

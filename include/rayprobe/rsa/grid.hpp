@@ -47,16 +47,16 @@
 #include "settings.hpp"
 #include "shooter.hpp"
 
-#include "../census.hpp"
-#include "../counters.hpp"
-#include "../error.hpp"
+#include "../probe/census.hpp"
+#include "../probe/counters.hpp"
+#include "../probe/error.hpp"
 #include "../scene/aabb.hpp"
 #include "../scene/overlap.hpp"
 #include "../scene/prepared.hpp"
 #include "../scene/scene.hpp"
 #include "detail/grid_cells.hpp"
 #include "detail/grid_mailbox.hpp"
-#include "detail/grid_resolution.hpp"
+#include "grid_resolution.hpp"
 
 namespace rayprobe::rsa {
 
@@ -204,9 +204,9 @@ inline grid::grid(std::shared_ptr<const scene::prepared_scene> s, const scene::s
   mailbox_key_ = detail::next_mailbox_key();
 
   const auto n = static_cast<std::uint32_t>(scene_->size());
-  const detail::grid_layout layout = detail::resolve_layout(
+  const rsa::grid_layout layout = rsa::resolve_layout(
       rule_, density, scene_->scene_bounds(), n,
-      rule_ == grid_rule::klimaszewski ? detail::typical_extent(*scene_) : scene::vec3(0));
+      rule_ == grid_rule::klimaszewski ? rsa::typical_extent(*scene_) : scene::vec3(0));
   box_ = layout.box;
   frame_ = detail::grid_frame(layout);
   const scene::vec3 size =
@@ -227,7 +227,7 @@ inline grid::grid(std::shared_ptr<const scene::prepared_scene> s, const scene::s
 
 template <class Visit>
 RAYPROBE_ALWAYS_INLINE void grid::traverse(const ray& r_in, Visit&& visit) const {
-  if (!scene::detail::finite_ray(r_in)) return;
+  if (!scene::finite_ray(r_in)) return;
   // A direction too small (or too large) to invert is scaled by a power of two, which is exact:
   // the ray crosses the same cells, and its parameters scale back by the same power. Without it
   // a subnormal direction counts as parallel to every plane and never leaves its first cell.

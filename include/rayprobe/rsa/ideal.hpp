@@ -24,11 +24,11 @@
 #include <thread>
 #include <vector>
 
-#include "../clock.hpp"
-#include "../counters.hpp"
-#include "../detail/retime.hpp"
-#include "../error.hpp"
-#include "../recording.hpp"
+#include "../probe/clock.hpp"
+#include "../probe/counters.hpp"
+#include "../probe/retime.hpp"
+#include "../probe/error.hpp"
+#include "../probe/recording.hpp"
 #include "../scene/prepared.hpp"
 #include "shooter.hpp"
 
@@ -342,7 +342,7 @@ class replay_shooter final : public shooter {
     return ok;
   }
   double retime_batch() const {
-    return rayprobe::detail::retime_kept(batch_, retime_threads_, [this](const item& it) {
+    return rayprobe::retime_kept(batch_, retime_threads_, [this](const item& it) {
       if (it.any) return single_occlusion_test(*scene_, it.id, it.r);
       hit h;
       return single_test(*scene_, it.id, it.r, h);

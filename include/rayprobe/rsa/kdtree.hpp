@@ -39,8 +39,8 @@
 #include <utility>
 #include <vector>
 
-#include "../census.hpp"
-#include "../error.hpp"
+#include "../probe/census.hpp"
+#include "../probe/error.hpp"
 #include "../scene/aabb.hpp"
 #include "../scene/prepared.hpp"
 #include "../scene/scene.hpp"

@@ -7,8 +7,8 @@
 #include <memory>
 #include <string>
 
-#include "../census.hpp"
-#include "../error.hpp"
+#include "../probe/census.hpp"
+#include "../probe/error.hpp"
 #include "../scene/prepared.hpp"
 #include "settings.hpp"
 #include "shooter.hpp"

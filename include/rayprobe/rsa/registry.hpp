@@ -12,9 +12,9 @@
 #include <type_traits>
 #include <vector>
 
-#include "../error.hpp"
+#include "../probe/error.hpp"
 #include "../scene/prepared.hpp"
-#include "../timer.hpp"
+#include "../probe/timer.hpp"
 #include "bvh.hpp"
 #include "naive.hpp"
 #include "settings.hpp"

@@ -20,8 +20,8 @@
 #include <utility>
 #include <vector>
 
-#include "../detail/number.hpp"
-#include "../error.hpp"
+#include "../method/number.hpp"
+#include "../probe/error.hpp"
 
 namespace rayprobe::rsa {
 
@@ -150,10 +150,10 @@ inline double settings::get_double(const std::string& key, double fallback, doub
     if (r.ec != std::errc() || r.ptr != last || !std::isfinite(v))
       fail("expected a number for " + key + ", got '" + e->value + "'");
     if (!(lo <= v && v <= hi))
-      fail(key + " must be in [" + rayprobe::detail::shortest(lo) + ", " +
-           rayprobe::detail::shortest(hi) + "], got " + e->value);
+      fail(key + " must be in [" + rayprobe::number::shortest(lo) + ", " +
+           rayprobe::number::shortest(hi) + "], got " + e->value);
   }
-  note(key, rayprobe::detail::shortest(v));
+  note(key, rayprobe::number::shortest(v));
   return v;
 }
 

@@ -9,11 +9,11 @@
 #include <memory>
 #include <string>
 
-#include "../census.hpp"
-#include "../counters.hpp"
-#include "../recording.hpp"
+#include "../probe/census.hpp"
+#include "../probe/counters.hpp"
+#include "../probe/recording.hpp"
 #include "../scene/ray.hpp"
-#include "../test_timing_counts.hpp"
+#include "../probe/test_timing_counts.hpp"
 
 namespace rayprobe::rsa {
 
@@ -24,7 +24,7 @@ using scene::ray;
 inline constexpr std::uint32_t no_object = 0xFFFFFFFFu;
 
 /// A deterministic key of a query: the testing procedure's work unit (e.g. a tile) and the
-/// query's index within that unit (rayprobe/recording.hpp). The same scene and TP give every
+/// query's index within that unit (rayprobe/probe/recording.hpp). The same scene and TP give every
 /// query the same key on every run, whatever the thread count — what a recording is keyed by.
 using rayprobe::query_key;
 

@@ -10,7 +10,7 @@
 #include <cstring>
 #include <vector>
 
-#include "../detail/hash.hpp"
+#include "../probe/hash.hpp"
 #include "scene.hpp"
 
 namespace rayprobe::scene {
@@ -23,14 +23,14 @@ class scene_hasher {
     if (v == 0.0) v = 0.0;  // −0 and +0 alike
     std::uint64_t bits;
     std::memcpy(&bits, &v, sizeof bits);
-    h_ = rayprobe::detail::fnv1a64(&bits, sizeof bits, h_);
+    h_ = rayprobe::hash::fnv1a64(&bits, sizeof bits, h_);
   }
   void add(const vec3& v) {
     add(v.x);
     add(v.y);
     add(v.z);
   }
-  void add_int(std::uint64_t v) { h_ = rayprobe::detail::fnv1a64(&v, sizeof v, h_); }
+  void add_int(std::uint64_t v) { h_ = rayprobe::hash::fnv1a64(&v, sizeof v, h_); }
   void add_points(const std::vector<vec3>& p) {
     add_int(p.size());
     for (const vec3& v : p) add(v);

@@ -65,7 +65,7 @@
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
-#include "../error.hpp"
+#include "../probe/error.hpp"
 #include "detail/gltf_accessor.hpp"
 #include "detail/gltf_material.hpp"
 #include "detail/gltf_mesh.hpp"

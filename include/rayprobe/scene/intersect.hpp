@@ -21,7 +21,7 @@
 #include <optional>
 #include <variant>
 
-#include "detail/intersect_common.hpp"
+#include "intersect_math.hpp"
 #include "ray.hpp"
 #include "scene.hpp"
 
@@ -96,16 +96,16 @@ inline std::optional<hit> intersect_vertices(const std::vector<vec3>& v, const r
 
 /// Reference test of a sphere: the textbook quadratic, solved without cancellation.
 inline std::optional<hit> intersect(const sphere& s, const ray& r) {
-  if (!detail::finite_ray(r)) return std::nullopt;
+  if (!finite_ray(r)) return std::nullopt;
   const vec3 oc = r.origin - s.center;
   const double a = glm::dot(r.dir, r.dir);
   if (!(a > 0)) return std::nullopt;
   double t[2];
-  const int roots = detail::solve_quadratic(a, glm::dot(oc, r.dir),
+  const int roots = solve_quadratic(a, glm::dot(oc, r.dir),
                                             glm::dot(oc, oc) - s.radius * s.radius, t[0], t[1]);
   for (int i = 0; i < roots; ++i) {
-    if (!detail::in_interval(t[i], r)) continue;
-    const vec3 n = detail::normalized_or(oc + t[i] * r.dir, vec3(0, 0, 1));
+    if (!in_interval(t[i], r)) continue;
+    const vec3 n = normalized_or(oc + t[i] * r.dir, vec3(0, 0, 1));
     return hit{t[i], n, n};
   }
   return std::nullopt;
@@ -113,7 +113,7 @@ inline std::optional<hit> intersect(const sphere& s, const ray& r) {
 
 /// Reference test of an open cone or cylinder, in a local frame whose z axis runs base → apex.
 inline std::optional<hit> intersect(const cone& c, const ray& r) {
-  if (!detail::finite_ray(r)) return std::nullopt;
+  if (!finite_ray(r)) return std::nullopt;
   const vec3 axis = c.apex - c.base;
   const double h = glm::length(axis);
   if (!(h > 0)) return std::nullopt;
@@ -130,15 +130,15 @@ inline std::optional<hit> intersect(const cone& c, const ray& r) {
   const double qb = o.x * d.x + o.y * d.y - k * rz * d.z;
   const double qc = o.x * o.x + o.y * o.y - rz * rz;
   double t[2];
-  const int roots = detail::solve_quadratic(qa, qb, qc, t[0], t[1]);
+  const int roots = solve_quadratic(qa, qb, qc, t[0], t[1]);
   for (int i = 0; i < roots; ++i) {
-    if (!detail::in_interval(t[i], r)) continue;
+    if (!in_interval(t[i], r)) continue;
     const double z = o.z + t[i] * d.z;
     if (!(z >= 0 && z <= h)) continue;
     const double x = o.x + t[i] * d.x, y = o.y + t[i] * d.y;
     const double radius = c.base_radius + k * z;
     const vec3 tip = k < 0 ? w : -w;  // outward at a pointed end, where the radius is 0
-    const vec3 n = detail::normalized_or(x * u + y * v - (radius * k) * w, tip);
+    const vec3 n = normalized_or(x * u + y * v - (radius * k) * w, tip);
     return hit{t[i], n, n};
   }
   return std::nullopt;

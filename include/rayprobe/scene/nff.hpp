@@ -32,7 +32,7 @@
 #include <ostream>
 #include <string>
 
-#include "../error.hpp"
+#include "../probe/error.hpp"
 #include "detail/nff_reader.hpp"
 #include "detail/nff_writer.hpp"
 #include "scene.hpp"

@@ -22,7 +22,7 @@
 #include <ostream>
 #include <string>
 
-#include "../error.hpp"
+#include "../probe/error.hpp"
 #include "detail/pov_writer.hpp"
 #include "scene.hpp"
 

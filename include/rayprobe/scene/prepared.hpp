@@ -14,7 +14,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "../error.hpp"
+#include "../probe/error.hpp"
 #include "aabb.hpp"
 #include "detail/prepared_shapes.hpp"
 #include "ray.hpp"
@@ -125,9 +125,9 @@ inline void prepared_scene::add(const shape& g) {
       int order[3];
       detail::prepared_patch_triangle pt;
       pt.tri = detail::make_triangle(pp->vertices[0], pp->vertices[1], pp->vertices[2], order);
-      pt.na = detail::normalized_or(pp->normals[static_cast<std::size_t>(order[0])], pt.tri.normal);
-      pt.nb = detail::normalized_or(pp->normals[static_cast<std::size_t>(order[1])], pt.tri.normal);
-      pt.nc = detail::normalized_or(pp->normals[static_cast<std::size_t>(order[2])], pt.tri.normal);
+      pt.na = normalized_or(pp->normals[static_cast<std::size_t>(order[0])], pt.tri.normal);
+      pt.nb = normalized_or(pp->normals[static_cast<std::size_t>(order[1])], pt.tri.normal);
+      pt.nc = normalized_or(pp->normals[static_cast<std::size_t>(order[2])], pt.tri.normal);
       patch_triangles_.push_back(pt);
     } else {
       entries_.push_back(entry(polygons_.size(), patch_polygon_));
@@ -139,9 +139,9 @@ inline void prepared_scene::add(const shape& g) {
 inline void prepared_scene::add_polygon(const std::vector<vec3>& v,
                                         const std::vector<vec3>* normals) {
   detail::prepared_polygon g;
-  g.normal = detail::normalized_or(detail::newell_normal(v.data(), v.size()), vec3(0, 0, 1));
+  g.normal = normalized_or(newell_normal(v.data(), v.size()), vec3(0, 0, 1));
   g.offset = glm::dot(g.normal, v[0]);
-  const int drop = detail::dominant_axis(g.normal);
+  const int drop = dominant_axis(g.normal);
   g.axis0 = static_cast<std::uint8_t>(drop == 0 ? 1 : 0);
   g.axis1 = static_cast<std::uint8_t>(drop == 2 ? 1 : 2);
   g.first = static_cast<std::uint32_t>(points_.size());
@@ -149,7 +149,7 @@ inline void prepared_scene::add_polygon(const std::vector<vec3>& v,
   g.normal_first = static_cast<std::uint32_t>(normals_.size());
   for (const vec3& p : v) points_.emplace_back(p[g.axis0], p[g.axis1]);
   if (normals)
-    for (const vec3& n : *normals) normals_.push_back(detail::normalized_or(n, g.normal));
+    for (const vec3& n : *normals) normals_.push_back(normalized_or(n, g.normal));
   if (points_.size() > 0xffffffffu || normals_.size() > 0xffffffffu)
     RAYPROBE_THROW(rayprobe::usage_error("rayprobe.scene", "too many polygon vertices"));
   polygons_.push_back(g);
@@ -158,7 +158,7 @@ inline void prepared_scene::add_polygon(const std::vector<vec3>& v,
 template <bool Any>
 RAYPROBE_ALWAYS_INLINE bool prepared_scene::test(std::uint32_t id, const ray& r, hit* out) const {
   assert(id < entries_.size());
-  if (!detail::finite_ray(r)) return false;
+  if (!finite_ray(r)) return false;
   const std::uint32_t e = entries_[id];
   const std::uint32_t slot = e >> 3;
   switch (e & 7u) {
@@ -183,7 +183,7 @@ RAYPROBE_ALWAYS_INLINE bool prepared_scene::test(std::uint32_t id, const ray& r,
         out->t = t;
         out->geometric_normal = pt.tri.normal;
         out->shading_normal =
-            detail::normalized_or(wa * pt.na + wb * pt.nb + wc * pt.nc, pt.tri.normal);
+            normalized_or(wa * pt.na + wb * pt.nb + wc * pt.nc, pt.tri.normal);
       }
       return true;
     }

@@ -16,8 +16,8 @@
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
-#include "../error.hpp"
-#include "detail/intersect_common.hpp"
+#include "../probe/error.hpp"
+#include "intersect_math.hpp"
 #include "scene.hpp"
 
 namespace rayprobe::scene {

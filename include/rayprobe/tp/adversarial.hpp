@@ -52,13 +52,13 @@
 #include <string>
 #include <vector>
 
-#include "../detail/grid.hpp"
-#include "../error.hpp"
+#include "../method/text_table.hpp"
+#include "../probe/error.hpp"
 #include "../rsa/naive.hpp"
 #include "../rsa/shooter.hpp"
 #include "../scene/prepared.hpp"
 #include "../scene/scene.hpp"
-#include "../timer.hpp"
+#include "../probe/timer.hpp"
 #include "detail/adversarial_distance.hpp"
 #include "detail/adversarial_geometry.hpp"
 #include "detail/adversarial_rays.hpp"
@@ -639,7 +639,7 @@ inline adversarial_report check_adversarial(const scene::prepared_scene& s,
 /// ("text", "markdown", "csv").
 inline std::string adversarial_table(const std::vector<adversarial_report>& reps, bool by_class,
                                      const std::string& format = "markdown") {
-  rayprobe::detail::grid g;
+  rayprobe::text_table g;
   g.title = "Adversarial rays against naive";
   g.header = {"scene", "RSA", "class", "queries", "agree", "ties", "invalid", "disagree",
               "ties c/a", "disagree c/a", "refused", "tol"};
@@ -683,11 +683,11 @@ inline std::string adversarial_table(const std::vector<adversarial_report>& reps
       "range, not asked (counted as disagreements).");
   std::ostringstream out;
   if (format == "csv")
-    rayprobe::detail::render_csv(g, out);
+    rayprobe::render_csv(g, out);
   else if (format == "text")
-    rayprobe::detail::render_text(g, out);
+    rayprobe::render_text(g, out);
   else
-    rayprobe::detail::render_markdown(g, out);
+    rayprobe::render_markdown(g, out);
   return out.str();
 }
 

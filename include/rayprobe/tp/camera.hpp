@@ -12,7 +12,7 @@
 
 #include <glm/geometric.hpp>
 
-#include "../error.hpp"
+#include "../probe/error.hpp"
 #include "../scene/ray.hpp"
 #include "../scene/scene.hpp"
 

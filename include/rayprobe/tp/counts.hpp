@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <string>
 
-#include "../counters.hpp"
+#include "../probe/counters.hpp"
 
 namespace rayprobe::tp {
 

@@ -32,16 +32,16 @@
 #include <thread>
 #include <vector>
 
-#include "../clock.hpp"
-#include "../protocol.hpp"
-#include "../recording.hpp"
-#include "../recording_file.hpp"
-#include "../detail/retime.hpp"
+#include "../probe/clock.hpp"
+#include "../method/protocol.hpp"
+#include "../probe/recording.hpp"
+#include "../method/recording_file.hpp"
+#include "../probe/retime.hpp"
 #include "../rsa/ideal.hpp"
 #include "../rsa/registry.hpp"
 #include "../scene/fingerprint.hpp"
 #include "../scene/prepared.hpp"
-#include "../timer.hpp"
+#include "../probe/timer.hpp"
 #include "shared_ideal.hpp"
 #include "spd_tracer.hpp"
 
@@ -148,7 +148,7 @@ namespace detail {
 inline double failing_test_seconds(const scene::prepared_scene& p,
                                    const std::vector<std::vector<rsa::replay_shooter::kept_test>>& kept) {
   using kept_test = rsa::replay_shooter::kept_test;
-  return rayprobe::detail::failing_test_seconds(
+  return rayprobe::failing_test_seconds(
       kept, p.size(), [&](std::uint32_t other, const kept_test& t) { return !p.occludes(other, t.r); },
       [&](std::uint32_t other, const kept_test& t) {
         scene::hit h;
@@ -349,8 +349,8 @@ inline experiment_result run_spd_experiment(const scene::scene& s,
   if (probe_seconds > 0 && !o.TMIN_RSA.empty() && replayed_tests > 0) {
     const double per_test = tmin_median / static_cast<double>(replayed_tests);
     if (per_test < 2 * probe_seconds)
-      o.TMIN_flags.push_back("tests cheaper than two timer reads (" + rayprobe::detail::fixed(per_test * 1e9, 1) +
-                             " ns against " + rayprobe::detail::fixed(probe_seconds * 1e9, 1) +
+      o.TMIN_flags.push_back("tests cheaper than two timer reads (" + rayprobe::number::fixed(per_test * 1e9, 1) +
+                             " ns against " + rayprobe::number::fixed(probe_seconds * 1e9, 1) +
                              " ns): " + timing.name() + " timing unreliable");
     if (timed_tests != ~0ull && timed_tests < 100)
       o.TMIN_flags.push_back("only " + std::to_string(timed_tests) + " tests timed in a replay: " +

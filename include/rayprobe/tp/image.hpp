@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "../error.hpp"
+#include "../probe/error.hpp"
 
 #if defined(RAYPROBE_HAVE_STB) && RAYPROBE_HAVE_STB
 #include <stb_image_write.h>

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "../error.hpp"
+#include "../probe/error.hpp"
 #include "../rsa/shooter.hpp"
 #include "../scene/scene.hpp"
 #include "camera.hpp"

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "../error.hpp"
+#include "../probe/error.hpp"
 #include "../rsa/shooter.hpp"
 #include "../scene/aabb.hpp"
 #include "../scene/scene.hpp"

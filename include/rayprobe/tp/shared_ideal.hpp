@@ -18,7 +18,7 @@
 #include <thread>
 #include <vector>
 
-#include "../recording.hpp"
+#include "../probe/recording.hpp"
 #include "../rsa/ideal.hpp"
 #include "../scene/prepared.hpp"
 

@@ -22,12 +22,12 @@
 #include <string>
 #include <vector>
 
-#include "../error.hpp"
+#include "../probe/error.hpp"
 #include "../rsa/shooter.hpp"
 #include "../scene/aabb.hpp"
 #include "../scene/scene.hpp"
 #include "camera.hpp"
-#include "../clock.hpp"
+#include "../probe/clock.hpp"
 #include "counts.hpp"
 #include "detail/tiles.hpp"
 #include "detail/whitted.hpp"

@@ -1,4 +1,4 @@
-#include <rayprobe/measure.hpp>
+#include <rayprobe/method/measure.hpp>
 #include <rayprobe/rayprobe.hpp>
 
 #include <cstdint>

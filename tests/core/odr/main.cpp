@@ -1,6 +1,6 @@
 // The file with the hooks on measures the renderer through the probe; with the hooks-off copy of
 // the traversal kept by the linker, the protocol refuses the counted run (exit 1 and its error).
-#include <rayprobe/measure.hpp>
+#include <rayprobe/method/measure.hpp>
 
 #include <cstdio>
 

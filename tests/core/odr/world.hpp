@@ -2,7 +2,7 @@
 // file with the hooks off and in one with them on, the program holds two definitions of one
 // function, and the linker silently keeps one.
 #pragma once
-#include <rayprobe/hooks.hpp>
+#include <rayprobe/probe/hooks.hpp>
 
 struct odr_world {
   virtual ~odr_world() = default;

@@ -17,7 +17,7 @@
 
 #include "../../scene/aabb.hpp"
 #include "../../scene/prepared.hpp"
-#include "bvh_node.hpp"
+#include "../bvh_node.hpp"
 
 namespace rayprobe::rsa::detail {
 

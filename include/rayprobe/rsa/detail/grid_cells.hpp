@@ -13,10 +13,10 @@
 #include <utility>
 #include <vector>
 
-#include "../../error.hpp"
+#include "../../probe/error.hpp"
 #include "../../scene/aabb.hpp"
 #include "../../scene/prepared.hpp"
-#include "grid_resolution.hpp"
+#include "../grid_resolution.hpp"
 
 namespace rayprobe::rsa::detail {
 

@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "../../error.hpp"
+#include "../../probe/error.hpp"
 #include "../../scene/aabb.hpp"
 #include "../../scene/clip.hpp"
 #include "../../scene/prepared.hpp"

@@ -15,7 +15,7 @@
 
 #include <tiny_gltf.h>
 
-#include "../../error.hpp"
+#include "../../probe/error.hpp"
 
 namespace rayprobe::scene::detail {
 

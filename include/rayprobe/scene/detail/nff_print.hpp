@@ -10,7 +10,7 @@
 #include <string>
 #include <system_error>
 
-#include "../../error.hpp"
+#include "../../probe/error.hpp"
 
 namespace rayprobe::scene::detail {
 

@@ -8,7 +8,7 @@
 #include <ostream>
 #include <string>
 
-#include "../../error.hpp"
+#include "../../probe/error.hpp"
 #include "../scene.hpp"
 #include "nff_print.hpp"
 

@@ -17,7 +17,7 @@
 #include <glm/geometric.hpp>
 
 #include "../aabb.hpp"
-#include "intersect_common.hpp"
+#include "../intersect_math.hpp"
 
 namespace rayprobe::scene::detail {
 

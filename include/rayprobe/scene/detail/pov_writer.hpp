@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "../../error.hpp"
+#include "../../probe/error.hpp"
 #include "../scene.hpp"
 #include "nff_print.hpp"
 

@@ -13,7 +13,7 @@
 #include <glm/vec2.hpp>
 
 #include "../ray.hpp"
-#include "intersect_common.hpp"
+#include "../intersect_math.hpp"
 
 namespace rayprobe::scene::detail {
 

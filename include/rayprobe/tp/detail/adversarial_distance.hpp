@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "../../scene/aabb.hpp"
-#include "../../scene/detail/intersect_common.hpp"
+#include "../../scene/intersect_math.hpp"
 #include "../../scene/ray.hpp"
 #include "../../scene/scene.hpp"
 
@@ -53,7 +53,7 @@ inline double segment_distance2(const vec3& p0, const vec3& p1, const vec3& q0, 
 /// test in the plane's projection along its dominant axis `drop`.
 inline bool inside_polygon(const vec3& q, const std::vector<vec3>& v, int drop) {
   const int i0 = drop == 0 ? 1 : 0, i1 = drop == 2 ? 1 : 2;
-  return scene::detail::crossings_inside(
+  return scene::crossings_inside(
       v.size(), [&](std::size_t i) { return v[i][i0]; }, [&](std::size_t i) { return v[i][i1]; },
       q[i0], q[i1]);
 }
@@ -63,9 +63,9 @@ inline bool inside_polygon(const vec3& q, const std::vector<vec3>& v, int drop) 
 /// to the face (where their foot lies inside it) and of the segment's distances to the edges.
 inline double segment_polygon_distance(const vec3& p0, const vec3& p1, const std::vector<vec3>& v) {
   if (v.size() < 3) return std::numeric_limits<double>::infinity();
-  const vec3 n = scene::detail::normalized_or(scene::detail::newell_normal(v.data(), v.size()),
+  const vec3 n = scene::normalized_or(scene::newell_normal(v.data(), v.size()),
                                               vec3(0, 0, 1));
-  const int drop = scene::detail::dominant_axis(n);
+  const int drop = scene::dominant_axis(n);
   const double off = glm::dot(n, v[0]);
   const double s0 = glm::dot(n, p0) - off, s1 = glm::dot(n, p1) - off;
   if (((s0 <= 0 && s1 >= 0) || (s0 >= 0 && s1 <= 0)) && s0 != s1) {
@@ -127,7 +127,7 @@ inline bool in_face_plane(const scene::shape& shape, const scene::ray& r, double
   if (const auto* pg = std::get_if<scene::polygon>(&shape)) v = &pg->vertices;
   else if (const auto* pp = std::get_if<scene::patch>(&shape)) v = &pp->vertices;
   if (!v || v->size() < 3) return false;
-  const vec3 n = scene::detail::normalized_or(scene::detail::newell_normal(v->data(), v->size()),
+  const vec3 n = scene::normalized_or(scene::newell_normal(v->data(), v->size()),
                                               vec3(0, 0, 1));
   const double m = std::max({std::abs(r.dir.x), std::abs(r.dir.y), std::abs(r.dir.z)});
   if (!(m > 0) || !std::isfinite(m)) return false;

@@ -13,7 +13,7 @@
 #include <variant>
 #include <vector>
 
-#include "../../rsa/detail/grid_resolution.hpp"
+#include "../../rsa/grid_resolution.hpp"
 #include "../../scene/aabb.hpp"
 #include "../../scene/prepared.hpp"
 #include "../../scene/scene.hpp"
@@ -115,7 +115,7 @@ inline adv_geometry read_geometry(const scene::scene& s, const scene::prepared_s
   };
   for (std::uint32_t n : {1u, 2u, 3u, 4u, 5u, 7u, 8u, 16u, 32u, 64u}) add_frame(g.box, {n, n, n});
   if (p.size() > 0) {
-    const rsa::detail::grid_layout woo = rsa::detail::resolve_layout(
+    const rsa::grid_layout woo = rsa::resolve_layout(
         rsa::grid_rule::woo, 1.0, p.scene_bounds(), p.size(), vec3(0));
     if (!woo.box.empty()) add_frame(woo.box, woo.n);
   }

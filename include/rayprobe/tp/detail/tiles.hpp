@@ -13,7 +13,7 @@
 #include <thread>
 #include <vector>
 
-#include "../../clock.hpp"
+#include "../../probe/clock.hpp"
 #include "../progress.hpp"
 
 namespace rayprobe::tp::detail {

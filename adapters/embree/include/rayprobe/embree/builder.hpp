@@ -25,8 +25,8 @@
 
 #include <embree3/rtcore.h>
 
-#include <rayprobe/census.hpp>
-#include <rayprobe/rsa/detail/bvh_node.hpp>
+#include <rayprobe/probe/census.hpp>
+#include <rayprobe/rsa/bvh_node.hpp>
 #include <rayprobe/rsa/settings.hpp>
 #include <rayprobe/rsa/shooter.hpp>
 #include <rayprobe/scene/prepared.hpp>
@@ -62,7 +62,7 @@ class builder_bvh {
   /// Depth of the deepest node (the root is 0).
   int depth() const { return depth_; }
   /// The inner nodes as pairs of children (for tests and tools).
-  const std::vector<rsa::detail::bvh_pair>& pairs() const { return pairs_; }
+  const std::vector<rsa::bvh_pair>& pairs() const { return pairs_; }
   /// The object ids the leaves refer to.
   const std::vector<std::uint32_t>& refs() const { return refs_; }
 
@@ -85,13 +85,13 @@ class builder_bvh {
   static void set_bounds(void* node, const RTCBounds** bounds, unsigned children, void*);
   static void* create_leaf(RTCThreadLocalAllocator a, const RTCBuildPrimitive* prims, std::size_t n, void*);
   static void split(const RTCBuildPrimitive* prim, unsigned dim, float pos, RTCBounds* left, RTCBounds* right, void*);
-  static void set_child(rsa::detail::bvh_pair& p, int k, const RTCBounds& b);
+  static void set_child(rsa::bvh_pair& p, int k, const RTCBounds& b);
   void lay_out(const build_node* root, const RTCBounds& root_box);
 
   std::shared_ptr<const scene::prepared_scene> keep_;
   const scene::prepared_scene* scene_;
-  rsa::detail::bvh_pair root_;
-  std::vector<rsa::detail::bvh_pair> pairs_;
+  rsa::bvh_pair root_;
+  std::vector<rsa::bvh_pair> pairs_;
   std::vector<std::uint32_t> refs_;
   int depth_ = 0;
   std::string name_;
@@ -135,7 +135,7 @@ inline void builder_bvh::split(const RTCBuildPrimitive* prim, unsigned dim, floa
   (&right->lower_x)[dim] = pos;
 }
 
-inline void builder_bvh::set_child(rsa::detail::bvh_pair& p, int k, const RTCBounds& b) {
+inline void builder_bvh::set_child(rsa::bvh_pair& p, int k, const RTCBounds& b) {
   const float lo[3] = {b.lower_x, b.lower_y, b.lower_z}, hi[3] = {b.upper_x, b.upper_y, b.upper_z};
   for (int a = 0; a < 3; ++a) {
     p.box[a][k] = lo[a];
@@ -153,8 +153,8 @@ inline builder_bvh::builder_bvh(std::shared_ptr<const scene::prepared_scene> p, 
   const double ci = set.get_double("ci", 1.0, 1e-6, 1e6);
   set.check_unused();
   name_ = set.canonical("embree-bvh");
-  rsa::detail::set_empty_child(root_, 0);
-  rsa::detail::set_empty_child(root_, 1);
+  rsa::set_empty_child(root_, 0);
+  rsa::set_empty_child(root_, 1);
   const std::size_t n = scene_->size();
   if (n == 0) return;
 
@@ -165,12 +165,12 @@ inline builder_bvh::builder_bvh(std::shared_ptr<const scene::prepared_scene> p, 
   for (std::uint32_t i = 0; i < n; ++i) {
     const scene::aabb& b = scene_->bounds(i);
     RTCBuildPrimitive& e = prims[i];
-    e.lower_x = rsa::detail::round_down(b.lo.x);
-    e.lower_y = rsa::detail::round_down(b.lo.y);
-    e.lower_z = rsa::detail::round_down(b.lo.z);
-    e.upper_x = rsa::detail::round_up(b.hi.x);
-    e.upper_y = rsa::detail::round_up(b.hi.y);
-    e.upper_z = rsa::detail::round_up(b.hi.z);
+    e.lower_x = rsa::round_down(b.lo.x);
+    e.lower_y = rsa::round_down(b.lo.y);
+    e.lower_z = rsa::round_down(b.lo.z);
+    e.upper_x = rsa::round_up(b.hi.x);
+    e.upper_y = rsa::round_up(b.hi.y);
+    e.upper_z = rsa::round_up(b.hi.z);
     e.geomID = 0;
     e.primID = i;
     const float lo[3] = {e.lower_x, e.lower_y, e.lower_z}, hi[3] = {e.upper_x, e.upper_y, e.upper_z};
@@ -224,7 +224,7 @@ inline void builder_bvh::lay_out(const build_node* root, const RTCBounds& root_b
   while (!stack.empty()) {
     const item it = stack.back();
     stack.pop_back();
-    rsa::detail::bvh_pair& parent = it.depth == 0 ? root_ : pairs_[it.parent];
+    rsa::bvh_pair& parent = it.depth == 0 ? root_ : pairs_[it.parent];
     depth_ = std::max(depth_, it.depth);
     if (it.depth > static_cast<int>(max_depth))
       RAYPROBE_THROW(rayprobe::error("rayprobe.embree", "rtcBuildBVH made a tree deeper than " +
@@ -232,7 +232,7 @@ inline void builder_bvh::lay_out(const build_node* root, const RTCBounds& root_b
     if (it.node->leaf) {
       auto* l = const_cast<build_leaf*>(static_cast<const build_leaf*>(it.node));
       if (l->count == 0) {
-        rsa::detail::set_empty_child(parent, it.slot);  // never entered
+        rsa::set_empty_child(parent, it.slot);  // never entered
         continue;
       }
       parent.child[it.slot] = static_cast<std::uint32_t>(refs_.size());
@@ -245,9 +245,9 @@ inline void builder_bvh::lay_out(const build_node* root, const RTCBounds& root_b
     parent.child[it.slot] = index;
     parent.count[it.slot] = 0;
     pairs_.emplace_back();  // `parent` may move: not used below
-    rsa::detail::bvh_pair& p = pairs_.back();
-    rsa::detail::set_empty_child(p, 0);
-    rsa::detail::set_empty_child(p, 1);
+    rsa::bvh_pair& p = pairs_.back();
+    rsa::set_empty_child(p, 0);
+    rsa::set_empty_child(p, 1);
     for (unsigned k = 0; k < n->children && k < 2; ++k) {
       set_child(p, static_cast<int>(k), n->box[k]);
       stack.push_back({n->child[k], index, static_cast<int>(k), it.depth + 1});
@@ -259,9 +259,9 @@ template <class Counts>
 closest_hit builder_bvh::closest(const ray& r, Counts& c) const {
   closest_hit best;
   if (detail::unusable(r) || refs_.empty()) return best;
-  const rsa::detail::box_ray br(r);
+  const rsa::box_ray br(r);
   double entry[2];
-  if (!(rsa::detail::hit_pair(root_, br, r.tmin, r.tmax, entry) & 1u)) return best;
+  if (!(rsa::hit_pair(root_, br, r.tmin, r.tmax, entry) & 1u)) return best;
   struct pending {
     std::uint32_t node, count;
     double entry;
@@ -289,8 +289,8 @@ closest_hit builder_bvh::closest(const ray& r, Counts& c) const {
       continue;
     }
     c.inner();
-    const rsa::detail::bvh_pair& p = pairs_[e.node];
-    const unsigned m = rsa::detail::hit_pair(p, br, q.tmin, q.tmax, entry);
+    const rsa::bvh_pair& p = pairs_[e.node];
+    const unsigned m = rsa::hit_pair(p, br, q.tmin, q.tmax, entry);
     if (m == 3u) {
       const int near = entry[1] < entry[0] ? 1 : 0;
       stack[top++] = {p.child[1 - near], p.count[1 - near], entry[1 - near]};
@@ -306,9 +306,9 @@ closest_hit builder_bvh::closest(const ray& r, Counts& c) const {
 template <class Counts>
 std::uint32_t builder_bvh::occluded(const ray& r, Counts& c) const {
   if (detail::unusable(r) || refs_.empty()) return rsa::no_object;
-  const rsa::detail::box_ray br(r);
+  const rsa::box_ray br(r);
   double entry[2];
-  if (!(rsa::detail::hit_pair(root_, br, r.tmin, r.tmax, entry) & 1u)) return rsa::no_object;
+  if (!(rsa::hit_pair(root_, br, r.tmin, r.tmax, entry) & 1u)) return rsa::no_object;
   struct pending {
     std::uint32_t node, count;
   };
@@ -328,8 +328,8 @@ std::uint32_t builder_bvh::occluded(const ray& r, Counts& c) const {
       continue;
     }
     c.inner();
-    const rsa::detail::bvh_pair& p = pairs_[e.node];
-    const unsigned m = rsa::detail::hit_pair(p, br, r.tmin, r.tmax, entry);
+    const rsa::bvh_pair& p = pairs_[e.node];
+    const unsigned m = rsa::hit_pair(p, br, r.tmin, r.tmax, entry);
     if (m == 3u) {
       const int near = entry[1] < entry[0] ? 1 : 0;
       stack[top++] = {p.child[1 - near], p.count[1 - near]};
@@ -349,11 +349,11 @@ inline rayprobe::census builder_bvh::census() const {
     return c;
   }
   c.add_generic(pairs_.size());
-  auto leaf = [&](const rsa::detail::bvh_pair& p, int k) {
+  auto leaf = [&](const rsa::bvh_pair& p, int k) {
     if (p.count[k] != 0) c.add_elementary(p.count[k]);
   };
   leaf(root_, 0);
-  for (const rsa::detail::bvh_pair& p : pairs_) {
+  for (const rsa::bvh_pair& p : pairs_) {
     leaf(p, 0);
     leaf(p, 1);
   }

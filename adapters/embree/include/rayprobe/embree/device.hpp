@@ -10,7 +10,7 @@
 
 #include <embree3/rtcore.h>
 
-#include <rayprobe/error.hpp>
+#include <rayprobe/probe/error.hpp>
 
 namespace rayprobe::embree {
 

@@ -11,14 +11,14 @@
 #include <optional>
 #include <string>
 
-#include <rayprobe/census.hpp>
-#include <rayprobe/error.hpp>
-#include <rayprobe/minimum_test_output.hpp>
+#include <rayprobe/probe/census.hpp>
+#include <rayprobe/probe/error.hpp>
+#include <rayprobe/method/minimum_test_output.hpp>
 #include <rayprobe/rsa/settings.hpp>
 #include <rayprobe/rsa/shooter.hpp>
 #include <rayprobe/scene/prepared.hpp>
 #include <rayprobe/scene/scene.hpp>
-#include <rayprobe/timer.hpp>
+#include <rayprobe/probe/timer.hpp>
 
 #include "builder.hpp"
 #include "device.hpp"

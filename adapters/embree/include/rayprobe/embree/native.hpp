@@ -26,7 +26,7 @@
 
 #include <embree3/rtcore.h>
 
-#include <rayprobe/census.hpp>
+#include <rayprobe/probe/census.hpp>
 #include <rayprobe/rsa/settings.hpp>
 #include <rayprobe/rsa/shooter.hpp>
 #include <rayprobe/scene/prepared.hpp>

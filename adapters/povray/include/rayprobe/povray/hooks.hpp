@@ -14,8 +14,8 @@
 ///       ... if (accepted) { h = ...; RAYPROBE_POV_MET(t, h.depth); } ...
 ///     }
 
-#include "rayprobe/config.hpp"
-#include "rayprobe/counters.hpp"
+#include "rayprobe/probe/config.hpp"
+#include "rayprobe/probe/counters.hpp"
 #include "query.hpp"
 
 #if RAYPROBE_ENABLE

@@ -23,9 +23,9 @@
 #include <type_traits>
 #include <vector>
 
-#include "rayprobe/clock.hpp"
-#include "rayprobe/counters.hpp"
-#include "rayprobe/hooks.hpp"
+#include "rayprobe/probe/clock.hpp"
+#include "rayprobe/probe/counters.hpp"
+#include "rayprobe/probe/hooks.hpp"
 #include "session.hpp"
 
 namespace rayprobe::povray {

@@ -26,13 +26,13 @@
 #include <unordered_map>
 #include <vector>
 
-#include "rayprobe/census.hpp"
-#include "rayprobe/clock.hpp"
-#include "rayprobe/detail/hash.hpp"
-#include "rayprobe/error.hpp"
-#include "rayprobe/probe.hpp"
-#include "rayprobe/process.hpp"
-#include "rayprobe/recording.hpp"
+#include "rayprobe/probe/census.hpp"
+#include "rayprobe/probe/clock.hpp"
+#include "rayprobe/probe/hash.hpp"
+#include "rayprobe/probe/error.hpp"
+#include "rayprobe/probe/probe.hpp"
+#include "rayprobe/method/process.hpp"
+#include "rayprobe/probe/recording.hpp"
 
 namespace rayprobe::povray {
 
@@ -185,7 +185,7 @@ class session {
       }
       ++i;  // the one whitespace after maxval
     }
-    return rayprobe::detail::fnv1a64(i < b.size() ? b.data() + i : nullptr, i < b.size() ? b.size() - i : 0);
+    return rayprobe::hash::fnv1a64(i < b.size() ? b.data() + i : nullptr, i < b.size() ? b.size() - i : 0);
   }
 
  private:

@@ -18,7 +18,7 @@
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
-#include "../../../error.hpp"
+#include "../../../probe/error.hpp"
 #include "../../scene.hpp"
 
 // The ports must not contract a*b+c into a fused multiply-add (GCC does by default when the target

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "../../../error.hpp"
+#include "../../../probe/error.hpp"
 #include "common.hpp"
 
 RAYPROBE_SPD_STRICT_FP_BEGIN

@@ -12,9 +12,9 @@
 
 #include <embree3/rtcore.h>
 
-#include <rayprobe/counters.hpp>
-#include <rayprobe/error.hpp>
-#include <rayprobe/rsa/detail/bvh_node.hpp>
+#include <rayprobe/probe/counters.hpp>
+#include <rayprobe/probe/error.hpp>
+#include <rayprobe/rsa/bvh_node.hpp>
 #include <rayprobe/rsa/shooter.hpp>
 #include <rayprobe/scene/aabb.hpp>
 #include <rayprobe/scene/prepared.hpp>
@@ -36,7 +36,7 @@ struct ray_map {
   /// The double ray's distance of Embree's parameter tp.
   double ray_t(float tp) const { return shift + static_cast<double>(tp) / scale; }
   /// Embree's parameter of the double ray's distance t, rounded up to a float.
-  float embree_t_up(double t) const { return rsa::detail::round_up((t - shift) * scale); }
+  float embree_t_up(double t) const { return rsa::round_up((t - shift) * scale); }
 };
 
 /// The context of one query: Embree's context first (Embree hands its address to every
@@ -164,8 +164,8 @@ inline embree_ray to_embree(const ray& r, const ray_frame& frame) {
     e.dir_x = static_cast<float>(r.dir.x);
     e.dir_y = static_cast<float>(r.dir.y);
     e.dir_z = static_cast<float>(r.dir.z);
-    e.tnear = std::max(0.0f, rsa::detail::round_down(r.tmin));
-    e.tfar = rsa::detail::round_up(std::min(r.tmax, static_cast<double>(std::numeric_limits<float>::max())));
+    e.tnear = std::max(0.0f, rsa::round_down(r.tmin));
+    e.tfar = rsa::round_up(std::min(r.tmax, static_cast<double>(std::numeric_limits<float>::max())));
     if (r.tmax == scene::infinity) e.tfar = std::numeric_limits<float>::infinity();
     return q;
   }
@@ -233,8 +233,8 @@ inline embree_ray to_embree(const ray& r, const ray_frame& frame) {
   e.dir_x = static_cast<float>(unit.x);
   e.dir_y = static_cast<float>(unit.y);
   e.dir_z = static_cast<float>(unit.z);
-  e.tnear = std::max(0.0f, rsa::detail::round_down(s0 - start));
-  e.tfar = rsa::detail::round_up(s1 - start);
+  e.tnear = std::max(0.0f, rsa::round_down(s0 - start));
+  e.tfar = rsa::round_up(s1 - start);
   return q;
 }
 
@@ -251,12 +251,12 @@ struct user_primitives {
 inline void user_bounds(const RTCBoundsFunctionArguments* a) {
   const auto& u = *static_cast<const user_primitives*>(a->geometryUserPtr);
   const scene::aabb& b = u.scene->bounds(u.object(a->primID));
-  a->bounds_o->lower_x = rsa::detail::round_down(b.lo.x - u.pad);
-  a->bounds_o->lower_y = rsa::detail::round_down(b.lo.y - u.pad);
-  a->bounds_o->lower_z = rsa::detail::round_down(b.lo.z - u.pad);
-  a->bounds_o->upper_x = rsa::detail::round_up(b.hi.x + u.pad);
-  a->bounds_o->upper_y = rsa::detail::round_up(b.hi.y + u.pad);
-  a->bounds_o->upper_z = rsa::detail::round_up(b.hi.z + u.pad);
+  a->bounds_o->lower_x = rsa::round_down(b.lo.x - u.pad);
+  a->bounds_o->lower_y = rsa::round_down(b.lo.y - u.pad);
+  a->bounds_o->lower_z = rsa::round_down(b.lo.z - u.pad);
+  a->bounds_o->upper_x = rsa::round_up(b.hi.x + u.pad);
+  a->bounds_o->upper_y = rsa::round_up(b.hi.y + u.pad);
+  a->bounds_o->upper_z = rsa::round_up(b.hi.z + u.pad);
 }
 
 /// Embree intersect callback: our exact test on the double ray, up to the nearer of the best
