@@ -1,4 +1,6 @@
-# Programs: the command-line driver (the main job), example integrations, benchmarks.
+# Programs: the command-line driver (the main job), example integrations, benchmarks. Every
+# program reads its arguments with CLI11 (Debian: libcli11-dev).
+find_package(CLI11 2 REQUIRED)
 
 # An instrumented toy renderer: the smallest real use of the core layer.
 add_executable(instrument_example instrument_example.cpp)

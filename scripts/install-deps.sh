@@ -3,7 +3,7 @@
 # (or sudo) only when something is missing. clang-14 and libclang-rt-14-dev: libFuzzer and its
 # sanitizer runtimes, for scripts/fuzz.sh.
 set -euo pipefail
-packages=(g++ cmake make libglm-dev catch2 libbenchmark-dev libtinygltf-dev nlohmann-json3-dev
+packages=(g++ cmake make libglm-dev catch2 libbenchmark-dev libtinygltf-dev nlohmann-json3-dev libcli11-dev
           libstb-dev libembree-dev python3-matplotlib clang-14 libclang-rt-14-dev)
 missing=()
 for p in "${packages[@]}"; do
