@@ -63,7 +63,7 @@ def check_header(root, cxx, incs, layer, rel):
     files = text.split(':', 1)[1].split()
     allowed = set(LAYERS[layer][1]) | {layer}
     libs = set(LAYERS[layer][2])
-    problems = []
+    problems, seen_libs = [], set()
     for f in files:
         f = os.path.realpath(f)
         if f.startswith(os.path.realpath(root) + '/'):
@@ -76,7 +76,8 @@ def check_header(root, cxx, incs, layer, rel):
             if mark in f:
                 ok = lib in libs and all(not lib == k or any(rel.startswith(p) for p in v)
                                          for k, v in ONLY.items())
-                if not ok:
+                if not ok and lib not in seen_libs:
+                    seen_libs.add(lib)
                     problems.append(f'{rel} ({layer}) includes {f} ({lib})')
                 break
     return problems
