@@ -28,6 +28,12 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.patches import Patch  # noqa: E402
+
+
+def uncertain_handle():
+    """The legend's one entry for hatching, drawn apart from the RSAs' colours."""
+    return Patch(facecolor="white", edgecolor="black", hatch="//", label="hatched: too uncertain to rank")
 
 
 def load(path):
@@ -90,7 +96,7 @@ def yrun_chart(rows, out):
     scenes, rsas, table = grouped(rows, by_family=True)
     fig, ax = plt.subplots(figsize=(max(6, 1.1 * len(scenes) * max(1, len(rsas)) / 2), 4))
     width = 0.8 / max(1, len(rsas))
-    missing = []
+    missing, handles = [], []
     for k, rsa in enumerate(rsas):
         xs, ys, hatch = [], [], []
         for i, s in enumerate(scenes):
@@ -102,15 +108,16 @@ def yrun_chart(rows, out):
             xs.append(i + (k - (len(rsas) - 1) / 2) * width)
             ys.append(v)
             hatch.append("//" if r.get("YRUN_flag") else "")
-        bars = ax.bar(xs, ys, width, label=short(rsa))
+        bars = ax.bar(xs, ys, width, color=f"C{k}")
         for b, h in zip(bars, hatch):
             b.set_hatch(h)
+        handles.append(Patch(facecolor=f"C{k}", label=short(rsa)))
     ax.set_yscale("log")
     ax.set_xticks(range(len(scenes)))
     ax.set_xticklabels(scenes, rotation=30, ha="right")
     ax.set_ylabel("YRUN = (TR - TAPP) / TMIN_RSA")
-    ax.set_title("Times slower than the ideal RSA (hatched: too uncertain to rank)")
-    ax.legend()
+    ax.set_title("Times slower than the ideal RSA")
+    ax.legend(handles=handles + [uncertain_handle()], fontsize=8)
     note_missing(fig, missing)
     fig.tight_layout()
     fig.savefig(os.path.join(out, "yrun.png"), dpi=110)
@@ -122,7 +129,7 @@ def decomposition_chart(rows, out):
     scenes, rsas, table = grouped(rows, by_family=True)
     fig, ax = plt.subplots(figsize=(max(7, 1.1 * len(scenes) * max(1, len(rsas)) / 2), 4.4))
     width = 0.8 / max(1, len(rsas))
-    missing = []
+    missing, handles = [], []
     for k, rsa in enumerate(rsas):
         xs, tests, trav, app, hatch = [], [], [], [], []
         for i, s in enumerate(scenes):
@@ -139,22 +146,21 @@ def decomposition_chart(rows, out):
             app.append(a)
             hatch.append("//" if (r.get("YRAT_flag") or r.get("TAPP_flag")) else "")
         bottom2 = [t + v for t, v in zip(tests, trav)]
-        bars = [
-            ax.bar(xs, tests, width, label=f"{short(rsa)}: tests", color=f"C{k}"),
-            ax.bar(xs, trav, width, bottom=tests, label=f"{short(rsa)}: traversal", color=f"C{k}", alpha=0.55),
-            ax.bar(xs, app, width, bottom=bottom2, label=f"{short(rsa)}: application", color=f"C{k}",
-                   alpha=0.2),
-        ]
-        for group in bars:
+        parts = [("tests", tests, None, 1.0), ("traversal", trav, tests, 0.55),
+                 ("application", app, bottom2, 0.2)]
+        for name, heights, bottom, alpha in parts:
+            group = ax.bar(xs, heights, width, bottom=bottom, color=f"C{k}", alpha=alpha)
             for b, h in zip(group, hatch):
                 b.set_hatch(h)
+            handles.append(Patch(facecolor=f"C{k}", alpha=alpha, label=f"{short(rsa)}: {name}"))
     ax.set_ylim(0, 1.0)
     ax.set_xticks(range(len(scenes)))
     ax.set_xticklabels(scenes, rotation=30, ha="right")
     ax.set_ylabel("share of TR")
     ax.set_title("Where TR goes: intersection tests (YRAT*(TR-TAPP)), traversal, application (TAPP)\n"
-                 "hatched: YRAT or TAPP too uncertain to rank", fontsize=10)
-    ax.legend(fontsize=7, ncol=len(rsas), loc="upper center", bbox_to_anchor=(0.5, -0.28))
+                 "(hatched: YRAT or TAPP too uncertain to rank)", fontsize=10)
+    ax.legend(handles=handles + [uncertain_handle()], fontsize=7, ncol=len(rsas) + 1, loc="upper center",
+              bbox_to_anchor=(0.5, -0.28))
     note_missing(fig, missing)
     fig.tight_layout()
     fig.savefig(os.path.join(out, "decomposition.png"), dpi=110)
