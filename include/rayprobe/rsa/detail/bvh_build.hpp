@@ -42,141 +42,165 @@ inline constexpr int bvh_median_depth = 64;
 /// Traversal stack entries enough for any tree the build makes.
 inline constexpr int bvh_stack_size = bvh_median_depth + 40;
 
-/// Builds the BVH of every object of s.
-inline bvh_arrays build_bvh(const scene::prepared_scene& s, const bvh_build_options& opt) {
-  using scene::aabb;
-  using scene::vec3;
-  const std::size_t n = s.size();
-  bvh_arrays out;
-  out.refs.resize(n);
-  for (std::size_t i = 0; i < n; ++i) out.refs[i] = static_cast<std::uint32_t>(i);
-  std::vector<vec3> centroid(n);
-  for (std::size_t i = 0; i < n; ++i)
-    centroid[i] = s.bounds(static_cast<std::uint32_t>(i)).centroid();
+/// The binned SAH build of one BVH: tasks of object ranges, each made a leaf or split in two.
+class bvh_builder {
+ public:
+  bvh_builder(const scene::prepared_scene& s, const bvh_build_options& opt)
+      : s_(s), opt_(opt), nb_(std::max(2, opt.bins)), bins_(nb_), right_area_(nb_), right_count_(nb_) {}
 
-  out.nodes.reserve(n == 0 ? 1 : 2 * n - 1);
-  out.nodes.push_back(bvh_node{});
-  if (n == 0) {  // one empty leaf with an empty box
-    set_box(out.nodes[0], aabb{});
-    out.nodes[0].leaf = 1;
-    return out;
+  bvh_arrays build() {
+    const std::size_t n = s_.size();
+    out_.refs.resize(n);
+    for (std::size_t i = 0; i < n; ++i) out_.refs[i] = static_cast<std::uint32_t>(i);
+    centroid_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) centroid_[i] = s_.bounds(static_cast<std::uint32_t>(i)).centroid();
+    out_.nodes.reserve(n == 0 ? 1 : 2 * n - 1);
+    out_.nodes.push_back(bvh_node{});
+    if (n == 0) {  // one empty leaf with an empty box
+      set_box(out_.nodes[0], scene::aabb{});
+      out_.nodes[0].leaf = 1;
+      return std::move(out_);
+    }
+    std::vector<task> tasks{{0, 0, static_cast<std::uint32_t>(n), 0}};
+    while (!tasks.empty()) {
+      const task t = tasks.back();
+      tasks.pop_back();
+      run(t, tasks);
+    }
+    return std::move(out_);
   }
 
+ private:
   struct task {
     std::uint32_t node, begin, end;
     int depth;
   };
-  std::vector<task> tasks{{0, 0, static_cast<std::uint32_t>(n), 0}};
-  const int nb = std::max(2, opt.bins);
   struct bin {
-    aabb box;
+    scene::aabb box;
     std::uint32_t count = 0;
   };
-  std::vector<bin> bins(nb);
-  std::vector<double> right_area(nb);
-  std::vector<std::uint32_t> right_count(nb);
-  std::uint32_t* refs = out.refs.data();
+  /// The best binned split found: axis -1 when there is none.
+  struct choice {
+    int axis = -1, split = 0;
+    double cost = 0;
+  };
 
-  while (!tasks.empty()) {
-    const task t = tasks.back();
-    tasks.pop_back();
-    out.depth = std::max(out.depth, t.depth);
-    aabb box, cbox;
+  /// Makes task t's node a leaf, or splits it and pushes its children's tasks.
+  void run(const task& t, std::vector<task>& tasks) {
+    out_.depth = std::max(out_.depth, t.depth);
+    scene::aabb box, cbox;
+    std::uint32_t* refs = out_.refs.data();
     for (std::uint32_t i = t.begin; i < t.end; ++i) {
-      box.extend(s.bounds(refs[i]));
-      cbox.extend(centroid[refs[i]]);
+      box.extend(s_.bounds(refs[i]));
+      cbox.extend(centroid_[refs[i]]);
     }
-    set_box(out.nodes[t.node], box);
+    set_box(out_.nodes[t.node], box);
     const std::uint32_t count = t.end - t.begin;
-
-    // The best binned split over the three axes.
-    int best_axis = -1, best_split = 0;
-    double best_cost = 0;
-    const double area = box.surface_area();
-    if (count > 1 && t.depth < bvh_median_depth) {
-      for (int axis = 0; axis < 3; ++axis) {
-        const double lo = cbox.lo[axis], extent = cbox.hi[axis] - cbox.lo[axis];
-        if (!(extent > 0)) continue;
-        const double scale = nb * (1 - 1e-6) / extent;
-        for (bin& b : bins) b = bin{};
-        for (std::uint32_t i = t.begin; i < t.end; ++i) {
-          const int k = std::min(nb - 1, static_cast<int>((centroid[refs[i]][axis] - lo) * scale));
-          bins[k].box.extend(s.bounds(refs[i]));
-          ++bins[k].count;
-        }
-        aabb acc;
-        std::uint32_t cnt = 0;
-        for (int k = nb - 1; k > 0; --k) {  // right side of split k: bins k .. nb-1
-          acc.extend(bins[k].box);
-          cnt += bins[k].count;
-          right_area[k] = acc.surface_area();
-          right_count[k] = cnt;
-        }
-        acc = aabb{};
-        cnt = 0;
-        for (int k = 1; k < nb; ++k) {  // split k: bins 0 .. k-1 left
-          acc.extend(bins[k - 1].box);
-          cnt += bins[k - 1].count;
-          if (cnt == 0 || right_count[k] == 0) continue;
-          const double cost =
-              area > 0
-                  ? opt.ct +
-                        opt.ci * (acc.surface_area() * cnt + right_area[k] * right_count[k]) / area
-                  : opt.ct + opt.ci * count;
-          if (best_axis < 0 || cost < best_cost) {
-            best_axis = axis;
-            best_split = k;
-            best_cost = cost;
-          }
-        }
-      }
-    }
-
-    const bool forced = count > static_cast<std::uint32_t>(opt.max_leaf);
-    const bool split = count > 1 && (forced || (best_axis >= 0 && best_cost < opt.ci * count));
-    bvh_node& node = out.nodes[t.node];
+    choice best;
+    if (count > 1 && t.depth < bvh_median_depth)
+      for (int axis = 0; axis < 3; ++axis) best_on_axis(t, box, cbox, axis, best);
+    const bool forced = count > static_cast<std::uint32_t>(opt_.max_leaf);
+    const bool split = count > 1 && (forced || (best.axis >= 0 && best.cost < opt_.ci * count));
+    bvh_node& node = out_.nodes[t.node];
     if (!split) {
       node.leaf = 1;
       node.first = t.begin;
       node.count = static_cast<std::uint16_t>(count);
-      continue;
+      return;
     }
-
-    std::uint32_t mid;
-    int axis;
-    if (best_axis >= 0) {
-      axis = best_axis;
-      const double lo = cbox.lo[axis];
-      const double scale = nb * (1 - 1e-6) / (cbox.hi[axis] - lo);
-      mid = static_cast<std::uint32_t>(
-          std::partition(refs + t.begin, refs + t.end,
-                         [&](std::uint32_t id) {
-                           return std::min(nb - 1, static_cast<int>((centroid[id][axis] - lo) *
-                                                                    scale)) < best_split;
-                         }) -
-          refs);
-    } else {
-      // Median centroid along the longest centroid axis (any order when they all coincide).
-      axis = cbox.longest_axis();
-      mid = t.begin + count / 2;
-      std::nth_element(refs + t.begin, refs + mid, refs + t.end,
-                       [&](std::uint32_t a, std::uint32_t b) {
-                         return centroid[a][axis] < centroid[b][axis] ||
-                                (centroid[a][axis] == centroid[b][axis] && a < b);
-                       });
-    }
-    const auto child = static_cast<std::uint32_t>(out.nodes.size());
+    int axis = best.axis;
+    const std::uint32_t mid = best.axis >= 0 ? partition(t, cbox, best) : median(t, cbox, axis);
+    const auto child = static_cast<std::uint32_t>(out_.nodes.size());
     node.leaf = 0;
     node.count = 0;
     node.first = child;
     node.axis = static_cast<std::uint8_t>(axis);
-    out.nodes.push_back(bvh_node{});
-    out.nodes.push_back(bvh_node{});
+    out_.nodes.push_back(bvh_node{});
+    out_.nodes.push_back(bvh_node{});
     // Left on top: the array is in depth-first order, left subtree first.
     tasks.push_back({child + 1, mid, t.end, t.depth + 1});
     tasks.push_back({child, t.begin, mid, t.depth + 1});
   }
-  return out;
+
+  /// The bin of a centroid coordinate c along an axis starting at lo.
+  int bin_of(double c, double lo, double scale) const {
+    return std::min(nb_ - 1, static_cast<int>((c - lo) * scale));
+  }
+
+  /// Updates `best` with the cheapest binned split of task t along `axis` (SAH cost
+  /// ct + ci·(A_l·N_l + A_r·N_r)/A).
+  void best_on_axis(const task& t, const scene::aabb& box, const scene::aabb& cbox, int axis,
+                    choice& best) {
+    const double lo = cbox.lo[axis], extent = cbox.hi[axis] - cbox.lo[axis];
+    if (!(extent > 0)) return;
+    const double scale = nb_ * (1 - 1e-6) / extent;
+    const std::uint32_t* refs = out_.refs.data();
+    for (bin& b : bins_) b = bin{};
+    for (std::uint32_t i = t.begin; i < t.end; ++i) {
+      const int k = bin_of(centroid_[refs[i]][axis], lo, scale);
+      bins_[k].box.extend(s_.bounds(refs[i]));
+      ++bins_[k].count;
+    }
+    scene::aabb acc;
+    std::uint32_t cnt = 0;
+    for (int k = nb_ - 1; k > 0; --k) {  // right side of split k: bins k .. nb-1
+      acc.extend(bins_[k].box);
+      cnt += bins_[k].count;
+      right_area_[k] = acc.surface_area();
+      right_count_[k] = cnt;
+    }
+    acc = scene::aabb{};
+    cnt = 0;
+    const double area = box.surface_area();
+    const std::uint32_t count = t.end - t.begin;
+    for (int k = 1; k < nb_; ++k) {  // split k: bins 0 .. k-1 left
+      acc.extend(bins_[k - 1].box);
+      cnt += bins_[k - 1].count;
+      if (cnt == 0 || right_count_[k] == 0) continue;
+      const double cost =
+          area > 0 ? opt_.ct + opt_.ci * (acc.surface_area() * cnt + right_area_[k] * right_count_[k]) / area
+                   : opt_.ct + opt_.ci * count;
+      if (best.axis < 0 || cost < best.cost) best = {axis, k, cost};
+    }
+  }
+
+  /// Partitions task t's objects by the chosen bin split; returns the first right object.
+  std::uint32_t partition(const task& t, const scene::aabb& cbox, const choice& c) {
+    const double lo = cbox.lo[c.axis];
+    const double scale = nb_ * (1 - 1e-6) / (cbox.hi[c.axis] - lo);
+    std::uint32_t* refs = out_.refs.data();
+    return static_cast<std::uint32_t>(
+        std::partition(refs + t.begin, refs + t.end,
+                       [&](std::uint32_t id) { return bin_of(centroid_[id][c.axis], lo, scale) < c.split; }) -
+        refs);
+  }
+
+  /// Splits task t at the median centroid along the longest centroid axis (any order when they
+  /// all coincide); sets `axis`.
+  std::uint32_t median(const task& t, const scene::aabb& cbox, int& axis) {
+    axis = cbox.longest_axis();
+    const int a = axis;
+    const std::uint32_t mid = t.begin + (t.end - t.begin) / 2;
+    std::uint32_t* refs = out_.refs.data();
+    std::nth_element(refs + t.begin, refs + mid, refs + t.end, [&](std::uint32_t x, std::uint32_t y) {
+      return centroid_[x][a] < centroid_[y][a] || (centroid_[x][a] == centroid_[y][a] && x < y);
+    });
+    return mid;
+  }
+
+  const scene::prepared_scene& s_;
+  const bvh_build_options& opt_;
+  const int nb_;
+  bvh_arrays out_;
+  std::vector<scene::vec3> centroid_;
+  std::vector<bin> bins_;
+  std::vector<double> right_area_;
+  std::vector<std::uint32_t> right_count_;
+};
+
+/// Builds the BVH of every object of s.
+inline bvh_arrays build_bvh(const scene::prepared_scene& s, const bvh_build_options& opt) {
+  return bvh_builder(s, opt).build();
 }
 
 }  // namespace rayprobe::rsa::detail
