@@ -79,6 +79,127 @@ struct measure_settings : protocol_settings {
 /// The estimator's name, as the rows carry it.
 inline const char* name(tmin_estimator e) { return e == tmin_estimator::batch ? "batch" : "per-call"; }
 
+namespace detail {
+
+/// The experiment's description of renderer `r` measured with settings `s`: names, the
+/// estimators' names, what it can observe.
+inline experiment renderer_experiment(const renderer& r, const measure_settings& s) {
+  experiment e;
+  e.scene = r.scene;
+  e.rsa = r.rsa;
+  e.objects = r.objects;
+  e.expect_counts = true;
+  e.steps_observable = r.steps_observable;
+  e.tests_observable = r.tests_observable;
+  if (!r.census) e.census_reason = "the renderer gave no census of its data structure";
+  e.TB_estimator = "process-cpu";
+  e.TR_estimator = "process-cpu";
+  e.TMIN_estimator = name(s.estimator);
+  if (s.t_it == t_it_estimator::per_call) e.T_IT_estimator = "per-call";
+  if (s.t_it == t_it_estimator::cost_model) e.T_IT_estimator = "cost model: N_succ*C_succ + N_fail*C_fail";
+  return e;
+}
+
+/// The runs of the protocol on a renderer through a probe, each render's output hash checked
+/// against the counted run's.
+template <class Probe>
+class renderer_runs {
+ public:
+  renderer_runs(Probe& p, const renderer& r, const measure_settings& s)
+      : p_(p), r_(r), s_(s), threads_(s.threads) {}
+
+  /// The counted run, then a checked replay (fingerprints checked, the tests kept for the batch).
+  counts counted() {
+    p_.begin_count(recording_info{r_.scene, 0, "the renderer's own", 0});
+    hash_ = r_.render();
+    const probe_run c = p_.end();
+    if (threads_ == 0) threads_ = std::max(1u, c.threads);
+    p_.begin_replay(replay_kind::checked);
+    const std::uint64_t h = r_.render();
+    const probe_run k = p_.end();  // a divergent query first: its error names the query
+    same_output(h, "the checked replay");
+    if (!same_invariants(k.invariants, c.invariants))
+      RAYPROBE_THROW(divergence_error("rayprobe.measure", "the checked replay issued " +
+                                                              invariants_text(k.invariants) +
+                                                              ", the counted run " + invariants_text(c.invariants)));
+    replayed_ = k.replayed;
+    return c.invariants;
+  }
+
+  timed_times timed() {
+    const std::string which = "timed run " + std::to_string(++runs_);
+    p_.begin_time();
+    stopwatch<steady_clock> wall;
+    stopwatch<process_cpu_clock> cpu;
+    const std::uint64_t h = r_.render();
+    timed_times t;
+    t.TR = cpu.seconds();
+    t.wall = wall.seconds();
+    (void)p_.end();
+    same_output(h, which);
+    return t;
+  }
+
+  replay_times replay() {
+    const std::string which = "replay " + std::to_string(runs_);
+    replay_times t;
+    p_.begin_replay(replay_kind::plain);
+    stopwatch<process_cpu_clock> cpu;
+    const std::uint64_t h = r_.render();
+    t.TR_MIN = cpu.seconds();
+    t.invariants = p_.end().invariants;
+    same_output(h, which);
+    if (s_.estimator == tmin_estimator::batch) {
+      t.TMIN_RSA = p_.retime(threads_);
+    } else {
+      (void)cycle_pair_ticks();  // calibrated before the replay
+      p_.begin_replay(replay_kind::per_call);
+      const std::uint64_t hp = r_.render();
+      (void)p_.end();
+      same_output(hp, which + " (per-call timers)");
+      t.TMIN_RSA = p_.per_call_seconds();
+    }
+    return t;
+  }
+
+  /// T_IT of a row whose counts are c: by the per-call timers in a run of its own (the cost
+  /// model where they timed no test), or by the cost model.
+  double t_it(const counts& c, double tmin) {
+    if (s_.t_it == t_it_estimator::per_call && !tit_fallback_) {
+      const counts_since window;
+      p_.begin_time_tests();
+      const std::uint64_t h = r_.render();
+      (void)p_.end();
+      same_output(h, "the T_IT run after " + std::to_string(runs_) + " timed runs");
+      const double t = test_time_seconds(window.elapsed(), static_cast<double>(c[counter::tests]));
+      if (t >= 0) return t;
+      tit_fallback_ = true;
+    }
+    if (c_fail_ < 0) c_fail_ = p_.failing_test_seconds();
+    return t_it_cost_model(c, tmin, replayed_, c_fail_);
+  }
+
+  /// True when the per-call timers timed no test and T_IT came from the cost model.
+  bool tit_fallback() const { return tit_fallback_; }
+  unsigned threads() const { return threads_; }
+
+ private:
+  void same_output(std::uint64_t h, const std::string& run) const {
+    if (h != hash_) different_output(run, h, hash_);
+  }
+
+  Probe& p_;
+  const renderer& r_;
+  const measure_settings& s_;
+  std::uint64_t hash_ = 0, replayed_ = 0;
+  unsigned threads_;
+  double c_fail_ = -1;
+  int runs_ = 0;
+  bool tit_fallback_ = false;
+};
+
+}  // namespace detail
+
 /// The protocol's observations of a renderer through probe `p` (see the file comment).
 template <class Probe>
 observations observe_renderer(Probe& p, const renderer& r, const measure_settings& s = {}) {
@@ -97,24 +218,9 @@ observations observe_renderer(Probe& p, const renderer& r, const measure_setting
       set_hooks_active(true);
     }
   } guard{p};
-  auto note = [&](const char* phase, int i, int n) {
-    if (s.progress) s.progress(phase, i, n);
-  };
-  experiment e;
-  e.scene = r.scene;
-  e.rsa = r.rsa;
-  e.objects = r.objects;
-  e.expect_counts = true;
-  e.steps_observable = r.steps_observable;
-  e.tests_observable = r.tests_observable;
-  if (!r.census) e.census_reason = "the renderer gave no census of its data structure";
-  e.TB_estimator = "process-cpu";
-  e.TR_estimator = "process-cpu";
-  e.TMIN_estimator = name(s.estimator);
-  if (s.t_it == t_it_estimator::per_call) e.T_IT_estimator = "per-call";
-  if (s.t_it == t_it_estimator::cost_model) e.T_IT_estimator = "cost model: N_succ*C_succ + N_fail*C_fail";
+  experiment e = detail::renderer_experiment(r, s);
   if (r.build) {
-    note("build", 0, 1);
+    if (s.progress) s.progress("build", 0, 1);
     set_hooks_active(false);  // the build's time, not its counts
     stopwatch<process_cpu_clock> w;
     r.build();
@@ -122,96 +228,22 @@ observations observe_renderer(Probe& p, const renderer& r, const measure_setting
     set_hooks_active(true);
   }
   if (r.census) e.census = r.census();
-
-  std::uint64_t hash = 0, replayed = 0;
-  unsigned threads = s.threads;
-  double c_fail = -1;
-  auto same_output = [&](std::uint64_t h, const std::string& run) {
-    if (h != hash) detail::different_output(run, h, hash);
-  };
-  int runs = 0;
-  e.counted_run = [&] {
-    p.begin_count(recording_info{r.scene, 0, "the renderer's own", 0});
-    hash = r.render();
-    const probe_run c = p.end();
-    if (threads == 0) threads = std::max(1u, c.threads);
-    p.begin_replay(replay_kind::checked);  // fingerprints checked, the tests kept for the batch
-    const std::uint64_t h = r.render();
-    const probe_run k = p.end();  // a divergent query first: its error names the query
-    same_output(h, "the checked replay");
-    if (!detail::same_invariants(k.invariants, c.invariants))
-      RAYPROBE_THROW(divergence_error("rayprobe.measure", "the checked replay issued " +
-                                                              detail::invariants_text(k.invariants) +
-                                                              ", the counted run " + detail::invariants_text(c.invariants)));
-    replayed = k.replayed;
-    return c.invariants;
-  };
-  e.timed_run = [&] {
-    const std::string which = "timed run " + std::to_string(++runs);
-    p.begin_time();
-    stopwatch<steady_clock> wall;
-    stopwatch<process_cpu_clock> cpu;
-    const std::uint64_t h = r.render();
-    timed_times t;
-    t.TR = cpu.seconds();
-    t.wall = wall.seconds();
-    (void)p.end();
-    same_output(h, which);
-    return t;
-  };
-  e.replay_run = [&] {
-    const std::string which = "replay " + std::to_string(runs);
-    replay_times t;
-    p.begin_replay(replay_kind::plain);
-    stopwatch<process_cpu_clock> cpu;
-    const std::uint64_t h = r.render();
-    t.TR_MIN = cpu.seconds();
-    t.invariants = p.end().invariants;
-    same_output(h, which);
-    if (s.estimator == tmin_estimator::batch) {
-      t.TMIN_RSA = p.retime(threads);
-    } else {
-      (void)cycle_pair_ticks();  // calibrated before the replay
-      p.begin_replay(replay_kind::per_call);
-      const std::uint64_t hp = r.render();
-      (void)p.end();
-      same_output(hp, which + " (per-call timers)");
-      t.TMIN_RSA = p.per_call_seconds();
-    }
-    return t;
-  };
-  bool tit_fallback = false;  // the per-call timers timed no test: the cost model instead
-  auto cost_model = [&](const counts& c, double tmin) {
-    if (c_fail < 0) c_fail = p.failing_test_seconds();
-    return t_it_cost_model(c, tmin, replayed, c_fail);
-  };
-  auto per_call_tit = [&](const counts& c, double tmin) {
-    if (!tit_fallback) {  // a run of its own, its tests timed between the hooks
-      const counts_since window;
-      p.begin_time_tests();
-      const std::uint64_t h = r.render();
-      (void)p.end();
-      same_output(h, "the T_IT run after " + std::to_string(runs) + " timed runs");
-      const double t = test_time_seconds(window.elapsed(), static_cast<double>(c[counter::tests]));
-      if (t >= 0) return t;
-      tit_fallback = true;
-    }
-    return cost_model(c, tmin);
-  };
+  detail::renderer_runs<Probe> runs(p, r, s);
+  e.counted_run = [&] { return runs.counted(); };
+  e.timed_run = [&] { return runs.timed(); };
+  e.replay_run = [&] { return runs.replay(); };
   if (s.t_it != t_it_estimator::none && r.tests_observable)
-    e.t_it_model = [&](const counts& c, double tmin) {
-      return s.t_it == t_it_estimator::per_call ? per_call_tit(c, tmin) : cost_model(c, tmin);
-    };
+    e.t_it_model = [&](const counts& c, double tmin) { return runs.t_it(c, tmin); };
   else if (s.t_it == t_it_estimator::none)
     e.notes.push_back("T_IT not measured (measure_settings::t_it is none): YRAT undefined");
 
   observations o = observe(e, s);
-  if (tit_fallback) {
+  if (runs.tit_fallback()) {
     o.T_IT_estimator = "cost model: N_succ*C_succ + N_fail*C_fail";
     o.notes.push_back("T_IT by the cost model: the per-call timers timed no test (no RAYPROBE_STEP_LEAF or "
                       "elementary RAYPROBE_STEP before the tests, or tests counted without the hooks)");
   }
-  o.notes.push_back("batch re-timing on " + std::to_string(std::max(1u, threads)) + " thread(s)");
+  o.notes.push_back("batch re-timing on " + std::to_string(std::max(1u, runs.threads())) + " thread(s)");
   return o;
 }
 
