@@ -116,17 +116,15 @@ inline bool several_rsas(const std::vector<minimum_test_output>& rows) {
   return s.size() > 1;
 }
 
-/// The grid of a result table: the first 16 columns (TMIN_RSA and TAPP only in CSV and JSON).
-/// CSV rows carry every figure exactly, each time figure's estimator and spread (min, max, CV
-/// over the repeats) and the row's flags; the Average, Min, Max and Variance rows follow with the
-/// scene column naming them and the rsa column empty.
-inline text_table table_text(const result_table& t) {
-  text_table g;
-  g.title = t.title;
-  g.settings = t.settings;
-  const bool by_rsa = several_rsas(t.rows);
+namespace table_parts {
+
+/// The first 16 columns (TMIN_RSA and TAPP only in CSV and JSON).
+inline constexpr std::size_t shown = 16;
+
+/// The headers: scene (and RSA when the table has several), the figures; in CSV also each time
+/// figure's estimator and spread over the repeats, the flags and the notes of the row.
+inline void header(text_table& g, bool by_rsa) {
   const auto& cols = columns();
-  const std::size_t shown = 16;
   g.header.push_back("scene");
   g.latex_header.push_back("scene");
   g.left.push_back(true);
@@ -152,87 +150,111 @@ inline text_table table_text(const result_table& t) {
         g.csv_header.push_back(std::string(c.key) + tail);
   g.csv_header.push_back("flags");
   g.csv_header.push_back("notes");
+}
 
-  std::vector<std::string> marks;  // footnotes for flagged and missing figures
-  std::set<std::string> seen;
-  for (const auto& r : t.rows) {
-    std::vector<std::string> row{r.scene};
-    if (by_rsa) row.push_back(r.rsa);
-    std::vector<std::string> csv{r.scene, r.rsa};
-    for (std::size_t c = 0; c < cols.size(); ++c) {
-      const figure& f = r.*(cols[c].member);
-      if (c < shown) row.push_back(cell(f, cols[c].format));
-      csv.push_back(csv_cell(f));
-      const std::string who = r.scene + (r.rsa.empty() ? "" : " / " + r.rsa);
-      if (f.flagged()) marks.push_back("! " + who + " " + cols[c].key + ": " + f.flag());
-      if (c < shown && !f.has_value()) {
-        const std::string note = (f.state() == figure_state::undefined ? "undef " : "n/o ") +
-                                 std::string(cols[c].key) + " (" + who + "): " + f.reason();
-        const std::string key = std::string(cols[c].key) + "|" + f.reason() + "|" + r.rsa;
-        if (seen.insert(key).second) marks.push_back(note);
+/// One result row; its flagged and missing figures and its notes become footnotes (`marks`), each
+/// said once (`seen`).
+inline void figure_row(text_table& g, const minimum_test_output& r, bool by_rsa,
+                       std::vector<std::string>& marks, std::set<std::string>& seen) {
+  const auto& cols = columns();
+  std::vector<std::string> row{r.scene};
+  if (by_rsa) row.push_back(r.rsa);
+  std::vector<std::string> csv{r.scene, r.rsa};
+  for (std::size_t c = 0; c < cols.size(); ++c) {
+    const figure& f = r.*(cols[c].member);
+    if (c < shown) row.push_back(cell(f, cols[c].format));
+    csv.push_back(csv_cell(f));
+    const std::string who = r.scene + (r.rsa.empty() ? "" : " / " + r.rsa);
+    if (f.flagged()) marks.push_back("! " + who + " " + cols[c].key + ": " + f.flag());
+    if (c < shown && !f.has_value()) {
+      const std::string note = (f.state() == figure_state::undefined ? "undef " : "n/o ") +
+                               std::string(cols[c].key) + " (" + who + "): " + f.reason();
+      const std::string key = std::string(cols[c].key) + "|" + f.reason() + "|" + r.rsa;
+      if (seen.insert(key).second) marks.push_back(note);
+    }
+  }
+  std::string flags;
+  for (const auto& c : cols) {
+    const figure& f = r.*(c.member);
+    if (c.time) {
+      const bool spread = f.has_value() && f.has_spread();
+      csv.push_back(f.has_value() ? f.estimator() : "");
+      csv.push_back(spread ? number::shortest(f.spread_of().min) : "");
+      csv.push_back(spread ? number::shortest(f.spread_of().max) : "");
+      csv.push_back(spread ? number::shortest(f.spread_of().cv) : "");
+    }
+    if (f.flagged()) flags += (flags.empty() ? "" : "; ") + std::string(c.key) + ": " + f.flag();
+  }
+  csv.push_back(flags);
+  std::string notes;  // the row's remarks: in CSV a column, in the tables a footnote each
+  for (const std::string& n : r.notes) {
+    notes += (notes.empty() ? "" : "; ") + n;
+    const std::string who = r.scene + (r.rsa.empty() ? "" : " / " + r.rsa);
+    if (seen.insert("note|" + n + "|" + r.rsa).second) marks.push_back("note (" + who + "): " + n);
+  }
+  csv.push_back(notes);
+  g.rows.push_back(std::move(row));
+  g.csv_rows.push_back(std::move(csv));
+}
+
+/// The Average, Min, Max and Variance rows over `rows`, the scene column naming them and the rsa
+/// column empty; exact over every figure column in CSV.
+inline void summary_rows(text_table& g, const std::vector<minimum_test_output>& rows, bool by_rsa,
+                         std::vector<std::string>& marks) {
+  const auto& cols = columns();
+  const char* names[] = {"Average", "Min", "Max", "Variance"};
+  std::vector<column_summary> sums;  // once per column, for the table and the CSV rows
+  for (const auto& c : cols) sums.push_back(summarize(rows, c));
+  std::vector<std::string> partial;
+  for (int k = 0; k < 4; ++k) {
+    std::vector<std::string> row{names[k]};
+    if (by_rsa) row.push_back("");
+    for (std::size_t c = 0; c < shown; ++c) {
+      const column_summary& s = sums[c];
+      if (s.n == 0) {
+        row.push_back("-");
+        continue;
       }
+      const double v = k == 0 ? s.avg : k == 1 ? s.min : k == 2 ? s.max : s.variance;
+      row.push_back(k == 3 ? number::significant(v, 3) : format_value(v, cols[c].format, true));
+      if (k == 0 && s.n < s.rows)
+        partial.push_back(std::string(cols[c].key) + " " + std::to_string(s.n) + "/" +
+                          std::to_string(s.rows));
     }
-    std::string flags;
-    for (const auto& c : cols) {
-      const figure& f = r.*(c.member);
-      if (c.time) {
-        const bool spread = f.has_value() && f.has_spread();
-        csv.push_back(f.has_value() ? f.estimator() : "");
-        csv.push_back(spread ? number::shortest(f.spread_of().min) : "");
-        csv.push_back(spread ? number::shortest(f.spread_of().max) : "");
-        csv.push_back(spread ? number::shortest(f.spread_of().cv) : "");
-      }
-      if (f.flagged()) flags += (flags.empty() ? "" : "; ") + std::string(c.key) + ": " + f.flag();
-    }
-    csv.push_back(flags);
-    std::string notes;  // the row's remarks: in CSV a column, in the tables a footnote each
-    for (const std::string& n : r.notes) {
-      notes += (notes.empty() ? "" : "; ") + n;
-      const std::string who = r.scene + (r.rsa.empty() ? "" : " / " + r.rsa);
-      if (seen.insert("note|" + n + "|" + r.rsa).second) marks.push_back("note (" + who + "): " + n);
-    }
-    csv.push_back(notes);
+    if (k == 0) g.rule_before.push_back(g.rows.size());
     g.rows.push_back(std::move(row));
+    // CSV: the same summaries over every figure column, exact; the rest of the row empty.
+    std::vector<std::string> csv{names[k], ""};
+    for (const column_summary& s : sums) {
+      const double v = k == 0 ? s.avg : k == 1 ? s.min : k == 2 ? s.max : s.variance;
+      csv.push_back(s.n == 0 ? "" : number::shortest(v));
+    }
+    csv.resize(g.csv_header.size());
     g.csv_rows.push_back(std::move(csv));
   }
-
-  if (!t.rows.empty()) {
-    const char* names[] = {"Average", "Min", "Max", "Variance"};
-    std::vector<column_summary> sums;  // once per column, for the table and the CSV rows
-    for (const auto& c : cols) sums.push_back(summarize(t.rows, c));
-    std::vector<std::string> partial;
-    for (int k = 0; k < 4; ++k) {
-      std::vector<std::string> row{names[k]};
-      if (by_rsa) row.push_back("");
-      for (std::size_t c = 0; c < shown; ++c) {
-        const column_summary& s = sums[c];
-        if (s.n == 0) {
-          row.push_back("-");
-          continue;
-        }
-        const double v = k == 0 ? s.avg : k == 1 ? s.min : k == 2 ? s.max : s.variance;
-        row.push_back(k == 3 ? number::significant(v, 3) : format_value(v, cols[c].format, true));
-        if (k == 0 && s.n < s.rows)
-          partial.push_back(std::string(cols[c].key) + " " + std::to_string(s.n) + "/" +
-                            std::to_string(s.rows));
-      }
-      if (k == 0) g.rule_before.push_back(g.rows.size());
-      g.rows.push_back(std::move(row));
-      // CSV: the same summaries over every figure column, exact; the rest of the row empty.
-      std::vector<std::string> csv{names[k], ""};
-      for (const column_summary& s : sums) {
-        const double v = k == 0 ? s.avg : k == 1 ? s.min : k == 2 ? s.max : s.variance;
-        csv.push_back(s.n == 0 ? "" : number::shortest(v));
-      }
-      csv.resize(g.csv_header.size());
-      g.csv_rows.push_back(std::move(csv));
-    }
-    if (!partial.empty()) {
-      std::string s = "summaries over the rows with a value:";
-      for (const auto& p : partial) s += " " + p;
-      marks.push_back(s);
-    }
+  if (!partial.empty()) {
+    std::string s = "summaries over the rows with a value:";
+    for (const auto& p : partial) s += " " + p;
+    marks.push_back(s);
   }
+}
+
+}  // namespace table_parts
+
+/// The grid of a result table: the first 16 columns (TMIN_RSA and TAPP only in CSV and JSON).
+/// CSV rows carry every figure exactly, each time figure's estimator and spread (min, max, CV
+/// over the repeats) and the row's flags; the Average, Min, Max and Variance rows follow with the
+/// scene column naming them and the rsa column empty.
+inline text_table table_text(const result_table& t) {
+  text_table g;
+  g.title = t.title;
+  g.settings = t.settings;
+  const bool by_rsa = several_rsas(t.rows);
+  table_parts::header(g, by_rsa);
+  std::vector<std::string> marks;  // footnotes for flagged and missing figures
+  std::set<std::string> seen;
+  for (const auto& r : t.rows) table_parts::figure_row(g, r, by_rsa, marks, seen);
+  if (!t.rows.empty()) table_parts::summary_rows(g, t.rows, by_rsa, marks);
   g.footnotes = std::move(marks);
   return g;
 }
