@@ -76,6 +76,17 @@ class native {
  private:
   enum class geom_kind : std::uint8_t { triangles, spheres, user };
   static void occlusion_filter(const RTCFilterFunctionNArguments* a);
+  /// Sorts the scene's objects into Embree's geometries: triangles (polygons and patches split),
+  /// sphere points and user primitives (cones); the float vertex data goes to `tri_vertices` and
+  /// `sphere_points`.
+  void sort_objects(const scene::scene& s, std::vector<float>& tri_vertices, std::vector<float>& sphere_points);
+  void add_polygon(std::uint32_t id, const std::vector<vec3>& v, const std::vector<vec3>* normals,
+                   std::vector<float>& tri_vertices);
+  /// Commits geometry g at build quality q and attaches it to the scene as kind k.
+  void attach(RTCGeometry g, geom_kind k, RTCBuildQuality q);
+  void attach_triangles(const std::vector<float>& tri_vertices, RTCBuildQuality q);
+  void attach_spheres(const std::vector<float>& sphere_points, RTCBuildQuality q);
+  void attach_user(RTCBuildQuality q);
   std::uint32_t object_of(unsigned geom, unsigned prim) const {
     switch (geom_of_[geom]) {
       case geom_kind::triangles: return tri_object_[prim];
@@ -114,30 +125,26 @@ inline native::native(const scene::scene& s, std::shared_ptr<const scene::prepar
   name_ = set.canonical("embree");
   frame_ = detail::make_frame(*prepared_);
 
+  std::vector<float> tri_vertices, sphere_points;
+  sort_objects(s, tri_vertices, sphere_points);
+  scene_ = scene_handle(rtcNewScene(device_.get()));
+  device_.check("rtcNewScene");
+  const RTCBuildQuality q = build_quality(quality);
+  rtcSetSceneFlags(scene_.get(), robust ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE);
+  rtcSetSceneBuildQuality(scene_.get(), q);
+  device_.check("rtcSetSceneFlags/rtcSetSceneBuildQuality");
+  if (!tri_object_.empty()) attach_triangles(tri_vertices, q);
+  if (!sphere_object_.empty()) attach_spheres(sphere_points, q);
+  if (!user_object_.empty()) attach_user(q);
+  rtcCommitScene(scene_.get());
+  device_.check("rtcCommitScene");
+}
+
+inline void native::sort_objects(const scene::scene& s, std::vector<float>& tri_vertices,
+                                 std::vector<float>& sphere_points) {
   const std::size_t n = s.objects.size();
   normal_.assign(n, vec3(0, 0, 1));
   sphere_.assign(n, {0, 0, 0, 1});
-  std::vector<float> tri_vertices, sphere_points;
-  auto add_polygon = [&](std::uint32_t id, const std::vector<vec3>& v, const std::vector<vec3>* normals) {
-    const vec3 nn = detail::newell(v);
-    const double len = glm::length(nn);
-    normal_[id] = len > 0 ? nn / len : vec3(0, 0, 1);
-    for (const auto& t : detail::triangulate(v)) {
-      tri_object_.push_back(id);
-      for (std::uint32_t k : t)
-        for (int a = 0; a < 3; ++a) tri_vertices.push_back(static_cast<float>(v[k][a]));
-      if (normals) {
-        tri_shading_.push_back(static_cast<std::uint32_t>(shading_.size()));
-        for (std::uint32_t k : t) {
-          const vec3 m = (*normals)[k];
-          const double l = glm::length(m);
-          shading_.push_back(l > 0 ? m / l : normal_[id]);
-        }
-      } else {
-        tri_shading_.push_back(no_object);
-      }
-    }
-  };
   for (std::uint32_t id = 0; id < n; ++id) {
     const scene::shape& g = s.objects[id].geometry;
     if (const auto* sp = std::get_if<scene::sphere>(&g)) {
@@ -148,78 +155,97 @@ inline native::native(const scene::scene& s, std::shared_ptr<const scene::prepar
     } else if (std::get_if<scene::cone>(&g)) {
       user_object_.push_back(id);
     } else if (const auto* poly = std::get_if<scene::polygon>(&g)) {
-      add_polygon(id, poly->vertices, nullptr);
+      add_polygon(id, poly->vertices, nullptr, tri_vertices);
     } else if (const auto* pp = std::get_if<scene::patch>(&g)) {
-      add_polygon(id, pp->vertices, &pp->normals);
+      add_polygon(id, pp->vertices, &pp->normals, tri_vertices);
     }
   }
+}
 
+inline void native::add_polygon(std::uint32_t id, const std::vector<vec3>& v,
+                                const std::vector<vec3>* normals, std::vector<float>& tri_vertices) {
+  const vec3 nn = detail::newell(v);
+  const double len = glm::length(nn);
+  normal_[id] = len > 0 ? nn / len : vec3(0, 0, 1);
+  for (const auto& t : detail::triangulate(v)) {
+    tri_object_.push_back(id);
+    for (std::uint32_t k : t)
+      for (int a = 0; a < 3; ++a) tri_vertices.push_back(static_cast<float>(v[k][a]));
+    if (normals) {
+      tri_shading_.push_back(static_cast<std::uint32_t>(shading_.size()));
+      for (std::uint32_t k : t) {
+        const vec3 m = (*normals)[k];
+        const double l = glm::length(m);
+        shading_.push_back(l > 0 ? m / l : normal_[id]);
+      }
+    } else {
+      tri_shading_.push_back(no_object);
+    }
+  }
+}
+
+inline void native::attach(RTCGeometry g, geom_kind k, RTCBuildQuality q) {
+  rtcSetGeometryBuildQuality(g, q);
+  rtcCommitGeometry(g);
+  const unsigned id = rtcAttachGeometry(scene_.get(), g);
+  rtcReleaseGeometry(g);  // the scene keeps it
+  device_.check("rtcAttachGeometry");
+  if (geom_of_.size() <= id) geom_of_.resize(id + 1);
+  geom_of_[id] = k;
+}
+
+inline void native::attach_triangles(const std::vector<float>& tri_vertices, RTCBuildQuality q) {
   RTCDevice d = device_.get();
-  scene_ = scene_handle(rtcNewScene(d));
-  device_.check("rtcNewScene");
-  const RTCBuildQuality q = build_quality(quality);
-  rtcSetSceneFlags(scene_.get(), robust ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE);
-  rtcSetSceneBuildQuality(scene_.get(), q);
-  device_.check("rtcSetSceneFlags/rtcSetSceneBuildQuality");
-  auto attach = [&](RTCGeometry g, geom_kind k) {
-    rtcSetGeometryBuildQuality(g, q);
-    rtcCommitGeometry(g);
-    const unsigned id = rtcAttachGeometry(scene_.get(), g);
-    rtcReleaseGeometry(g);  // the scene keeps it
-    device_.check("rtcAttachGeometry");
-    if (geom_of_.size() <= id) geom_of_.resize(id + 1);
-    geom_of_[id] = k;
-  };
-  if (!tri_object_.empty()) {
-    const std::size_t m = tri_object_.size();
-    RTCGeometry g = rtcNewGeometry(d, RTC_GEOMETRY_TYPE_TRIANGLE);
-    device_.check("rtcNewGeometry(triangle)");
-    auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                           3 * sizeof(float), 3 * m));
-    auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                              3 * sizeof(unsigned), m));
-    if (!vb || !ib) {
-      rtcReleaseGeometry(g);
-      device_.check("rtcSetNewGeometryBuffer(triangle)");
-      RAYPROBE_THROW(rayprobe::error("rayprobe.embree", "rtcSetNewGeometryBuffer(triangle) gave no buffer"));
-    }
-    std::copy(tri_vertices.begin(), tri_vertices.end(), vb);
-    for (std::size_t i = 0; i < 3 * m; ++i) ib[i] = static_cast<unsigned>(i);
-    rtcSetGeometryOccludedFilterFunction(g, &native::occlusion_filter);
-    rtcSetGeometryUserData(g, this);
-    attach(g, geom_kind::triangles);
+  const std::size_t m = tri_object_.size();
+  RTCGeometry g = rtcNewGeometry(d, RTC_GEOMETRY_TYPE_TRIANGLE);
+  device_.check("rtcNewGeometry(triangle)");
+  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                         3 * sizeof(float), 3 * m));
+  auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                            3 * sizeof(unsigned), m));
+  if (!vb || !ib) {
+    rtcReleaseGeometry(g);
+    device_.check("rtcSetNewGeometryBuffer(triangle)");
+    RAYPROBE_THROW(rayprobe::error("rayprobe.embree", "rtcSetNewGeometryBuffer(triangle) gave no buffer"));
   }
-  if (!sphere_object_.empty()) {
-    const std::size_t m = sphere_object_.size();
-    RTCGeometry g = rtcNewGeometry(d, RTC_GEOMETRY_TYPE_SPHERE_POINT);
-    device_.check("rtcNewGeometry(sphere point)");
-    auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4,
-                                                           4 * sizeof(float), m));
-    if (!vb) {
-      rtcReleaseGeometry(g);
-      device_.check("rtcSetNewGeometryBuffer(sphere point)");
-      RAYPROBE_THROW(rayprobe::error("rayprobe.embree", "rtcSetNewGeometryBuffer(sphere point) gave no buffer"));
-    }
-    std::copy(sphere_points.begin(), sphere_points.end(), vb);
-    rtcSetGeometryOccludedFilterFunction(g, &native::occlusion_filter);
-    rtcSetGeometryUserData(g, this);
-    attach(g, geom_kind::spheres);
+  std::copy(tri_vertices.begin(), tri_vertices.end(), vb);
+  for (std::size_t i = 0; i < 3 * m; ++i) ib[i] = static_cast<unsigned>(i);
+  rtcSetGeometryOccludedFilterFunction(g, &native::occlusion_filter);
+  rtcSetGeometryUserData(g, this);
+  attach(g, geom_kind::triangles, q);
+}
+
+inline void native::attach_spheres(const std::vector<float>& sphere_points, RTCBuildQuality q) {
+  RTCDevice d = device_.get();
+  const std::size_t m = sphere_object_.size();
+  RTCGeometry g = rtcNewGeometry(d, RTC_GEOMETRY_TYPE_SPHERE_POINT);
+  device_.check("rtcNewGeometry(sphere point)");
+  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4,
+                                                         4 * sizeof(float), m));
+  if (!vb) {
+    rtcReleaseGeometry(g);
+    device_.check("rtcSetNewGeometryBuffer(sphere point)");
+    RAYPROBE_THROW(rayprobe::error("rayprobe.embree", "rtcSetNewGeometryBuffer(sphere point) gave no buffer"));
   }
-  if (!user_object_.empty()) {
-    user_.scene = prepared_.get();
-    user_.ids = user_object_.data();
-    user_.pad = detail::user_padding(*prepared_);
-    RTCGeometry g = rtcNewGeometry(d, RTC_GEOMETRY_TYPE_USER);
-    device_.check("rtcNewGeometry(user)");
-    rtcSetGeometryUserPrimitiveCount(g, static_cast<unsigned>(user_object_.size()));
-    rtcSetGeometryUserData(g, &user_);
-    rtcSetGeometryBoundsFunction(g, &detail::user_bounds, nullptr);
-    rtcSetGeometryIntersectFunction(g, &detail::user_intersect);
-    rtcSetGeometryOccludedFunction(g, &detail::user_occluded);
-    attach(g, geom_kind::user);
-  }
-  rtcCommitScene(scene_.get());
-  device_.check("rtcCommitScene");
+  std::copy(sphere_points.begin(), sphere_points.end(), vb);
+  rtcSetGeometryOccludedFilterFunction(g, &native::occlusion_filter);
+  rtcSetGeometryUserData(g, this);
+  attach(g, geom_kind::spheres, q);
+}
+
+inline void native::attach_user(RTCBuildQuality q) {
+  RTCDevice d = device_.get();
+  user_.scene = prepared_.get();
+  user_.ids = user_object_.data();
+  user_.pad = detail::user_padding(*prepared_);
+  RTCGeometry g = rtcNewGeometry(d, RTC_GEOMETRY_TYPE_USER);
+  device_.check("rtcNewGeometry(user)");
+  rtcSetGeometryUserPrimitiveCount(g, static_cast<unsigned>(user_object_.size()));
+  rtcSetGeometryUserData(g, &user_);
+  rtcSetGeometryBoundsFunction(g, &detail::user_bounds, nullptr);
+  rtcSetGeometryIntersectFunction(g, &detail::user_intersect);
+  rtcSetGeometryOccludedFunction(g, &detail::user_occluded);
+  attach(g, geom_kind::user, q);
 }
 
 inline void native::occlusion_filter(const RTCFilterFunctionNArguments* a) {
