@@ -4,6 +4,7 @@
 /// keeps the last message, and check() after each Embree call throws it as
 /// rayprobe::error("rayprobe.embree", ...).
 
+#include <cstddef>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -109,5 +110,35 @@ using scene_handle = handle<RTCScene, &rtcReleaseScene>;
 using geometry_handle = handle<RTCGeometry, &rtcReleaseGeometry>;
 /// An owned RTCBVH.
 using bvh_handle = handle<RTCBVH, &rtcReleaseBVH>;
+
+/// Embree's build quality named by a setting value ("low", "medium", "high").
+inline RTCBuildQuality build_quality(const std::string& q) {
+  if (q == "low") return RTC_BUILD_QUALITY_LOW;
+  if (q == "medium") return RTC_BUILD_QUALITY_MEDIUM;
+  return RTC_BUILD_QUALITY_HIGH;
+}
+
+/// A new buffer of `count` elements of `stride` bytes for geometry `g`; where Embree gives none,
+/// `g` is released and the error names `what` ("triangle", "sphere point").
+inline void* new_buffer(const device& d, RTCGeometry g, RTCBufferType type, RTCFormat format,
+                        std::size_t stride, std::size_t count, const std::string& what) {
+  void* b = rtcSetNewGeometryBuffer(g, type, 0, format, stride, count);
+  if (!b) {
+    rtcReleaseGeometry(g);
+    d.check("rtcSetNewGeometryBuffer(" + what + ")");
+    RAYPROBE_THROW(rayprobe::error("rayprobe.embree", "rtcSetNewGeometryBuffer(" + what + ") gave no buffer"));
+  }
+  return b;
+}
+
+/// A new scene on device `d` built at quality `q`, with Embree's robust traversal or without.
+inline scene_handle new_scene(const device& d, RTCBuildQuality q, bool robust) {
+  scene_handle s(rtcNewScene(d.get()));
+  d.check("rtcNewScene");
+  rtcSetSceneFlags(s.get(), robust ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE);
+  rtcSetSceneBuildQuality(s.get(), q);
+  d.check("rtcSetSceneFlags/rtcSetSceneBuildQuality");
+  return s;
+}
 
 }  // namespace rayprobe::embree

@@ -43,13 +43,6 @@ using rsa::no_object;
 using scene::ray;
 using scene::vec3;
 
-/// Embree's build quality named by a setting value ("low", "medium", "high").
-inline RTCBuildQuality build_quality(const std::string& q) {
-  if (q == "low") return RTC_BUILD_QUALITY_LOW;
-  if (q == "medium") return RTC_BUILD_QUALITY_MEDIUM;
-  return RTC_BUILD_QUALITY_HIGH;
-}
-
 /// Embree's own BVH and traversal over the scene (mode 1).
 class native {
  public:
@@ -127,12 +120,8 @@ inline native::native(const scene::scene& s, std::shared_ptr<const scene::prepar
 
   std::vector<float> tri_vertices, sphere_points;
   sort_objects(s, tri_vertices, sphere_points);
-  scene_ = scene_handle(rtcNewScene(device_.get()));
-  device_.check("rtcNewScene");
   const RTCBuildQuality q = build_quality(quality);
-  rtcSetSceneFlags(scene_.get(), robust ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE);
-  rtcSetSceneBuildQuality(scene_.get(), q);
-  device_.check("rtcSetSceneFlags/rtcSetSceneBuildQuality");
+  scene_ = new_scene(device_, q, robust);
   if (!tri_object_.empty()) attach_triangles(tri_vertices, q);
   if (!sphere_object_.empty()) attach_spheres(sphere_points, q);
   if (!user_object_.empty()) attach_user(q);
@@ -199,15 +188,10 @@ inline void native::attach_triangles(const std::vector<float>& tri_vertices, RTC
   const std::size_t m = tri_object_.size();
   RTCGeometry g = rtcNewGeometry(d, RTC_GEOMETRY_TYPE_TRIANGLE);
   device_.check("rtcNewGeometry(triangle)");
-  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                         3 * sizeof(float), 3 * m));
-  auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                            3 * sizeof(unsigned), m));
-  if (!vb || !ib) {
-    rtcReleaseGeometry(g);
-    device_.check("rtcSetNewGeometryBuffer(triangle)");
-    RAYPROBE_THROW(rayprobe::error("rayprobe.embree", "rtcSetNewGeometryBuffer(triangle) gave no buffer"));
-  }
+  auto* vb = static_cast<float*>(
+      new_buffer(device_, g, RTC_BUFFER_TYPE_VERTEX, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 3 * m, "triangle"));
+  auto* ib = static_cast<unsigned*>(
+      new_buffer(device_, g, RTC_BUFFER_TYPE_INDEX, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), m, "triangle"));
   std::copy(tri_vertices.begin(), tri_vertices.end(), vb);
   for (std::size_t i = 0; i < 3 * m; ++i) ib[i] = static_cast<unsigned>(i);
   rtcSetGeometryOccludedFilterFunction(g, &native::occlusion_filter);
@@ -220,13 +204,8 @@ inline void native::attach_spheres(const std::vector<float>& sphere_points, RTCB
   const std::size_t m = sphere_object_.size();
   RTCGeometry g = rtcNewGeometry(d, RTC_GEOMETRY_TYPE_SPHERE_POINT);
   device_.check("rtcNewGeometry(sphere point)");
-  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4,
-                                                         4 * sizeof(float), m));
-  if (!vb) {
-    rtcReleaseGeometry(g);
-    device_.check("rtcSetNewGeometryBuffer(sphere point)");
-    RAYPROBE_THROW(rayprobe::error("rayprobe.embree", "rtcSetNewGeometryBuffer(sphere point) gave no buffer"));
-  }
+  auto* vb = static_cast<float*>(
+      new_buffer(device_, g, RTC_BUFFER_TYPE_VERTEX, RTC_FORMAT_FLOAT4, 4 * sizeof(float), m, "sphere point"));
   std::copy(sphere_points.begin(), sphere_points.end(), vb);
   rtcSetGeometryOccludedFilterFunction(g, &native::occlusion_filter);
   rtcSetGeometryUserData(g, this);

@@ -69,12 +69,8 @@ inline user_geometry::user_geometry(std::shared_ptr<const scene::prepared_scene>
   user_.pad = detail::user_padding(*prepared_);
   frame_ = detail::make_frame(*prepared_);
 
-  scene_ = scene_handle(rtcNewScene(device_.get()));
-  device_.check("rtcNewScene");
   const RTCBuildQuality q = build_quality(quality);
-  rtcSetSceneFlags(scene_.get(), robust ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE);
-  rtcSetSceneBuildQuality(scene_.get(), q);
-  device_.check("rtcSetSceneFlags/rtcSetSceneBuildQuality");
+  scene_ = new_scene(device_, q, robust);
   if (prepared_->size() != 0) {
     RTCGeometry g = rtcNewGeometry(device_.get(), RTC_GEOMETRY_TYPE_USER);
     device_.check("rtcNewGeometry(user)");
