@@ -23,7 +23,6 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -39,6 +38,8 @@
 #include <rayprobe/scene/fingerprint.hpp>
 #include <rayprobe/scene/spd/spd.hpp>
 #include <rayprobe/tp/spd_tracer.hpp>
+
+#include "common/spd_options.hpp"
 
 namespace {
 
@@ -96,36 +97,36 @@ stat summary(std::vector<double> v) {
   return {n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]), v.front(), v.back()};
 }
 
-int usage(const char* why) {
-  std::fprintf(stderr, "bench_replay: %s\nusage: bench_replay [--rsa SPEC] [--res N] [--repeats K] [--passes P] [scene[:size] ...]\n", why);
-  return 2;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
+  CLI::App app(
+      "The ideal RSA's own costs on SPD scenes with the SPD testing procedure and an RSA of the\n"
+      "registry: the recording overhead (TR of the RSA's uncounted shooter wrapped by the recorder\n"
+      "against TR unwrapped; target at most 2% of TR), the replay loop (the recorded queries\n"
+      "replayed through the ideal RSA's shooter against an oracle that looks each answer up in a\n"
+      "flat table, in units of the bare tests; target at most 5% of TMIN_RSA) and the bytes per\n"
+      "query of the recording in memory and of its file. Each figure is the fastest of --passes\n"
+      "runs in the thread's CPU time; the variants are timed in turns, --repeats times, and the\n"
+      "table gives medians of the per-repeat ratios, with their min and max.\n",
+      "bench_replay");
   std::string rsa_spec = "kdtree";
   int res = 256, repeats = 7, passes = 3;
-  std::vector<std::string> names;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) return {};
-      return argv[++i];
-    };
-    if (a == "--rsa") rsa_spec = value();
-    else if (a == "--res") res = std::atoi(value().c_str());
-    else if (a == "--repeats") repeats = std::atoi(value().c_str());
-    else if (a == "--passes") passes = std::atoi(value().c_str());
-    else if (a == "--help" || a == "-h") return usage("the ideal RSA's recording and replay costs"), 0;
-    else if (!a.empty() && a[0] == '-') return usage(("unknown option " + a).c_str());
-    else names.push_back(a);
-  }
-  if (res < 8 || res > 4096) return usage("--res must be in 8..4096");
-  if (repeats < 1 || repeats > 100) return usage("--repeats must be in 1..100");
-  if (passes < 1 || passes > 100) return usage("--passes must be in 1..100");
-  if (names.empty())
-    for (const auto& e : rayprobe::scene::spd::catalogue()) names.push_back(std::string(e.name) + ":" + std::to_string(e.paper_size));
+  std::vector<std::string> scene_specs;
+  rayprobe::options::add_rsa(app, rsa_spec, "the RSA whose shooter is recorded and replayed");
+  rayprobe::options::add_resolution(app, res, "pixels across the image", 8, 4096, "--res");
+  rayprobe::options::add_repeats(app, repeats, "repeats of the variants, timed in turns");
+  app.add_option("--passes", passes, "runs per figure (the fastest is kept)")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  rayprobe::options::add_scene_arguments(app, scene_specs,
+                                         "SPD scenes name[:size] (default: the ten at the paper's sizes)");
+  app.footer(
+      "scripts/replay-instructions.sh counts the same costs in instructions under callgrind (one\n"
+      "repeat, one pass), which a busy machine does not disturb.");
+  rayprobe::options::parse(app, argc, argv);
+  const std::vector<rayprobe::scene::spd::sized_name> scenes =
+      rayprobe::options::sized_scenes(scene_specs);
 
   try {
     std::printf("Ideal RSA costs: %s, SPD procedure at %dx%d, one thread, CPU time, fastest of %d runs, medians of %d repeats in turns [min, max]\n",
@@ -133,14 +134,9 @@ int main(int argc, char** argv) {
     std::printf("%-12s %9s %10s %24s %7s %24s %7s %24s %7s %8s\n", "scene", "queries", "TR [ms]", "recording overhead",
                 "[ns/q]", "replayer overhead", "[ns/q]", "interface (any RSA)", "B/q mem", "B/q file");
     std::vector<double> all_rec, all_loop, all_iface;
-    for (const std::string& n : names) {
-      const auto colon = n.find(':');
-      const std::string name = n.substr(0, colon);
-      int size = 0;
-      for (const auto& e : rayprobe::scene::spd::catalogue())
-        if (name == e.name) size = e.paper_size;
-      if (colon != std::string::npos) size = std::atoi(n.c_str() + colon + 1);
-      const rayprobe::scene::scene s = rayprobe::scene::spd::generate(name, size);
+    for (const rayprobe::scene::spd::sized_name& n : scenes) {
+      const std::string name = n.scene->name;
+      const rayprobe::scene::scene s = rayprobe::scene::spd::generate(n);
       const auto p = std::make_shared<const rayprobe::scene::prepared_scene>(s);
       const rayprobe::rsa::built_rsa b = rayprobe::rsa::build(rsa_spec, p, &s);
       rayprobe::tp::spd_settings st;
