@@ -8,6 +8,8 @@
 #include <rayprobe/method/measure.hpp>
 #include <rayprobe/rayprobe.hpp>
 
+#include "common/options.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -141,28 +143,18 @@ std::vector<unsigned char> render(int size, const std::vector<sphere>& s, Answer
 }  // namespace toy
 
 int main(int argc, char** argv) {
+  CLI::App app("A toy renderer (a carpet of spheres, clusters of spheres as its acceleration\n"
+               "structure) instrumented with rayprobe's core layer; rayprobe::measure runs the\n"
+               "protocol and prints the row of the minimum test output.\n",
+               "instrument_example");
   int size = 512;
-  std::string image, fmt = "text";
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if ((a == "--size" || a == "--image" || a == "--format") && i + 1 >= argc) {
-      std::fprintf(stderr, "instrument_example: %s needs a value\n", a.c_str());
-      return 2;
-    }
-    if (a == "--size") size = std::atoi(argv[++i]);
-    else if (a == "--image") image = argv[++i];
-    else if (a == "--format") fmt = argv[++i];
-    else {
-      std::fprintf(stderr, "usage: instrument_example [--size N] [--image out.ppm] [--format text|markdown|csv|json|latex]\n");
-      return 2;
-    }
-  }
-  if (size < 1 || size > 8192) {
-    std::fprintf(stderr, "instrument_example: --size must be in [1, 8192]\n");
-    return 2;
-  }
+  std::string image;
+  rayprobe::output_format format = rayprobe::output_format::text;
+  rayprobe::options::add_resolution(app, size, "pixels across the image", 1, 8192, "--size");
+  app.add_option("--image", image, "also write the image as a PPM file");
+  rayprobe::options::add_format(app, format);
+  rayprobe::options::parse(app, argc, argv);
   try {
-    const auto format = rayprobe::parse_output_format(fmt);
     // The scene: a 24 × 24 carpet of spheres.
     std::vector<toy::sphere> spheres;
     for (int i = 0; i < 24; ++i)

@@ -2,7 +2,7 @@
 // hit and any hit — and hand it to the SPD testing procedure. Here the "structure" is one bounding
 // box around the scene and a list of every object, counted with the core hooks.
 //
-//   minimal_rsa [scene:size]      e.g. minimal_rsa tetra:3
+//   minimal_rsa [scene[:size]]      e.g. minimal_rsa tetra:3 (default tetra:2)
 
 #include <cstdio>
 #include <memory>
@@ -14,6 +14,8 @@
 #include <rayprobe/scene/prepared.hpp>
 #include <rayprobe/scene/spd/spd.hpp>
 #include <rayprobe/tp/spd_tracer.hpp>
+
+#include "common/spd_options.hpp"
 
 namespace {
 
@@ -69,11 +71,16 @@ class box_and_list final : public rayprobe::rsa::shooter {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::string spec = argc > 1 ? argv[1] : "tetra:2";
+  CLI::App app("The smallest RSA (one bounding box and a list of every object, counted with the\n"
+               "core hooks) run under the SPD testing procedure at 128 x 128 pixels.\n",
+               "minimal_rsa");
+  std::string spec = "tetra:2";
+  app.add_option("scene", spec, "an SPD scene name[:size], e.g. tetra:3 (a bare name: the paper's size)")
+      ->check(rayprobe::options::sized_scene_name())
+      ->capture_default_str();
+  rayprobe::options::parse(app, argc, argv);
   try {
-    const auto colon = spec.find(':');
-    const auto s = rayprobe::scene::spd::generate(spec.substr(0, colon),
-                                                  colon == std::string::npos ? 2 : std::stoi(spec.substr(colon + 1)));
+    const auto s = rayprobe::scene::spd::generate(rayprobe::scene::spd::parse_sized_name(spec));
     const rayprobe::scene::prepared_scene prepared(s);
     const box_and_list rsa(prepared);
     rayprobe::tp::spd_settings st;

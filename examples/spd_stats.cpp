@@ -23,6 +23,8 @@
 #include <rayprobe/scene/spd/spd.hpp>
 #include <rayprobe/tp/spd_tracer.hpp>
 
+#include "common/spd_options.hpp"
+
 namespace {
 
 struct reference_row {
@@ -76,32 +78,29 @@ std::string rel(double ours, double ref, double& worst, bool has_reference) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  CLI::App app(
+      "Runs the SPD testing procedure on the scenes of the SPD Readme's statistics table at their\n"
+      "paper sizes and prints our invariants beside the Readme's, with relative differences.\n",
+      "spd_stats");
   std::string spec = "bvh", reference = default_reference(), images;
   unsigned threads = 0;
   std::vector<std::string> only;
   bool all = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "spd_stats: %s needs a value\n", a.c_str());
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "--rsa") spec = value();
-    else if (a == "--threads") threads = static_cast<unsigned>(std::stoul(value()));
-    else if (a == "--images") images = value();
-    else if (a == "--reference") reference = value();
-    else if (a == "--all") all = true;
-    else if (a == "-h" || a == "--help") {
-      std::printf("usage: spd_stats [--rsa SPEC] [--threads N] [--images DIR] [--reference FILE] [--all] [scene ...]\n");
-      return 0;
-    } else if (!a.empty() && a[0] == '-') {
-      std::fprintf(stderr, "spd_stats: unknown option %s\n", a.c_str());
-      return 2;
-    } else only.push_back(a);
-  }
+  rayprobe::options::add_rsa(app, spec, "the RSA the procedure runs on");
+  rayprobe::options::add_threads(app, threads, "worker threads (default: the hardware's count)");
+  app.add_option("--images", images, "write each scene's image into this directory");
+  app.add_option("--reference", reference, "the Readme's statistics table")
+      ->check(CLI::ExistingFile)
+      ->default_str("tests/data/spd_readme_stats.txt");
+  app.add_flag("--all", all,
+               "add the SPD scenes the Readme has no figures for (jacks, lattice, sombrero), ours only");
+  std::vector<std::string> scene_names;
+  for (const rayprobe::scene::spd::entry& e : rayprobe::scene::spd::catalogue())
+    scene_names.push_back(e.name);
+  app.add_option("scene", only, "only these scenes (default: every scene of the table)")
+      ->check(CLI::IsMember(scene_names));
+  app.footer("Exit status 1 when a column differs by more than 0.5%.");
+  rayprobe::options::parse(app, argc, argv);
   try {
     std::vector<reference_row> rows = read_reference(reference);
     if (all)

@@ -5,8 +5,11 @@
 
 #include <CLI/CLI.hpp>
 
+#include <rayprobe/method/report.hpp>
+
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <string>
 
 namespace rayprobe::options {
@@ -61,6 +64,19 @@ inline CLI::Option* add_repeats(CLI::App& app, int& repeats, const std::string& 
 inline CLI::Option* add_threads(CLI::App& app, unsigned& threads, const std::string& help,
                                 unsigned lo = 0, unsigned hi = 256) {
   return app.add_option("--threads", threads, help)->check(CLI::Range(lo, hi));
+}
+
+/// --format: how the table of results is printed (text, markdown, csv, json or latex; txt, md
+/// and tex as well).
+inline CLI::Option* add_format(CLI::App& app, output_format& format,
+                               const std::string& help = "how the results are printed") {
+  return app
+      .add_option_function<std::string>(
+          "--format", [&format](const std::string& name) { format = parse_output_format(name); },
+          help)
+      ->check(CLI::IsMember({"text", "markdown", "csv", "json", "latex", "txt", "md", "tex"}))
+      ->type_name("FORMAT")
+      ->default_str("text");
 }
 
 }  // namespace rayprobe::options
