@@ -1,84 +1,39 @@
 #pragma once
-// What the Google Benchmark programs share: comma lists, SPD scene specs ("balls:4", or a bare
-// name for the paper's size), and a console reporter that keeps each benchmark's counters for the
-// summary table a program prints after the run.
+// What the Google Benchmark programs share: their command line (Google Benchmark's flags, then
+// the program's own options through CLI11, common/spd_options.hpp), and a console reporter that
+// keeps each benchmark's counters for the summary table a program prints after the run.
 
 #include <benchmark/benchmark.h>
 
-#include <rayprobe/probe/error.hpp>
-#include <rayprobe/scene/spd/spd.hpp>
-
 #include <cstdio>
-#include <cstdlib>
 #include <map>
 #include <string>
 #include <vector>
 
+#include "common/spd_options.hpp"
+
 namespace rayprobe::bench {
 
-/// The non-empty items of a `sep`-separated list.
-inline std::vector<std::string> split(const std::string& s, char sep = ',') {
-  std::vector<std::string> out;
-  std::string cur;
-  for (char c : s) {
-    if (c == sep) {
-      if (!cur.empty()) out.push_back(cur);
-      cur.clear();
-    } else {
-      cur += c;
-    }
-  }
-  if (!cur.empty()) out.push_back(cur);
-  return out;
+namespace detail {
+inline const CLI::App*& help_app() {
+  static const CLI::App* app = nullptr;
+  return app;
 }
-
-/// Whether `arg` is "--name=VALUE"; if so, VALUE goes to `value`.
-inline bool option_value(const std::string& arg, const char* name, std::string& value) {
-  const std::string p = std::string("--") + name + "=";
-  if (arg.rfind(p, 0) != 0) return false;
-  value = arg.substr(p.size());
-  return true;
+// What --help prints: the program's options, then Google Benchmark's flags.
+inline void print_help() {
+  if (const CLI::App* app = help_app()) std::fputs(app->help().c_str(), stdout);
+  std::fputs("Google Benchmark's flags (read first):\n", stdout);
+  benchmark::PrintDefaultHelp();
 }
+}  // namespace detail
 
-/// The whole number `v` given for option --name, which must lie in lo..hi; otherwise prints why
-/// and the usage on standard error and exits with 2 (a command-line mistake).
-inline int number(const std::string& v, const char* name, int lo, int hi, const char* program,
-                  const char* usage) {
-  char* end = nullptr;
-  const long n = std::strtol(v.c_str(), &end, 10);
-  if (v.empty() || *end || n < lo || n > hi) {
-    std::fprintf(stderr, "%s: --%s must be a whole number in %d..%d, got '%s'\n%s", program, name,
-                 lo, hi, v.c_str(), usage);
-    std::exit(2);
-  }
-  return static_cast<int>(n);
-}
-
-/// An SPD scene named by a spec "name[:size]".
-struct scene_spec {
-  std::string name;
-  int size = 0;
-  std::string text() const { return name + ":" + std::to_string(size); }
-};
-
-/// Parses "tetra:6" or "tetra" (the paper's size); usage_error naming `program` for an unknown
-/// scene or a size that is not a whole number in 1..64.
-inline scene_spec parse_scene(const std::string& spec, const char* program) {
-  const auto colon = spec.find(':');
-  scene_spec s;
-  s.name = spec.substr(0, colon);
-  for (const auto& e : scene::spd::catalogue())
-    if (s.name == e.name) s.size = e.paper_size;
-  if (s.size == 0) RAYPROBE_THROW(usage_error(program, "unknown SPD scene '" + s.name + "'"));
-  if (colon != std::string::npos) {
-    const std::string v = spec.substr(colon + 1);
-    char* end = nullptr;
-    const long n = std::strtol(v.c_str(), &end, 10);
-    if (v.empty() || *end || n < 1 || n > 64)
-      RAYPROBE_THROW(usage_error(program, "size '" + v + "' of '" + spec + "' is not a whole number in 1..64"));
-    s.size = static_cast<int>(n);
-  }
-  return s;
+/// Reads the command line of a Google Benchmark program: benchmark::Initialize takes its own
+/// --benchmark_* flags out of argv (its --help prints `app`'s help and its flags), then `app`
+/// reads the rest (options::parse: a mistake exits 2 naming the option).
+inline void parse(CLI::App& app, int& argc, char** argv) {
+  detail::help_app() = &app;
+  benchmark::Initialize(&argc, argv, &detail::print_help);
+  options::parse(app, argc, argv);
 }
 
 /// Google Benchmark's tabular console output, keeping each benchmark's counters by name.

@@ -29,24 +29,23 @@ namespace {
 
 using namespace rayprobe;
 
-const char* usage =
-    "usage: rayprobe_gbench [--scenes=LIST] [--rsa=SPEC]... [--resolution=N] [--repeats=N]\n"
-    "                       [--threads=N] [--estimator=E] [--tit-estimator=E] [Google Benchmark flags]\n"
-    "  --scenes      SPD scenes name:size, comma-separated (default: every scene at a small size)\n"
-    "  --rsa         an RSA spec, e.g. grid:rule=woo,D=1 (repeatable; default grid:rule=woo,D=1,\n"
-    "                kdtree and bvh); specs of one RSA are its settings in the matrix\n"
-    "  --resolution  pixels across the image (default 256; the SPD's is 512)\n"
-    "  --repeats     timed runs and replays per cell (default 3)\n"
-    "  --threads     threads of the testing procedure (default 1)\n"
-    "  --estimator   TMIN_RSA estimator: per-call, sampled:K, batch, difference (default per-call)\n"
-    "  --tit-estimator  T_IT estimator: per-call (default) or cost-model\n";
-
 // Small size factors of the ten SPD scenes (the paper's are 4 4 4 12 6 7 2 12 6 11).
-const char* default_scenes = "balls:2,gears:2,jacks:2,lattice:4,mount:4,rings:3,sombrero:1,teapot:6,tetra:4,tree:6";
+const std::vector<std::string> default_scenes = {"balls:2",    "gears:2",  "jacks:2", "lattice:4",
+                                                 "mount:4",    "rings:3",  "sombrero:1",
+                                                 "teapot:6",   "tetra:4",  "tree:6"};
 
-
-int read_number(const std::string& v, const char* name, int lo, int hi) {
-  return bench::number(v, name, lo, hi, "rayprobe_gbench", usage);
+// Accepts what `check` accepts; its message otherwise.
+CLI::Validator checked_by(void (*check)(const std::string&), const char* name) {
+  return CLI::Validator(
+      [check](std::string& v) -> std::string {
+        try {
+          check(v);
+          return {};
+        } catch (const rayprobe::error& e) {
+          return e.what();
+        }
+      },
+      name);
 }
 
 using rayprobe::cpu_model;
@@ -64,9 +63,8 @@ struct scene_cache {
     std::lock_guard<std::mutex> lock(m);
     auto& e = scenes[spec];
     if (!e) {
-      const bench::scene_spec parsed = bench::parse_scene(spec, "rayprobe_gbench");
       auto n = std::make_shared<entry>();
-      n->s = scene::spd::generate(parsed.name, parsed.size);
+      n->s = scene::spd::generate(scene::spd::parse_sized_name(spec, "rayprobe_gbench"));
       n->prepared = std::make_shared<const scene::prepared_scene>(n->s);
       e = n;
     }
@@ -77,58 +75,49 @@ struct scene_cache {
 }  // namespace
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  std::string scenes = default_scenes;
+  CLI::App app(
+      "The SPD scenes x the reference RSAs as Google Benchmark benchmarks: one benchmark per cell\n"
+      "runs the SPD experiment and carries its row of the minimum test output as counters and\n"
+      "label. Small sizes by default so a run takes about a minute; rayprobe_gbench_table turns\n"
+      "its --benchmark_out file into the paper-style table.\n",
+      "rayprobe_gbench");
+  std::vector<std::string> scenes;
   std::vector<std::string> rsas;
   tp::experiment_settings st;
   st.tp.resolution = 256;
   st.repeats = 3;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    std::string v;
-    if (a == "--help" || a == "-h") {
-      std::printf("%s", usage);
-      return 0;
-    }
-    if (bench::option_value(a, "scenes", v)) scenes = v;
-    else if (bench::option_value(a, "rsa", v)) rsas.push_back(v);
-    else if (bench::option_value(a, "resolution", v)) st.tp.resolution = read_number(v, "resolution", 1, 16384);
-    else if (bench::option_value(a, "repeats", v)) st.repeats = read_number(v, "repeats", 1, 1000);
-    else if (bench::option_value(a, "threads", v)) st.tp.threads = static_cast<unsigned>(read_number(v, "threads", 0, 256));
-    else if (bench::option_value(a, "estimator", v)) st.estimator = v;
-    else if (bench::option_value(a, "tit-estimator", v)) st.t_it_estimator = v;
-    else {
-      std::fprintf(stderr, "rayprobe_gbench: unknown argument '%s'\n%s", a.c_str(), usage);
-      return 2;
-    }
-  }
+  options::add_scenes(app, scenes,
+                      "SPD scenes name:size, comma-separated (default: every scene at a small size)")
+      ->default_str(CLI::detail::join(default_scenes));
+  options::add_rsas(app, rsas,
+                    "an RSA spec, e.g. grid:rule=woo,D=1 (repeatable; default grid:rule=woo,D=1,\n"
+                    "kdtree and bvh); specs of one RSA are its settings in the matrix");
+  options::add_resolution(app, st.tp.resolution, "pixels across the image (the SPD's is 512)");
+  options::add_repeats(app, st.repeats, "timed runs and replays per cell", 1, 1000);
+  options::add_threads(app, st.tp.threads, "threads of the testing procedure (0: the hardware's count)")
+      ->capture_default_str();
+  app.add_option("--estimator", st.estimator,
+                 "TMIN_RSA estimator: per-call, sampled:K, batch, difference")
+      ->check(checked_by(&tp::check_estimator, "E"))
+      ->capture_default_str();
+  app.add_option("--tit-estimator", st.t_it_estimator, "T_IT estimator: per-call or cost-model")
+      ->check(checked_by(&tp::check_t_it_estimator, "E"))
+      ->capture_default_str();
+  bench::parse(app, argc, argv);
+  if (scenes.empty()) scenes = default_scenes;
   if (rsas.empty()) rsas = {"grid:rule=woo,D=1", "kdtree", "bvh"};
 
   gbench::matrix m;
-  try {
-    tp::check_estimator(st.estimator);
-    tp::check_t_it_estimator(st.t_it_estimator);
-    for (const auto& s : bench::split(scenes)) {
-      bench::parse_scene(s, "rayprobe_gbench");  // an unknown scene or a bad size fails here
-      m.scenes.push_back(s);
-    }
-    for (const auto& spec : rsas) {  // specs of one RSA become its settings
-      const auto colon = spec.find(':');
-      const std::string name = spec.substr(0, colon);
-      const std::string setting = colon == std::string::npos ? "" : spec.substr(colon + 1);
-      gbench::rsa_entry* e = nullptr;
-      for (auto& r : m.rsas)
-        if (r.rsa == name) e = &r;
-      if (e) e->settings.push_back(setting);
-      else m.rsas.push_back({name, {setting}});
-    }
-  } catch (const rayprobe::error& e) {
-    std::fprintf(stderr, "%s\n%s", e.what(), usage);
-    return 2;
-  }
-  if (m.scenes.empty()) {
-    std::fprintf(stderr, "rayprobe_gbench: no scenes\n%s", usage);
-    return 2;
+  m.scenes = scenes;
+  for (const auto& spec : rsas) {  // specs of one RSA become its settings
+    const auto colon = spec.find(':');
+    const std::string name = spec.substr(0, colon);
+    const std::string setting = colon == std::string::npos ? "" : spec.substr(colon + 1);
+    gbench::rsa_entry* e = nullptr;
+    for (auto& r : m.rsas)
+      if (r.rsa == name) e = &r;
+    if (e) e->settings.push_back(setting);
+    else m.rsas.push_back({name, {setting}});
   }
 
   benchmark::AddCustomContext("testing procedure",
