@@ -2,11 +2,13 @@
 // program registering through rayprobe/benchmark/benchmark.hpp) back to rows of the minimum test output and
 // prints the paper-style table, then the performance model's costs fitted per RSA (eq. 1).
 //
-//   rayprobe_gbench_table spd.json [--markdown | --format text|markdown|csv|json|latex]
+//   rayprobe_gbench_table spd.json [--markdown | --format text|markdown|csv|json|latex] [--no-fit]
 
 #include <rayprobe/benchmark/benchmark.hpp>
 #include <rayprobe/method/performance_model.hpp>
 #include <rayprobe/method/report.hpp>
+
+#include "common/options.hpp"
 
 #include <cstdio>
 #include <iostream>
@@ -15,9 +17,6 @@
 #include <vector>
 
 namespace {
-const char* usage =
-    "usage: rayprobe_gbench_table FILE.json [--markdown | --format text|markdown|csv|json|latex] [--no-fit]\n";
-
 void print_fit(const std::string& rsa, const rayprobe::cost_fit& f) {
   if (!f.valid()) {
     std::printf("%s: no cost fit (%s)\n", rsa.c_str(), f.why_not.c_str());
@@ -35,30 +34,23 @@ void print_fit(const std::string& rsa, const rayprobe::cost_fit& f) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string file, format = "text";
+  CLI::App app(
+      "Converts a Google Benchmark --benchmark_out file of a rayprobe matrix (rayprobe_gbench, or\n"
+      "any program registering through rayprobe/benchmark/benchmark.hpp) back to rows of the\n"
+      "minimum test output and prints the paper-style table, then the performance model's costs\n"
+      "fitted per RSA (eq. 1).\n",
+      "rayprobe_gbench_table");
+  std::string file;
+  rayprobe::output_format f = rayprobe::output_format::text;
   bool fit = true;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::printf("%s", usage);
-      return 0;
-    }
-    if (a == "--markdown") format = "markdown";
-    else if (a == "--no-fit") fit = false;
-    else if (a == "--format" && i + 1 < argc) format = argv[++i];
-    else if (a.rfind("--format=", 0) == 0) format = a.substr(9);
-    else if (!a.empty() && a[0] != '-' && file.empty()) file = a;
-    else {
-      std::fprintf(stderr, "rayprobe_gbench_table: unexpected argument '%s'\n%s", a.c_str(), usage);
-      return 2;
-    }
-  }
-  if (file.empty()) {
-    std::fprintf(stderr, "rayprobe_gbench_table: no file given\n%s", usage);
-    return 2;
-  }
+  app.add_option("file", file, "the --benchmark_out file (JSON)")->required()->type_name("FILE.json");
+  rayprobe::options::add_format(app, f, "how the table is printed");
+  app.add_flag_callback(
+      "--markdown", [&f] { f = rayprobe::output_format::markdown; }, "the same as --format markdown");
+  app.add_flag_callback(
+      "--no-fit", [&fit] { fit = false; }, "print the table only, without the performance model's fit");
+  rayprobe::options::parse(app, argc, argv);
   try {
-    const rayprobe::output_format f = rayprobe::parse_output_format(format);
     const rayprobe::gbench::conversion c = rayprobe::gbench::read_benchmark_json(file);
     for (const auto& e : c.failed) std::fprintf(stderr, "failed: %s\n", e.c_str());
     if (!c.ignored.empty())

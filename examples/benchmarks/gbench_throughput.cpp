@@ -28,22 +28,6 @@ namespace {
 
 using namespace rayprobe;
 
-const char* program = "rayprobe_gbench_throughput";
-const char* usage =
-    "usage: rayprobe_gbench_throughput [--scenes=LIST] [--rsa=SPEC]... [--threads=LIST] [--runs=N]\n"
-    "                                  [--resolution=N] [Google Benchmark flags]\n"
-    "  --scenes      SPD scenes name[:size], comma-separated (default: the ten at the paper's sizes)\n"
-    "  --rsa         an RSA spec (repeatable; default grid:rule=woo,D=1, kdtree and bvh)\n"
-    "  --threads     worker thread counts of the testing procedure (default 1,2)\n"
-    "  --runs        builds and traces per benchmark (default 3)\n"
-    "  --resolution  pixels across the image (default: the scene's view, 512 for the SPD)\n";
-
-const char* paper_scenes = "balls,gears,jacks,lattice,mount,rings,sombrero,teapot,tetra,tree";
-
-int read_number(const std::string& v, const char* name, int lo, int hi) {
-  return bench::number(v, name, lo, hi, program, usage);
-}
-
 // The scene and the RSA the benchmarks are on: benchmarks run in the order registered (scene by
 // scene, RSA by RSA), so one of each is kept and replaced when the next one is asked for.
 struct workbench {
@@ -52,11 +36,11 @@ struct workbench {
   std::shared_ptr<const scene::prepared_scene> prepared;
   rsa::built_rsa built;
 
-  void use_scene(const bench::scene_spec& spec) {
+  void use_scene(const scene::spd::sized_name& spec) {
     if (scene_key == spec.text()) return;
     built = {};
     rsa_key.clear();
-    s = scene::spd::generate(spec.name, spec.size);
+    s = scene::spd::generate(spec);
     prepared = std::make_shared<const scene::prepared_scene>(s);
     scene_key = spec.text();
   }
@@ -76,7 +60,7 @@ struct workbench {
 workbench bench_state;
 int resolution = 0;
 
-void bm_build(benchmark::State& state, bench::scene_spec spec, std::string rsa) {
+void bm_build(benchmark::State& state, scene::spd::sized_name spec, std::string rsa) {
   try {
     bench_state.use_scene(spec);
     for (auto _ : state) state.SetIterationTime(bench_state.build(rsa));
@@ -91,7 +75,7 @@ void bm_build(benchmark::State& state, bench::scene_spec spec, std::string rsa) 
   state.SetLabel(bench_state.built.name);
 }
 
-void bm_trace(benchmark::State& state, bench::scene_spec spec, std::string rsa, int threads) {
+void bm_trace(benchmark::State& state, scene::spd::sized_name spec, std::string rsa, int threads) {
   std::uint64_t queries = 0;
   try {
     bench_state.use_scene(spec);
@@ -118,43 +102,34 @@ void bm_trace(benchmark::State& state, bench::scene_spec spec, std::string rsa, 
 }  // namespace
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  std::string scenes = paper_scenes, thread_list = "1,2";
-  std::vector<std::string> rsas;
+  CLI::App app(
+      "Build and trace throughput of the reference RSAs on the SPD scenes, as Google Benchmark\n"
+      "benchmarks: build/<rsa>/<scene>, the RSA's build over the prepared scene (TB), objects per\n"
+      "second; trace/<rsa>/<scene>/threads:<T>, the SPD testing procedure (corner rays, depth 5)\n"
+      "with T worker threads over the RSA with its counters compiled out, queries per second.\n"
+      "Times are wall-clock around the build and around the run; each benchmark runs --runs\n"
+      "times. After the run a Markdown table puts the thread counts side by side.\n",
+      "rayprobe_gbench_throughput");
+  std::vector<std::string> scene_specs, rsas;
+  std::vector<int> threads = {1, 2};
   int runs = 3;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&](const char* name, std::string& v) { return bench::option_value(a, name, v); };
-    std::string v;
-    if (a == "--help" || a == "-h") {
-      std::printf("%s", usage);
-      return 0;
-    }
-    if (value("scenes", v)) scenes = v;
-    else if (value("rsa", v)) rsas.push_back(v);
-    else if (value("threads", v)) thread_list = v;
-    else if (value("runs", v)) runs = read_number(v, "runs", 1, 1000);
-    else if (value("resolution", v)) resolution = read_number(v, "resolution", 1, 16384);
-    else {
-      std::fprintf(stderr, "%s: unknown argument '%s'\n%s", program, a.c_str(), usage);
-      return 2;
-    }
-  }
+  options::add_scenes(app, scene_specs,
+                      "SPD scenes name[:size], comma-separated (default: the ten at the paper's sizes)");
+  options::add_rsas(app, rsas, "an RSA spec (repeatable; default grid:rule=woo,D=1, kdtree and bvh)");
+  app.add_option("--threads", threads, "worker thread counts of the testing procedure, comma-separated")
+      ->delimiter(',')
+      ->allow_extra_args(false)
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  app.add_option("--runs", runs, "builds and traces per benchmark")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  options::add_resolution(app, resolution,
+                          "pixels across the image (default: the scene's view, 512 for the SPD)")
+      ->default_str("");
+  bench::parse(app, argc, argv);
   if (rsas.empty()) rsas = {"grid:rule=woo,D=1", "kdtree", "bvh"};
-  std::vector<int> threads;
-  for (const auto& t : bench::split(thread_list)) threads.push_back(read_number(t, "threads", 1, 256));
-  std::vector<bench::scene_spec> specs;
-  try {
-    for (const auto& s : bench::split(scenes)) specs.push_back(bench::parse_scene(s, program));
-    for (const auto& r : rsas) rsa::settings{r};  // a malformed spec fails here, not mid-run
-  } catch (const rayprobe::error& e) {
-    std::fprintf(stderr, "%s\n%s", e.what(), usage);
-    return 2;
-  }
-  if (specs.empty() || threads.empty()) {
-    std::fprintf(stderr, "%s: no scenes or no thread counts\n%s", program, usage);
-    return 2;
-  }
+  const std::vector<scene::spd::sized_name> specs = options::sized_scenes(scene_specs);
 
   for (const auto& spec : specs)
     for (const auto& r : rsas) {

@@ -32,5 +32,5 @@ if(TARGET rayprobe_gbench_throughput)
     FAIL_REGULAR_EXPRESSION "ERROR OCCURRED|error")
   rayprobe_program_test(benchmark/throughput_program_refuses_unknown_scene
     PROGRAM $<TARGET_FILE:rayprobe_gbench_throughput> EXIT 2 ARGS --scenes=nosuch:2
-    STDERR "unknown SPD scene 'nosuch'.*usage: rayprobe_gbench_throughput")
+    STDERR "rayprobe_gbench_throughput: --scenes: .*unknown SPD scene 'nosuch'.*Usage: rayprobe_gbench_throughput")
 endif()
