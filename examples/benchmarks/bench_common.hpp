@@ -27,6 +27,16 @@ inline void print_help() {
 }
 }  // namespace detail
 
+/// Small size factors of the ten SPD scenes (the paper's are 4 4 4 12 6 7 2 12 6 11), so that a
+/// run over all of them takes about a minute: rayprobe_gbench's and rayprobe_gbench_costs'
+/// default scenes.
+inline const std::vector<std::string>& small_scenes() {
+  static const std::vector<std::string> names = {"balls:2",  "gears:2",    "jacks:2", "lattice:4",
+                                                 "mount:4",  "rings:3",    "sombrero:1",
+                                                 "teapot:6", "tetra:4",    "tree:6"};
+  return names;
+}
+
 /// Reads the command line of a Google Benchmark program: benchmark::Initialize takes its own
 /// --benchmark_* flags out of argv (its --help prints `app`'s help and its flags), then `app`
 /// reads the rest (options::parse: a mistake exits 2 naming the option).

@@ -40,16 +40,6 @@ namespace {
 using namespace rayprobe;
 using scene::vec3;
 
-const char* usage =
-    "usage: rayprobe_gbench_costs [--scenes=LIST] [--rsa=SPEC]... [--rays=N] [--bench-threads=N]\n"
-    "                             [Google Benchmark flags]\n"
-    "  --scenes         SPD scenes name:size for C_TS (default: the ten at rayprobe_gbench's sizes)\n"
-    "  --rsa            RSA spec (repeatable; default grid:rule=woo,D=1, kdtree, bvh)\n"
-    "  --rays           random queries per C_TS batch (default 20000)\n"
-    "  --bench-threads  also run every benchmark on N threads (per-thread costs, averaged)\n";
-
-const char* default_scenes = "balls:2,gears:2,jacks:2,lattice:4,mount:4,rings:3,sombrero:1,teapot:6,tetra:4,tree:6";
-
 // SplitMix64 numbers in [0, 1).
 struct rng {
   std::uint64_t s;
@@ -234,29 +224,28 @@ void bm_step(benchmark::State& state, step_case* c) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  std::string scenes = default_scenes;
-  std::vector<std::string> rsas;
-  long rays = 20000, threads = 1;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&](const char* name, std::string& v) { return bench::option_value(a, name, v); };
-    std::string v;
-    char* end = nullptr;
-    if (a == "--help" || a == "-h") {
-      std::printf("%s", usage);
-      return 0;
-    } else if (value("scenes", v)) {
-      scenes = v;
-    } else if (value("rsa", v)) {
-      rsas.push_back(v);
-    } else if (value("rays", v) && (rays = std::strtol(v.c_str(), &end, 10), !*end && rays >= 1 && rays <= 10000000)) {
-    } else if (value("bench-threads", v) && (threads = std::strtol(v.c_str(), &end, 10), !*end && threads >= 1 && threads <= 64)) {
-    } else {
-      std::fprintf(stderr, "rayprobe_gbench_costs: bad argument '%s'\n%s", a.c_str(), usage);
-      return 2;
-    }
-  }
+  CLI::App app(
+      "Micro-benchmarks of the performance model's costs (eq. 1 and 2), measured directly to set\n"
+      "beside the ones fit_costs() estimates from runs: C_succ and C_fail, seconds per successful\n"
+      "/ failed intersection test of each primitive kind; C_TS, per traversal step of each RSA on\n"
+      "each scene (a batch of seeded random closest-hit queries minus its tests costed at the\n"
+      "scene's C_succ and C_fail, divided by the batch's counted steps). Times are this program's\n"
+      "own reads of the thread's CPU clock, per thread (counters averaged over threads).\n",
+      "rayprobe_gbench_costs");
+  std::vector<std::string> scenes, rsas;
+  int rays = 20000, threads = 1;
+  options::add_scenes(app, scenes, "SPD scenes name:size for C_TS, comma-separated")
+      ->default_str(CLI::detail::join(bench::small_scenes()));
+  options::add_rsas(app, rsas, "RSA spec (repeatable; default grid:rule=woo,D=1, kdtree, bvh)");
+  app.add_option("--rays", rays, "random queries per C_TS batch")
+      ->check(CLI::Range(1, 10000000))
+      ->capture_default_str();
+  app.add_option("--bench-threads", threads,
+                 "also run every benchmark on N threads (per-thread costs, averaged)")
+      ->check(CLI::Range(1, 64))
+      ->type_name("N");
+  bench::parse(app, argc, argv);
+  if (scenes.empty()) scenes = bench::small_scenes();
   if (rsas.empty()) rsas = {"grid:rule=woo,D=1", "kdtree", "bvh"};
 
   std::vector<std::unique_ptr<primitive_case>> prims;
@@ -275,9 +264,8 @@ int main(int argc, char** argv) {
         prims.push_back(std::move(c));
       }
     }
-    for (const auto& text : bench::split(scenes)) {
-      const bench::scene_spec spec = bench::parse_scene(text, "rayprobe_gbench_costs");
-      auto s = std::make_shared<const scene::scene>(scene::spd::generate(spec.name, spec.size));
+    for (const scene::spd::sized_name& spec : options::sized_scenes(scenes)) {
+      auto s = std::make_shared<const scene::scene>(scene::spd::generate(spec));
       auto p = std::make_shared<const scene::prepared_scene>(*s);
       for (const auto& r : rsas) {
         auto c = std::make_unique<step_case>();

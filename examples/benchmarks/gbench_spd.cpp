@@ -29,11 +29,6 @@ namespace {
 
 using namespace rayprobe;
 
-// Small size factors of the ten SPD scenes (the paper's are 4 4 4 12 6 7 2 12 6 11).
-const std::vector<std::string> default_scenes = {"balls:2",    "gears:2",  "jacks:2", "lattice:4",
-                                                 "mount:4",    "rings:3",  "sombrero:1",
-                                                 "teapot:6",   "tetra:4",  "tree:6"};
-
 // Accepts what `check` accepts; its message otherwise.
 CLI::Validator checked_by(void (*check)(const std::string&), const char* name) {
   return CLI::Validator(
@@ -88,7 +83,7 @@ int main(int argc, char** argv) {
   st.repeats = 3;
   options::add_scenes(app, scenes,
                       "SPD scenes name:size, comma-separated (default: every scene at a small size)")
-      ->default_str(CLI::detail::join(default_scenes));
+      ->default_str(CLI::detail::join(bench::small_scenes()));
   options::add_rsas(app, rsas,
                     "an RSA spec, e.g. grid:rule=woo,D=1 (repeatable; default grid:rule=woo,D=1,\n"
                     "kdtree and bvh); specs of one RSA are its settings in the matrix");
@@ -104,7 +99,7 @@ int main(int argc, char** argv) {
       ->check(checked_by(&tp::check_t_it_estimator, "E"))
       ->capture_default_str();
   bench::parse(app, argc, argv);
-  if (scenes.empty()) scenes = default_scenes;
+  if (scenes.empty()) scenes = bench::small_scenes();
   if (rsas.empty()) rsas = {"grid:rule=woo,D=1", "kdtree", "bvh"};
 
   gbench::matrix m;
