@@ -22,9 +22,7 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <cstdlib>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -96,36 +94,30 @@ result measure(const RSA& rsa, const std::vector<rsa::captured_query>& qs, int r
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string scenes = "balls:4,gears:4,lattice:12,teapot:12,tetra:6";
+  CLI::App app(
+      "The cost of the probe's run-time switch: the reference kd-tree's and BVH's traversals over\n"
+      "an SPD scene's queries, compiled out (rayprobe::no_counts, what RAYPROBE_ENABLE=0 gives),\n"
+      "switch off (a probe's timed run) and switch on (a counted run, for scale), each over the\n"
+      "queries of one run of the SPD testing procedure, timed in this thread's CPU time. The three\n"
+      "take turns, --rounds times, in rotating order; each figure is the median of its rounds, and\n"
+      "each ratio the median of the rounds' ratios to the compiled-out loop of the same round.\n",
+      "bench_probe_cost");
+  std::vector<std::string> scene_specs = {"balls:4", "gears:4", "lattice:12", "teapot:12", "tetra:6"};
   int rounds = 7, resolution = 0;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (i + 1 >= argc) {
-      std::fprintf(stderr, "bench_probe_cost: %s needs a value\n", a.c_str());
-      return 2;
-    }
-    const std::string v = argv[++i];
-    if (a == "--scenes") scenes = v;
-    else if (a == "--rounds") rounds = std::atoi(v.c_str());
-    else if (a == "--resolution") resolution = std::atoi(v.c_str());
-    else {
-      std::fprintf(stderr, "usage: bench_probe_cost [--scenes LIST] [--rounds N] [--resolution N]\n");
-      return 2;
-    }
-  }
-  if (rounds < 1 || rounds > 1000 || resolution < 0 || resolution > 4096) {
-    std::fprintf(stderr, "bench_probe_cost: --rounds must be in [1, 1000], --resolution in [0, 4096]\n");
-    return 2;
-  }
+  rayprobe::options::add_scenes(app, scene_specs, "SPD scenes name[:size], comma-separated")
+      ->capture_default_str();
+  app.add_option("--rounds", rounds, "turns of the three variants")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  rayprobe::options::add_resolution(
+      app, resolution, "pixels across the image (0: the scene's view, 512 for the SPD)", 0, 4096);
+  rayprobe::options::parse(app, argc, argv);
   try {
     std::printf("| scene | RSA | queries | compiled out [ms] | switch off [ms] | off / out | switch on [ms] | on / out |\n");
     std::printf("|---|---|---:|---:|---:|---:|---:|---:|\n");
-    std::stringstream list(scenes);
-    std::string spec;
     std::vector<double> all_off;
-    while (std::getline(list, spec, ',')) {
-      const bench::scene_spec sc = bench::parse_scene(spec, "bench_probe_cost");  // name[:size], checked
-      const scene::scene s = scene::spd::generate(sc.name, sc.size);
+    for (const scene::spd::sized_name& sc : options::sized_scenes(scene_specs)) {
+      const scene::scene s = scene::spd::generate(sc);
       auto prepared = std::make_shared<const scene::prepared_scene>(s);
       for (const char* rsa_name : {"kdtree", "bvh"}) {
         const rsa::built_rsa built = rsa::build(rsa_name, prepared, &s);

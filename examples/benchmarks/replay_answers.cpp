@@ -12,7 +12,6 @@
 // the paper's sizes.
 
 #include <cstdio>
-#include <cstdlib>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -29,11 +28,6 @@
 #include "bench_common.hpp"
 
 namespace {
-
-int usage(const char* why) {
-  std::fprintf(stderr, "replay_answers: %s\nusage: replay_answers [--rsa SPEC]... [--res N] [--occluder found|nearest] [scene[:size] ...]\n", why);
-  return 2;
-}
 
 // The recorded id of every query, in the order the procedure asked them, and whether it was any-hit.
 struct answers {
@@ -64,30 +58,36 @@ double vertices(const rayprobe::scene::shape& g) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<std::string> specs, names;
+  CLI::App app(
+      "Where the ideal RSA's recordings of several RSAs differ, on SPD scenes under the SPD testing\n"
+      "procedure: closest-hit answers (every correct RSA finds the same closest object, ties at\n"
+      "equal distance aside) and any-hit answers (any occluder is correct, so each RSA records its\n"
+      "own), and what the replayed tests cost in vertices per test (a polygon's test costs with its\n"
+      "vertices; a sphere or cone counts 1). Where the replayed occluders differ in cost, TMIN_RSA\n"
+      "-- and so YAPP -- differs between RSAs although TAPP does not.\n",
+      "replay_answers");
+  std::vector<std::string> specs, scene_specs;
   int res = 256;
   std::string occluder = "found";
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--rsa" && i + 1 < argc) specs.push_back(argv[++i]);
-    else if (a == "--res" && i + 1 < argc) res = std::atoi(argv[++i]);
-    else if (a == "--occluder" && i + 1 < argc) occluder = argv[++i];
-    else if (a == "--help" || a == "-h") return usage("how the ideal RSA's recorded answers differ between RSAs"), 0;
-    else if (!a.empty() && a[0] == '-') return usage(("unknown option " + a).c_str());
-    else names.push_back(a);
-  }
-  if (res < 8 || res > 4096) return usage("--res must be in 8..4096");
-  if (occluder != "found" && occluder != "nearest") return usage("--occluder must be found or nearest");
+  rayprobe::options::add_rsas(app, specs,
+                              "an RSA spec, the first the reference (repeatable, two or more;\n"
+                              "default grid:rule=woo,D=1, kdtree and bvh)");
+  rayprobe::options::add_resolution(app, res, "pixels across the image", 8, 4096, "--res");
+  app.add_option("--occluder", occluder,
+                 "what an occluded query records: the occluder the RSA found, or the nearest\n"
+                 "object on its ray (as the experiments do; then the any-hit answers agree too)")
+      ->check(CLI::IsMember({"found", "nearest"}))
+      ->capture_default_str();
+  rayprobe::options::add_scene_arguments(app, scene_specs,
+                                         "SPD scenes name[:size] (default: the ten at the paper's sizes)");
+  rayprobe::options::parse(app, argc, argv);
   if (specs.empty()) specs = {"grid:rule=woo,D=1", "kdtree", "bvh"};
-  if (specs.size() < 2) return usage("give two or more RSAs");
-  if (names.empty())
-    for (const auto& e : rayprobe::scene::spd::catalogue()) names.push_back(std::string(e.name) + ":" + std::to_string(e.paper_size));
+  if (specs.size() < 2) rayprobe::options::usage_error(app, "--rsa: give two or more RSAs");
   try {
     std::printf("Recorded answers against %s's, SPD procedure at %dx%d, occluder %s; vertices per replayed test (closest / any-hit)\n",
                 specs[0].c_str(), res, res, occluder.c_str());
-    for (const std::string& n : names) {
-      const rayprobe::bench::scene_spec sc = rayprobe::bench::parse_scene(n, "replay_answers");
-      const rayprobe::scene::scene s = rayprobe::scene::spd::generate(sc.name, sc.size);
+    for (const rayprobe::scene::spd::sized_name& n : rayprobe::options::sized_scenes(scene_specs)) {
+      const rayprobe::scene::scene s = rayprobe::scene::spd::generate(n);
       const auto p = std::make_shared<const rayprobe::scene::prepared_scene>(s);
       rayprobe::tp::spd_settings st;
       st.resolution = res;
