@@ -12,7 +12,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -23,15 +22,13 @@
 #include <rayprobe/scene/spd/spd.hpp>
 #include <rayprobe/tp/adversarial.hpp>
 
+#include "common/options.hpp"
+
 #if RAYPROBE_ADVERSARIAL_EMBREE
 #include <rayprobe/embree/embree.hpp>
 #endif
 
 namespace {
-
-const char* usage =
-    "usage: adversarial [--queries N] [--seed S] [--threads T] [--rsa SPEC]... [--by-class]\n"
-    "                   [--examples K] [--format markdown|text|csv] [--quiet] [scene[:size]]...\n";
 
 std::vector<std::string> default_rsas() {
   std::vector<std::string> v = rayprobe::tp::adversarial_reference_specs();
@@ -41,20 +38,21 @@ std::vector<std::string> default_rsas() {
   return v;
 }
 
-std::uint64_t number(const char* s, const char* what) {
-  char* end = nullptr;
-  const unsigned long long v = std::strtoull(s, &end, 10);
-  if (!*s || *end) {
-    std::fprintf(stderr, "adversarial: %s expects a number, got '%s'\n%s", what, s, usage);
-    std::exit(2);
-  }
-  return v;
+// A scene "name[:size]", where a bare name means size 2 (not the paper's size).
+rayprobe::scene::spd::sized_name scene_at_size_2(const std::string& text) {
+  return rayprobe::scene::spd::parse_sized_name(
+      text.find(':') == std::string::npos ? text + ":2" : text, "adversarial");
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   namespace tp = rayprobe::tp;
+  CLI::App app(
+      "Hard queries against every RSA, compared with naive; prints per scene and RSA the queries,\n"
+      "agreements, ties, invalid queries and disagreements. Exit status 1 when any RSA disagrees\n"
+      "with naive.\n",
+      "adversarial");
   tp::adversarial_settings st;
   st.count = 1000000;  // 10^6 per scene
   st.threads = 0;
@@ -63,37 +61,32 @@ int main(int argc, char** argv) {
   std::vector<std::string> specs, scenes;
   bool by_class = false, quiet = false;
   std::string format = "markdown";
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> const char* {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "adversarial: %s needs a value\n%s", a.c_str(), usage);
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "--queries") st.count = number(value(), "--queries");
-    else if (a == "--seed") seed = number(value(), "--seed");
-    else if (a == "--threads") st.threads = static_cast<unsigned>(number(value(), "--threads"));
-    else if (a == "--examples") st.examples = number(value(), "--examples");
-    else if (a == "--rsa") specs.push_back(value());
-    else if (a == "--by-class") by_class = true;
-    else if (a == "--quiet") quiet = true;
-    else if (a == "--format") format = value();
-    else if (a == "--help" || a == "-h") {
-      std::fputs(usage, stdout);
-      return 0;
-    } else if (!a.empty() && a[0] == '-') {
-      std::fprintf(stderr, "adversarial: unknown option %s\n%s", a.c_str(), usage);
-      return 2;
-    } else {
-      scenes.push_back(a);
-    }
-  }
-  if (format != "markdown" && format != "text" && format != "csv") {
-    std::fprintf(stderr, "adversarial: unknown format '%s'\n%s", format.c_str(), usage);
-    return 2;
-  }
+  app.add_option("--queries", st.count, "queries per scene")->capture_default_str();
+  app.add_option("--seed", seed, "the seed of the queries")->capture_default_str();
+  rayprobe::options::add_threads(app, st.threads, "worker threads (default: the hardware's count)");
+  app.add_option("--rsa", specs,
+                 "an RSA spec (repeatable; replaces the default list: the reference RSAs in several\n"
+                 "settings, and the Embree modes when the adapter is built; \"embree...\" specs name\n"
+                 "Embree modes)")
+      ->allow_extra_args(false);
+  app.add_flag("--by-class", by_class, "under each RSA's total, a row per class of hard query");
+  app.add_option("--examples", st.examples, "disagreements and ties shown per RSA")
+      ->capture_default_str();
+  app.add_option("--format", format, "how the table is printed")
+      ->check(CLI::IsMember({"markdown", "text", "csv"}))
+      ->capture_default_str();
+  app.add_flag("--quiet", quiet, "no progress and no examples on standard error");
+  app.add_option("scene", scenes,
+                 "SPD scenes name[:size], a bare name at size 2 (default: the ten SPD scenes at size 2)")
+      ->check([](const std::string& text) -> std::string {
+        try {
+          (void)scene_at_size_2(text);
+          return {};
+        } catch (const rayprobe::error& e) {
+          return e.what();
+        }
+      });
+  rayprobe::options::parse(app, argc, argv);
   if (specs.empty()) specs = default_rsas();
   if (scenes.empty())
     for (const auto& e : rayprobe::scene::spd::catalogue()) scenes.push_back(std::string(e.name) + ":2");
@@ -102,11 +95,7 @@ int main(int argc, char** argv) {
   bool disagreed = false;
   try {
     for (const std::string& sc : scenes) {
-      const std::size_t colon = sc.find(':');
-      const std::string name = sc.substr(0, colon);
-      const int size =
-          colon == std::string::npos ? 2 : static_cast<int>(number(sc.c_str() + colon + 1, "size"));
-      const rayprobe::scene::scene source = rayprobe::scene::spd::generate(name, size);
+      const rayprobe::scene::scene source = rayprobe::scene::spd::generate(scene_at_size_2(sc));
       auto prepared = std::make_shared<const rayprobe::scene::prepared_scene>(source);
       std::vector<tp::adversarial_rsa> rsas;
       std::vector<std::shared_ptr<const void>> keep;  // Embree builds own their devices
