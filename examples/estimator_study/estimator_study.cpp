@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "common/options.hpp"
 #include "workload.hpp"
 
 namespace {
@@ -133,38 +134,22 @@ std::string short_flags(const rayprobe::minimum_test_output& r) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  CLI::App app(
+      "The estimator study: every estimator of TMIN_RSA (per-call, sampled:K, batch, difference)\n"
+      "and the cost model of T_IT, run through the experiment protocol on a workload whose true\n"
+      "costs are known, in regimes chosen to make estimators fail. Per estimator and regime:\n"
+      "overhead (extra time of the estimate's runs over the bare replay), error against the\n"
+      "truth, spread over repeats, and the flags and undefined figures the toolkit gave.\n",
+      "estimator_study");
   int repeats = 7;
   bool quick = false;
   std::string json_path, md_path;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::cerr << "estimator_study: " << a << " needs a value\n";
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "--repeats") {
-      repeats = std::atoi(value().c_str());
-      if (repeats < 2 || repeats > 100) {
-        std::cerr << "estimator_study: --repeats must be in 2..100\n";
-        return 2;
-      }
-    } else if (a == "--quick") {
-      quick = true;
-    } else if (a == "--json") {
-      json_path = value();
-    } else if (a == "--markdown") {
-      md_path = value();
-    } else if (a == "-h" || a == "--help") {
-      std::cout << "usage: estimator_study [--repeats R] [--quick] [--json FILE] [--markdown FILE]\n";
-      return 0;
-    } else {
-      std::cerr << "estimator_study: unknown option '" << a << "' (see --help)\n";
-      return 2;
-    }
-  }
+  rayprobe::options::add_repeats(app, repeats, "repeats of each estimate", 2, 100);
+  app.add_flag("--quick", quick, "the regimes with a tenth of the queries");
+  app.add_option("--json", json_path, "also write the results as JSON (for scripts/charts.py --study)")
+      ->type_name("FILE");
+  app.add_option("--markdown", md_path, "also write the table as Markdown")->type_name("FILE");
+  rayprobe::options::parse(app, argc, argv);
 
   const std::vector<std::string> estimators{"per-call", "sampled:4", "sampled:16", "sampled:64", "batch",
                                             "difference", "per-call:fenced", "batch:cpu", "difference:cpu"};
