@@ -8,13 +8,14 @@
 
 #include "tracer.hpp"
 
+#include <CLI/CLI.hpp>
+
 #ifndef PATH_TRACER_PLAIN
 #include <rayprobe/method/measure.hpp>
 #endif
 
 #include <cstdint>
 #include <cstdio>
-#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <string>
@@ -28,48 +29,28 @@ struct options {
   bool hash = false;
 };
 
-const char* usage =
-    "usage: path_tracer [--width W] [--height H] [--spp S] [--depth D] [--grid N] [--repeats K]\n"
-    "                   [--format text|markdown|csv|json|latex] [--image out.ppm] [--hash]\n";
-
-bool parse(int argc, char** argv, options& o) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--hash") {
-      o.hash = true;
-      continue;
-    }
-    if (i + 1 >= argc) {
-      std::fprintf(stderr, "path_tracer: %s needs a value\n%s", a.c_str(), usage);
-      return false;
-    }
-    const std::string v = argv[++i];
-    auto number = [&](int& out, int lo, int hi) {
-      char* end = nullptr;
-      const long x = std::strtol(v.c_str(), &end, 10);
-      if (v.empty() || *end || x < lo || x > hi) {
-        std::fprintf(stderr, "path_tracer: %s must be an integer in [%d, %d], got '%s'\n", a.c_str(), lo, hi, v.c_str());
-        return false;
-      }
-      out = static_cast<int>(x);
-      return true;
-    };
-    bool ok = true;
-    if (a == "--width") ok = number(o.width, 1, 8192);
-    else if (a == "--height") ok = number(o.height, 1, 8192);
-    else if (a == "--spp") ok = number(o.spp, 1, 100000);
-    else if (a == "--depth") ok = number(o.depth, 1, 1000);
-    else if (a == "--grid") ok = number(o.grid, 0, 1000);
-    else if (a == "--repeats") ok = number(o.repeats, 1, 1000);
-    else if (a == "--format") o.format = v;
-    else if (a == "--image") o.image = v;
-    else {
-      std::fprintf(stderr, "path_tracer: unknown option %s\n%s", a.c_str(), usage);
-      return false;
-    }
-    if (!ok) return false;
+// Reads the command line into `o`: the exit status for --help (0) or a mistake (2), or -1 to go on.
+int parse(int argc, char** argv, options& o) {
+  CLI::App app("The hobby path tracer, measured by rayprobe (built without the instrumentation it\n"
+               "only renders).\n",
+               "path_tracer");
+  app.add_option("--width", o.width, "image width in pixels")->check(CLI::Range(1, 8192))->capture_default_str();
+  app.add_option("--height", o.height, "image height in pixels")->check(CLI::Range(1, 8192))->capture_default_str();
+  app.add_option("--spp", o.spp, "random samples per pixel")->check(CLI::Range(1, 100000))->capture_default_str();
+  app.add_option("--depth", o.depth, "bounces per path, at most")->check(CLI::Range(1, 1000))->capture_default_str();
+  app.add_option("--grid", o.grid, "the scene's grid of random spheres, N x N")->check(CLI::Range(0, 1000))->capture_default_str();
+  app.add_option("--repeats", o.repeats, "timed runs of the measurement")->check(CLI::Range(1, 1000))->capture_default_str();
+  app.add_option("--format", o.format, "how the minimum test output is printed")
+      ->check(CLI::IsMember({"text", "markdown", "csv", "json", "latex", "txt", "md", "tex"}))
+      ->capture_default_str();
+  app.add_option("--image", o.image, "also write the image as a PPM file")->type_name("out.ppm");
+  app.add_flag("--hash", o.hash, "only render (the probe off) and print the image's hash");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;  // the help, or the mistake naming its option
   }
-  return true;
+  return -1;
 }
 
 std::uint64_t fnv1a(const std::vector<unsigned char>& b) {
@@ -105,7 +86,7 @@ void walk(const pt::hittable& h, rayprobe::census& c) {
 
 int main(int argc, char** argv) {
   options o;
-  if (!parse(argc, argv, o)) return 2;
+  if (const int status = parse(argc, argv, o); status >= 0) return status;
   pt::rng().seed(42);
   const std::vector<std::shared_ptr<pt::hittable>> objects = pt::random_scene(o.grid);
   std::shared_ptr<pt::bvh_node> world;
