@@ -5,9 +5,8 @@
 //
 // Run alone, it makes a counted run of its own and prints its S and D figures (the counts).
 //
-//   rayprobe_povray_style --scene NAME:SIZE [--res N] [--bm 0|1] [--light-shift D] [--image out.ppm]
+//   rayprobe_povray_style --scene NAME[:SIZE] [--res N] [--bm 0|1] [--light-shift D] [--image out.ppm]
 //                         [--format text|markdown|csv|json|latex]
-#include <cstdlib>
 #include <iostream>
 #include <string>
 
@@ -16,15 +15,9 @@
 #include "rayprobe/povray/povray.hpp"
 #include "rayprobe/method/report.hpp"
 #include "rayprobe/scene/spd/spd.hpp"
+#include "common/spd_options.hpp"
 
 namespace {
-
-int usage(const std::string& why) {
-  std::cerr << "rayprobe_povray_style: " << why << "\n"
-            << "usage: rayprobe_povray_style --scene NAME:SIZE [--res N] [--bm 0|1] [--light-shift D]\n"
-               "         [--image FILE.ppm] [--format text|markdown|csv|json|latex]\n";
-  return 2;
-}
 
 std::uint64_t image_hash(const rayprobe::tp::image& img) {
   return rayprobe::hash::fnv1a64(img.rgb.data(), img.rgb.size() * sizeof(img.rgb[0]));
@@ -33,31 +26,36 @@ std::uint64_t image_hash(const rayprobe::tp::image& img) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string scene_arg, image, format = "text";
+  CLI::App app(
+      "The POV-Ray-style tracer on an SPD scene, instrumented with the POV-Ray adapter. Measured\n"
+      "by `rayprobe measure`, one process per run:\n"
+      "  rayprobe measure --estimator per-call -- rayprobe_povray_style --scene balls:2 --res 128\n"
+      "Run alone, it makes a counted run of its own and prints its S and D figures (the counts).\n",
+      "rayprobe_povray_style");
+  std::string scene_arg, image;
+  rayprobe::output_format fmt = rayprobe::output_format::text;
   double light_shift = 0;
+  int bounding = static_cast<int>(povray_style::Options{}.method);
   povray_style::Options opt;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) return {};
-      return argv[++i];
-    };
-    if (a == "--scene") scene_arg = value();
-    else if (a == "--res") opt.width = opt.height = std::atoi(value().c_str());
-    else if (a == "--bm") opt.method = static_cast<povray_style::Bounding>(std::atoi(value().c_str()));
-    else if (a == "--light-shift") light_shift = std::atof(value().c_str());
-    else if (a == "--image") image = value();
-    else if (a == "--format") format = value();
-    else return usage("unknown argument '" + a + "'");
-  }
-  const auto colon = scene_arg.find(':');
-  if (colon == std::string::npos) return usage("--scene NAME:SIZE is required");
-  if (opt.width < 1 || opt.width > 8192) return usage("--res must be in [1, 8192]");
-  if (opt.method != povray_style::Bounding::none && opt.method != povray_style::Bounding::bbox)
-    return usage("--bm must be 0 or 1");
+  app.add_option("--scene", scene_arg, "the SPD scene, name[:size]")
+      ->required()
+      ->check(rayprobe::options::sized_scene_name());
+  rayprobe::options::add_resolution(app, opt.width, "pixels across and down the image", 1, 8192, "--res");
+  app.add_option("--bm", bounding, "POV-Ray's bounding method: 0 none, 1 bounding boxes")
+      ->check(CLI::IsMember({0, 1}))
+      ->capture_default_str();
+  app.add_option("--light-shift", light_shift,
+                 "move the first light by (D, D/2, 0): other shadow rays, the same objects")
+      ->type_name("D");
+  app.add_option("--image", image, "also write the image as a PPM file")->type_name("FILE.ppm");
+  rayprobe::options::add_format(app, fmt, "how the counted run's row is printed");
+  rayprobe::options::parse(app, argc, argv);
+  opt.height = opt.width;
+  opt.method = static_cast<povray_style::Bounding>(bounding);
   try {
-    const rayprobe::output_format fmt = rayprobe::parse_output_format(format);
-    auto sc = rayprobe::scene::spd::generate(scene_arg.substr(0, colon), std::atoi(scene_arg.substr(colon + 1).c_str()));
+    const rayprobe::scene::spd::sized_name named = rayprobe::scene::spd::parse_sized_name(scene_arg);
+    scene_arg = named.text();  // "name:size", the size given or the paper's
+    auto sc = rayprobe::scene::spd::generate(named);
     // A scene option: the first light moved by (D, D/2, 0) (other shadow rays, the same objects).
     if (light_shift != 0 && !sc.lights.empty())
       sc.lights[0].position += rayprobe::scene::vec3(light_shift, light_shift / 2, 0.0);
