@@ -21,7 +21,10 @@ if(embree_FOUND AND TARGET rayprobe_scene)
   # The side-by-side throughput of the three modes and the reference BVH (bench.cpp).
   option(RAYPROBE_EMBREE_BENCH "Build the Embree adapter's benchmark" ${RAYPROBE_BUILD_BENCHMARKS})
   if(RAYPROBE_EMBREE_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench.cpp)
+    # Its command line through CLI11 and the examples' shared options (examples/common).
+    find_package(CLI11 2 REQUIRED)
     add_executable(rayprobe_embree_bench bench.cpp)
-    target_link_libraries(rayprobe_embree_bench PRIVATE rayprobe_embree rayprobe_testbed)
+    target_link_libraries(rayprobe_embree_bench PRIVATE rayprobe_embree rayprobe_testbed CLI11::CLI11)
+    target_include_directories(rayprobe_embree_bench PRIVATE ${PROJECT_SOURCE_DIR}/examples)
   endif()
 endif()

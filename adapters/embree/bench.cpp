@@ -14,7 +14,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <memory>
 #include <optional>
 #include <string>
@@ -25,6 +24,8 @@
 #include <rayprobe/rsa/registry.hpp>
 #include <rayprobe/scene/spd/spd.hpp>
 #include <rayprobe/tp/spd_tracer.hpp>
+
+#include "common/spd_options.hpp"
 
 namespace {
 
@@ -52,37 +53,38 @@ double pass(const shooter& s, const std::vector<query>& qs, std::uint64_t& sink)
 }  // namespace
 
 int main(int argc, char** argv) {
+  CLI::App app(
+      "Throughput of the Embree adapter's three modes (the builder also at quality medium, without\n"
+      "spatial splits) beside the reference BVH on SPD scenes: the queries of one SPD\n"
+      "testing-procedure run (captured once, through the BVH) are replayed in a tight loop through\n"
+      "each RSA's uncounted shooter on one thread; best of --repeat runs. Also prints each RSA's\n"
+      "build time, the TP's wall time TR with it, whether the TP's invariants (queries and hits by\n"
+      "kind) agree with the BVH's (else the difference in all queries and in all hits, e.g.\n"
+      "\"+3q-1h\"), and how many answers to the captured queries differ from the BVH's (closest:\n"
+      "the object id; shadow: occluded or not).\n",
+      "rayprobe_embree_bench");
   int res = 128, repeat = 3;
   std::string device = "threads=1";
-  std::vector<std::pair<std::string, int>> scenes;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--res" && i + 1 < argc) res = std::atoi(argv[++i]);
-    else if (a == "--repeat" && i + 1 < argc) repeat = std::max(1, std::atoi(argv[++i]));
-    else if (a == "--device" && i + 1 < argc) device = argv[++i];
-    else if (a.rfind("--", 0) == 0) {
-      std::fprintf(stderr, "usage: %s [--res N] [--repeat K] [--device CONFIG] [scene[:size] ...]\n", argv[0]);
-      return 2;
-    } else {
-      const auto c = a.find(':');
-      const std::string name = a.substr(0, c);
-      int size = 0;
-      for (const auto& e : rayprobe::scene::spd::catalogue())
-        if (name == e.name) size = e.paper_size;
-      if (c != std::string::npos) size = std::atoi(a.c_str() + c + 1);
-      scenes.emplace_back(name, size);
-    }
-  }
-  if (scenes.empty())
-    for (const auto& e : rayprobe::scene::spd::catalogue()) scenes.emplace_back(e.name, e.paper_size);
+  std::vector<std::string> scene_specs;
+  rayprobe::options::add_resolution(app, res, "pixels across the image", 1, 16384, "--res");
+  rayprobe::options::add_repeats(app, repeat, "passes over the captured queries (the best is kept)", 1,
+                                 1000, "--repeat");
+  app.add_option("--device", device, "the Embree device's configuration")
+      ->type_name("CONFIG")
+      ->capture_default_str();
+  rayprobe::options::add_scene_arguments(app, scene_specs,
+                                         "SPD scenes name[:size] (default: the ten at the paper's sizes)");
+  rayprobe::options::parse(app, argc, argv);
+  const std::vector<rayprobe::scene::spd::sized_name> scenes =
+      rayprobe::options::sized_scenes(scene_specs);
 
   try {
     std::printf("SPD TP at %dx%d, one thread; Embree device \"%s\"; best of %d passes over the captured queries\n",
                 res, res, device.c_str(), repeat);
     std::printf("%-12s %6s %8s  %-42s %8s %9s %8s %14s %7s\n", "scene", "N", "queries", "rsa", "TB[s]",
                 "Mq/s", "TR[s]", "invariants", "differ");
-    for (const auto& [name, size] : scenes) {
-      const auto s = rayprobe::scene::spd::generate(name, size);
+    for (const rayprobe::scene::spd::sized_name& named : scenes) {
+      const auto s = rayprobe::scene::spd::generate(named);
       auto p = std::make_shared<const rayprobe::scene::prepared_scene>(s);
       rayprobe::tp::spd_settings st;
       st.resolution = res;
@@ -135,7 +137,7 @@ int main(int argc, char** argv) {
         std::snprintf(inv, sizeof inv, "%+lldq%+lldh", total(tp.counts.issued) - total(ref.counts.issued),
                       total(tp.counts.hits) - total(ref.counts.hits));
         std::printf("%-12s %6zu %8zu  %-42s %8.4f %9.3f %8.3f %14s %7zu%s\n",
-                    (name + ":" + std::to_string(size)).c_str(), p->size(), qs.size(), r.name.c_str(), r.tb,
+                    named.text().c_str(), p->size(), qs.size(), r.name.c_str(), r.tb,
                     double(qs.size()) / best * 1e-6, tp.seconds, same ? "same" : inv, differ,
                     sink == 42 ? " " : "");
       }
