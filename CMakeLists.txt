@@ -102,15 +102,19 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/adapters/povray/CMakeLists.txt)
   add_subdirectory(adapters/povray)
 endif()
 
-# ---- benchmark: core + Google Benchmark -------------------------------------------------------
+# ---- benchmark: core + Google Benchmark + nlohmann_json (reads --benchmark_out files) ----------
 find_package(benchmark QUIET)
 rayprobe_require(benchmark_FOUND "Google Benchmark" libbenchmark-dev
   "the benchmark layer, its programs and tests")
-if(benchmark_FOUND)
+find_package(nlohmann_json 3 QUIET)
+rayprobe_require(nlohmann_json_FOUND nlohmann_json nlohmann-json3-dev
+  "the benchmark layer, its programs and tests")
+if(benchmark_FOUND AND nlohmann_json_FOUND)
   add_library(rayprobe_benchmark INTERFACE)
   add_library(rayprobe::benchmark ALIAS rayprobe_benchmark)
   set_target_properties(rayprobe_benchmark PROPERTIES EXPORT_NAME benchmark)
-  target_link_libraries(rayprobe_benchmark INTERFACE rayprobe_core benchmark::benchmark)
+  target_link_libraries(rayprobe_benchmark INTERFACE rayprobe_core benchmark::benchmark
+    nlohmann_json::nlohmann_json)
   list(APPEND RAYPROBE_EXPORTED rayprobe_benchmark)
 endif()
 

@@ -1,18 +1,13 @@
 # Tests of rayprobe/benchmark/benchmark.hpp: matrix registration (one benchmark per cell, counters equal to
 # the row's), the converter of Google Benchmark's JSON (round trip, repetitions, malformed input).
-# nlohmann/json reads the committed JSON independently of the converter's own reader.
+# The committed JSON is also read with nlohmann/json directly (the benchmark layer's reader, not
+# through the converter).
 
 if(TARGET rayprobe_benchmark AND TARGET rayprobe_testbed)
-  find_package(nlohmann_json 3 QUIET)
-  rayprobe_require(nlohmann_json_FOUND nlohmann_json nlohmann-json3-dev
-    "the converter tests' independent reading of the committed JSON")
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
   add_executable(benchmark_tests ${sources})
   target_link_libraries(benchmark_tests PRIVATE rayprobe_catch_main rayprobe::benchmark rayprobe::testbed)
-  if(nlohmann_json_FOUND)
-    target_link_libraries(benchmark_tests PRIVATE nlohmann_json::nlohmann_json)
-    target_compile_definitions(benchmark_tests PRIVATE RAYPROBE_HAVE_NLOHMANN_JSON=1)
-  endif()
+  target_compile_definitions(benchmark_tests PRIVATE RAYPROBE_HAVE_NLOHMANN_JSON=1)
   target_compile_definitions(benchmark_tests PRIVATE
     RAYPROBE_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data"
     RAYPROBE_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/out")

@@ -177,18 +177,28 @@ TEST_CASE("the committed rayprobe_gbench JSON converts to the figures its counte
 }
 
 TEST_CASE("malformed benchmark JSON gives a clear error with the place") {
-  CHECK(error_of("{\"benchmarks\": [") == "[rayprobe.benchmark] x.json:1:17: expected a value, found the end of the input");
+  // Malformed JSON: the file, the line and column of the byte the reader stopped at, nlohmann's reason.
+  CHECK(error_of("{\"benchmarks\": [") ==
+        "[rayprobe.benchmark] x.json:1:17: malformed JSON: syntax error while parsing value - unexpected end of input; "
+        "expected '[', '{', or a literal");
   CHECK(error_of("{\n  \"benchmarks\": [1 2]\n}") ==
-        "[rayprobe.benchmark] x.json:2:20: expected ',' or ']' in an array, found '2'");
+        "[rayprobe.benchmark] x.json:2:20: malformed JSON: syntax error while parsing array - unexpected number "
+        "literal; expected ']'");
   CHECK(error_of("[1]").find("expected a Google Benchmark JSON object, found an array") != std::string::npos);
   CHECK(error_of("{\"context\": {}}").find("expected a member \"benchmarks\"") != std::string::npos);
   CHECK(error_of("{\"benchmarks\": {}}").find("\"benchmarks\" must be an array, found an object") != std::string::npos);
   CHECK(error_of("{\"benchmarks\": [{\"name\": \"other\", \"real_time\": 1}]}").find("no benchmark of a rayprobe matrix") !=
         std::string::npos);
-  CHECK(error_of("{\"benchmarks\": [] } x").find("expected the end of the document") != std::string::npos);
-  CHECK(error_of("{\"a\": \"\\q\"}").find("unknown escape '\\q'") != std::string::npos);
-  CHECK(error_of("{\"a\": 01}").find("must not start with 0 followed by digits") != std::string::npos);
-  CHECK(error_of(std::string(500, '[')).find("nesting deeper than 200 levels") != std::string::npos);
+  CHECK(error_of("{\"benchmarks\": [3]}") ==
+        "[rayprobe.benchmark] x.json: benchmarks[0]: a benchmark must be an object, found a number");
+  CHECK(error_of("{\"benchmarks\": [] } x").find("x.json:1:21: malformed JSON: ") != std::string::npos);
+  CHECK(error_of("{\"benchmarks\": [] } x").find("expected end of input") != std::string::npos);
+  CHECK(error_of("{\"a\": \"\\q\"}").find("x.json:1:9: malformed JSON: ") != std::string::npos);
+  CHECK(error_of("{\"a\": \"\\q\"}").find("forbidden character after backslash") != std::string::npos);
+  CHECK(error_of("{\"a\": 01}").find("x.json:1:8: malformed JSON: ") != std::string::npos);
+  CHECK(error_of(std::string(500, '[')) == "[rayprobe.benchmark] x.json:1:201: arrays and objects nesting deeper than 200 levels");
+  // A place after Google Benchmark's non-finite words is a place in the file as written.
+  CHECK(error_of("[NaN, -Infinity, 1 2]").find("x.json:1:20: malformed JSON: ") != std::string::npos);
 
   // A matrix benchmark whose counters do not hold its figures.
   gbench::registration reg;
@@ -212,24 +222,31 @@ TEST_CASE("malformed benchmark JSON gives a clear error with the place") {
   CHECK(error_of(edit("rsa bvh", "rsa bvh%zz")).find("bad '%' escape") != std::string::npos);
   CHECK(error_of(edit("tests=9000", "tests=9x")).find("expected a count after 'tests='") != std::string::npos);
   const std::string located = error_of(edit("\"NTS\":", "\"NTSx\":"));
-  CHECK(located.rfind("[rayprobe.benchmark] x.json:", 0) == 0);  // the benchmark object's line and column
+  CHECK(located.rfind("[rayprobe.benchmark] x.json: benchmark 'bad_test/", 0) == 0);  // the file and the benchmark
 
   CHECK_THROWS_AS(gbench::read_benchmark_json(std::string(RAYPROBE_TEST_OUT) + "/no-such-file.json"), io_error);
 }
 
-TEST_CASE("the JSON reader reads strings, escapes and Google Benchmark's non-finite tokens") {
-  const auto v = detail::parse_json(R"({"s": "a\"b\\c\u00e9\ud83d\ude00\n", "n": [NaN, -Infinity, 1.5e3, -0, true, null]})",
-                                    "", "rayprobe.test");
-  REQUIRE(v.is(detail::json_value::kind::object));
-  CHECK(v.find("s")->string == "a\"b\\c\xc3\xa9\xf0\x9f\x98\x80\n");
-  const auto& n = v.find("n")->items;
-  REQUIRE(n.size() == 6);
-  CHECK(std::isnan(n[0].number));
-  CHECK(n[1].number == -std::numeric_limits<double>::infinity());
-  CHECK(n[2].number == 1500);
-  CHECK(n[4].boolean);
-  CHECK(n[5].is(detail::json_value::kind::null));
-  CHECK(v.find("missing") == nullptr);
+TEST_CASE("the JSON reader reads strings, escapes and Google Benchmark's non-finite words as null") {
+  const auto v = detail::parse_json(
+      R"({"s": "a\"b\\c\u00e9\ud83d\ude00\n NaN", "n": [NaN, -Infinity, 1.5e3, -0, true, null, Infinity, -NaN]})", "",
+      "rayprobe.test");
+  REQUIRE(v.is_object());
+  CHECK(v.at("s") == "a\"b\\c\xc3\xa9\xf0\x9f\x98\x80\n NaN");  // a word inside a string stays
+  const auto& n = v.at("n");
+  REQUIRE(n.size() == 8);
+  CHECK(n[0].is_null());
+  CHECK(n[1].is_null());
+  CHECK(n[2].get<double>() == 1500);
+  CHECK(n[4].get<bool>());
+  CHECK(n[5].is_null());
+  CHECK(n[6].is_null());
+  CHECK(n[7].is_null());
+  CHECK(detail::member_of(v, "missing") == nullptr);
+  CHECK(detail::member_of(v, "s") != nullptr);
+  // Members keep the file's order (the converted table lists the context's settings so).
+  const auto o = detail::parse_json(R"({"z": 1, "a": 2})", "", "rayprobe.test");
+  CHECK(o.begin().key() == "z");
 }
 
 TEST_CASE("a failed cell is listed with its message, and the other cells still convert") {

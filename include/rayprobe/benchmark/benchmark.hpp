@@ -263,7 +263,8 @@ struct conversion {
 namespace detail {
 
 using rayprobe::detail::describe;
-using rayprobe::detail::json_value;
+using rayprobe::detail::member_of;
+using json = nlohmann::ordered_json;
 using rayprobe::detail::label_items;
 using rayprobe::detail::label_magic;
 using rayprobe::detail::label_unescape;
@@ -274,38 +275,38 @@ class json_converter {
  public:
   json_converter(std::string file) : file_(std::move(file)) {}
 
-  [[noreturn]] void fail(const json_value& at, const std::string& what) const {
-    RAYPROBE_THROW(parse_error("rayprobe.benchmark", what, location{file_, at.line, at.column, 0, false}));
+  [[noreturn]] void fail(const std::string& what) const {
+    RAYPROBE_THROW(parse_error("rayprobe.benchmark", what, location{file_, 0, 0, 0, false}));
   }
-  const json_value& member(const json_value& obj, std::string_view key, json_value::kind k,
-                           const std::string& where) const {
-    const json_value* v = obj.find(key);
-    if (!v) fail(obj, where + ": expected a member \"" + std::string(key) + "\"");
-    if (!v->is(k))
-      fail(*v, where + ": \"" + std::string(key) + "\" must be " + describe(k) + ", found " + describe(v->type));
+  const json& member(const json& obj, std::string_view key, json::value_t k,
+                     const std::string& where) const {
+    const json* v = member_of(obj, key);
+    if (!v) fail(where + ": expected a member \"" + std::string(key) + "\"");
+    if (v->type() != k)
+      fail(where + ": \"" + std::string(key) + "\" must be " + describe(json(k)) + ", found " + describe(*v));
     return *v;
   }
+  static const std::string& text_of(const json& v) { return v.get_ref<const std::string&>(); }
 
-  static std::string context_text(const json_value& v) {
-    switch (v.type) {
-      case json_value::kind::string: return v.string;
-      case json_value::kind::number: return number::shortest(v.number);
-      case json_value::kind::boolean: return v.boolean ? "true" : "false";
-      case json_value::kind::array: {
-        std::string s;
-        for (const auto& i : v.items)
-          if (i.is(json_value::kind::number) || i.is(json_value::kind::string))
-            s += (s.empty() ? "" : " ") + context_text(i);
-        return s;
-      }
-      default: return {};
+  static std::string context_text(const json& v) {
+    if (v.is_string()) return text_of(v);
+    if (v.is_number()) return number::shortest(v.get<double>());
+    if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
+    if (v.is_array()) {
+      std::string s;
+      for (const json& i : v)
+        if (i.is_number() || i.is_string()) s += (s.empty() ? "" : " ") + context_text(i);
+      return s;
     }
+    return {};
   }
 
-  void settings(const json_value& ctx, result_table& t) const {
-    const json_value* cpus = ctx.find("num_cpus");
-    const json_value* mhz = ctx.find("mhz_per_cpu");
-    for (const auto& [k, v] : ctx.members) {
+  void settings(const json& ctx, result_table& t) const {
+    const json* cpus = member_of(ctx, "num_cpus");
+    const json* mhz = member_of(ctx, "mhz_per_cpu");
+    for (const auto& m : ctx.items()) {
+      const std::string& k = m.key();
+      const json& v = m.value();
       if (k == "num_cpus" || k == "mhz_per_cpu" || k == "caches") continue;
       std::string key = k;
       std::string text = context_text(v);
@@ -314,19 +315,19 @@ class json_converter {
       else if (k == "load_avg") key = "load average";
       else if (k == "cpu_scaling_enabled") {
         key = "CPU frequency scaling";
-        text = v.is(json_value::kind::boolean) && v.boolean ? "enabled (times are noisy)" : "disabled";
+        text = v.is_boolean() && v.get<bool>() ? "enabled (times are noisy)" : "disabled";
       }
       if (!text.empty()) t.settings.emplace_back(key, text);
     }
-    if (cpus && cpus->is(json_value::kind::number)) {
-      std::string s = number::shortest(cpus->number) + " CPUs";
-      if (mhz && mhz->is(json_value::kind::number)) s += " at " + number::shortest(mhz->number) + " MHz";
+    if (cpus && cpus->is_number()) {
+      std::string s = number::shortest(cpus->get<double>()) + " CPUs";
+      if (mhz && mhz->is_number()) s += " at " + number::shortest(mhz->get<double>()) + " MHz";
       t.settings.emplace_back("CPUs (Google Benchmark)", s);
     }
   }
 
   /// The row of one matrix benchmark.
-  minimum_test_output row(const json_value& b, const std::string& bname, const std::string& lab,
+  minimum_test_output row(const json& b, const std::string& bname, const std::string& lab,
                           std::string& spec) const {
     const std::string where = "benchmark '" + bname + "'";
     minimum_test_output r;
@@ -340,7 +341,7 @@ class json_converter {
     for (const column& c : columns()) keys.insert(c.key);
     auto key_of = [&](std::string_view word, const std::string& item) {
       const std::string k(word);
-      if (!keys.count(k)) fail(b, where + ": label item '" + item + "' names no figure (expected one of N, NG, ... TAPP)");
+      if (!keys.count(k)) fail(where + ": label item '" + item + "' names no figure (expected one of N, NG, ... TAPP)");
       return k;
     };
     const auto items = label_items(lab);
@@ -351,7 +352,7 @@ class json_converter {
       split_word(items[i], tag, rest);
       std::string un;
       auto unescape = [&](std::string_view s) {
-        if (!label_unescape(s, un)) fail(b, where + ": bad '%' escape in label item '" + item + "'");
+        if (!label_unescape(s, un)) fail(where + ": bad '%' escape in label item '" + item + "'");
         return un;
       };
       if (tag == "scene") {
@@ -379,9 +380,9 @@ class json_converter {
           split_word(text, num, text);
           const auto res = std::from_chars(num.data(), num.data() + num.size(), v[k]);
           if (num.empty() || res.ec != std::errc() || res.ptr != num.data() + num.size())
-            fail(b, where + ": label item '" + item + "': expected min, max, cv and repeats");
+            fail(where + ": label item '" + item + "': expected min, max, cv and repeats");
         }
-        if (!text.empty()) fail(b, where + ": label item '" + item + "': expected min, max, cv and repeats");
+        if (!text.empty()) fail(where + ": label item '" + item + "': expected min, max, cv and repeats");
         e.sp = spread{v[0], v[1], v[2], static_cast<int>(v[3])};
         e.has_spread = true;
       } else if (tag == "counts") {
@@ -398,11 +399,11 @@ class json_converter {
               std::uint64_t n = 0;
               const auto res = std::from_chars(kv.data() + eq + 1, kv.data() + kv.size(), n);
               if (res.ec != std::errc() || res.ptr != kv.data() + kv.size())
-                fail(b, where + ": label counts: expected a count after '" + std::string(kv.substr(0, eq + 1)) + "'");
+                fail(where + ": label counts: expected a count after '" + std::string(kv.substr(0, eq + 1)) + "'");
               c[static_cast<counter>(k)] = n;
               known = true;
             }
-          if (!known) fail(b, where + ": label counts: '" + std::string(kv) + "' is not counter=count");
+          if (!known) fail(where + ": label counts: '" + std::string(kv) + "' is not counter=count");
         }
         r.invariants = c;
       } else if (tag == "event") {
@@ -410,20 +411,20 @@ class json_converter {
         std::uint64_t n = 0;
         const auto res = std::from_chars(text.data(), text.data() + text.size(), n);
         if (text.empty() || res.ec != std::errc() || res.ptr != text.data() + text.size())
-          fail(b, where + ": label item '" + item + "': expected a name and a count");
+          fail(where + ": label item '" + item + "': expected a name and a count");
         r.events[unescape(word)] = n;
       } else if (tag == "note") {
         r.notes.push_back(unescape(rest));
       } else {
-        fail(b, where + ": unknown label item '" + item + "'");
+        fail(where + ": unknown label item '" + item + "'");
       }
     }
-    if (!have_scene || !have_rsa) fail(b, where + ": the label names no scene or no RSA");
+    if (!have_scene || !have_rsa) fail(where + ": the label names no scene or no RSA");
     for (const column& c : columns()) {
       figure& f = r.*(c.member);
       const auto it = x.find(c.key);
       const extra e = it == x.end() ? extra{} : it->second;
-      const json_value* v = b.find(c.key);
+      const json* v = member_of(b, c.key);
       if (e.has_undef) {
         f = figure::undefined(e.undef);
       } else if (e.has_no) {
@@ -431,11 +432,11 @@ class json_converter {
       } else if (!v && c.extra) {
         f = figure::undefined("not in the file");
       } else if (!v) {
-        fail(b, where + ": figure " + std::string(c.key) + " has neither a counter nor a reason in the label");
-      } else if (!v->is(json_value::kind::number) || !std::isfinite(v->number)) {
-        fail(*v, where + ": counter " + std::string(c.key) + " must be a finite number");
+        fail(where + ": figure " + std::string(c.key) + " has neither a counter nor a reason in the label");
+      } else if (!v->is_number() || !std::isfinite(v->get<double>())) {
+        fail(where + ": counter " + std::string(c.key) + " must be a finite number");
       } else {
-        f = figure::of(v->number);
+        f = figure::of(v->get<double>());
         if (!e.est.empty()) f.with_estimator(e.est);
         if (e.has_spread) f.with_spread(e.sp);
       }
@@ -446,7 +447,7 @@ class json_converter {
 
   /// Merges rows of the repetitions of one benchmark: counts must agree; time figures become the
   /// median of the repetitions, with their spread.
-  minimum_test_output merge(const std::vector<minimum_test_output>& reps, const json_value& at,
+  minimum_test_output merge(const std::vector<minimum_test_output>& reps,
                             const std::string& bname) const {
     minimum_test_output r = reps.front();
     for (const column& c : columns()) {
@@ -455,7 +456,7 @@ class json_converter {
         for (const auto& o : reps) {
           const figure& g = o.*(c.member);
           if (g.state() != f.state() || (f.has_value() && g.value() != f.value()))
-            fail(at, "benchmark '" + bname + "': " + c.key + " differs between repetitions (" +
+            fail("benchmark '" + bname + "': " + c.key + " differs between repetitions (" +
                          report_cell(f) + " and " + report_cell(g) + "): the runs are not deterministic");
         }
         continue;
@@ -481,54 +482,52 @@ class json_converter {
     return f.state() == figure_state::undefined ? "undef" : "n/o";
   }
 
-  conversion convert(const json_value& doc) const {
+  conversion convert(const json& doc) const {
     conversion out;
-    if (!doc.is(json_value::kind::object)) fail(doc, "expected a Google Benchmark JSON object, found " + std::string(describe(doc.type)));
-    const json_value& benches = member(doc, "benchmarks", json_value::kind::array, "the document");
+    if (!doc.is_object()) fail("expected a Google Benchmark JSON object, found " + std::string(describe(doc)));
+    const json& benches = member(doc, "benchmarks", json::value_t::array, "the document");
     out.table.title = "Minimum test output (Google Benchmark)";
-    if (const json_value* ctx = doc.find("context")) {
-      if (!ctx->is(json_value::kind::object)) fail(*ctx, "\"context\" must be an object");
+    if (const json* ctx = member_of(doc, "context")) {
+      if (!ctx->is_object()) fail("\"context\" must be an object");
       settings(*ctx, out.table);
     }
     std::vector<std::string> order;
     std::map<std::string, std::vector<minimum_test_output>> groups;
     std::map<std::string, std::string> specs;
-    std::map<std::string, const json_value*> first;
-    for (const json_value& b : benches.items) {
-      if (!b.is(json_value::kind::object)) fail(b, "a benchmark must be an object, found " + std::string(describe(b.type)));
-      const std::string bname = member(b, "name", json_value::kind::string, "a benchmark").string;
+    std::size_t index = 0;
+    for (const json& b : benches) {
+      const std::string at = "benchmarks[" + std::to_string(index++) + "]";
+      if (!b.is_object()) fail(at + ": a benchmark must be an object, found " + std::string(describe(b)));
+      const std::string bname = text_of(member(b, "name", json::value_t::string, "a benchmark (" + at + ")"));
       const std::string where = "benchmark '" + bname + "'";
-      if (const json_value* e = b.find("error_occurred"); e && e->is(json_value::kind::boolean) && e->boolean) {
-        const json_value* m = b.find("error_message");
-        out.failed.push_back(bname + ": " + (m && m->is(json_value::kind::string) ? m->string : "failed"));
+      if (const json* e = member_of(b, "error_occurred"); e && e->is_boolean() && e->get<bool>()) {
+        const json* m = member_of(b, "error_message");
+        out.failed.push_back(bname + ": " + (m && m->is_string() ? text_of(*m) : "failed"));
         continue;
       }
-      if (const json_value* t = b.find("run_type")) {
-        if (!t->is(json_value::kind::string)) fail(*t, where + ": \"run_type\" must be a string");
-        if (t->string != "iteration") continue;  // aggregates of repetitions
+      if (const json* t = member_of(b, "run_type")) {
+        if (!t->is_string()) fail(where + ": \"run_type\" must be a string");
+        if (text_of(*t) != "iteration") continue;  // aggregates of repetitions
       }
-      const json_value* lab = b.find("label");
-      if (!lab || !lab->is(json_value::kind::string) || label_items(lab->string).front() != label_magic) {
+      const json* lab = member_of(b, "label");
+      if (!lab || !lab->is_string() || label_items(text_of(*lab)).front() != label_magic) {
         out.ignored.push_back(bname);
         continue;
       }
       std::string run = bname;
-      if (const json_value* rn = b.find("run_name"); rn && rn->is(json_value::kind::string)) run = rn->string;
-      if (!groups.count(run)) {
-        order.push_back(run);
-        first[run] = &b;
-      }
+      if (const json* rn = member_of(b, "run_name"); rn && rn->is_string()) run = text_of(*rn);
+      if (!groups.count(run)) order.push_back(run);
       std::string spec;
-      groups[run].push_back(row(b, bname, lab->string, spec));
+      groups[run].push_back(row(b, bname, text_of(*lab), spec));
       specs[run] = spec;
     }
     if (order.empty())
-      fail(benches, "no benchmark of a rayprobe matrix in the file (expected labels starting '" +
+      fail("no benchmark of a rayprobe matrix in the file (expected labels starting '" +
                         std::string(label_magic) + "'" +
                         (out.failed.empty() ? std::string() : "; failed: " + out.failed.front()) + ")");
     for (const auto& run : order) {
       const auto& reps = groups[run];
-      out.table.rows.push_back(reps.size() == 1 ? reps.front() : merge(reps, *first[run], run));
+      out.table.rows.push_back(reps.size() == 1 ? reps.front() : merge(reps, run));
       out.specs.push_back(specs[run]);
     }
     return out;
@@ -540,10 +539,11 @@ class json_converter {
 
 }  // namespace detail
 
-/// Converts the text of a `--benchmark_out` JSON file (file names it in errors): parse_error with
-/// the line and column on malformed JSON or a benchmark whose figures cannot be read back.
+/// Converts the text of a `--benchmark_out` JSON file (file names it in errors): parse_error naming
+/// the file and, for malformed JSON, the line and column, or the benchmark whose figures cannot be
+/// read back.
 inline conversion from_benchmark_json(std::string_view text, const std::string& file = "") {
-  const rayprobe::detail::json_value doc = rayprobe::detail::parse_json(text, file, "rayprobe.benchmark");
+  const nlohmann::ordered_json doc = rayprobe::detail::parse_json(text, file, "rayprobe.benchmark");
   return detail::json_converter(file).convert(doc);
 }
 

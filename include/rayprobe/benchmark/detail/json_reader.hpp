@@ -1,309 +1,117 @@
 #pragma once
 /// \file benchmark/detail/json_reader.hpp
-/// A small JSON reader for Google Benchmark's `--benchmark_out` files (the core layer has no JSON
-/// library). It accepts RFC 8259 JSON plus the NaN, Infinity and -Infinity tokens Google Benchmark
-/// writes for such counters, keeps each value's line and column, and throws parse_error naming the
-/// place and what was expected.
+/// Reads Google Benchmark's `--benchmark_out` files with nlohmann_json (ordered_json: members in
+/// file order, as the settings of the converted table list them). Google Benchmark writes a
+/// non-finite counter as the bare word NaN, -NaN, Infinity or -Infinity, which JSON has not: those
+/// words (outside strings) are read as null, which no figure accepts as a finite number. Malformed
+/// input throws parse_error naming the file, the line and column of the byte nlohmann stopped at,
+/// and nlohmann's reason.
 
-#include <charconv>
-#include <cmath>
+#include <cstddef>
 #include <cstdint>
-#include <limits>
 #include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "../../probe/error.hpp"
 
 namespace rayprobe::detail {
 
-/// One parsed JSON value with the place it started.
-struct json_value {
-  enum class kind : unsigned char { null, boolean, number, string, array, object };
-  kind type = kind::null;
-  bool boolean = false;
-  double number = 0;
-  std::string string;
-  std::vector<json_value> items;                            ///< array elements
-  std::vector<std::pair<std::string, json_value>> members;  ///< object members, in file order
-  std::uint64_t line = 0, column = 0;
-
-  bool is(kind k) const { return type == k; }
-  /// The member named key of an object, or nullptr.
-  const json_value* find(std::string_view key) const {
-    for (const auto& m : members)
-      if (m.first == key) return &m.second;
-    return nullptr;
+/// The place of byte `offset` (0-based) of `text`: 1-based line and column.
+inline location json_place(std::string_view text, std::size_t offset, const std::string& file) {
+  location at{file, 1, 1, 0, false};
+  for (std::size_t i = 0; i < offset && i < text.size(); ++i) {
+    if (text[i] == '\n') {
+      ++at.line;
+      at.column = 1;
+    } else {
+      ++at.column;
+    }
   }
-};
-
-/// Name of a JSON kind, for messages: "null", "a boolean", "a number", ...
-inline const char* describe(json_value::kind k) {
-  switch (k) {
-    case json_value::kind::null: return "null";
-    case json_value::kind::boolean: return "a boolean";
-    case json_value::kind::number: return "a number";
-    case json_value::kind::string: return "a string";
-    case json_value::kind::array: return "an array";
-    case json_value::kind::object: return "an object";
-  }
-  return "?";
+  return at;
 }
 
-/// Recursive-descent JSON parser over a whole document.
-class json_parser {
- public:
-  json_parser(std::string_view text, std::string file, std::string id)
-      : s_(text), file_(std::move(file)), id_(std::move(id)) {}
-
-  /// Parses the document: one value, then only white space.
-  json_value parse() {
-    skip_space();
-    json_value v = value(0);
-    skip_space();
-    if (i_ < s_.size()) fail("expected the end of the document after the top-level value");
-    return v;
-  }
-
- private:
-  static constexpr int max_depth = 200;
-
-  [[noreturn]] void fail(const std::string& what) const {
-    RAYPROBE_THROW(parse_error(id_, what, location{file_, line_, column(), 0, false}));
-  }
-  std::uint64_t column() const { return i_ - line_start_ + 1; }
-  std::string found() const {
-    if (i_ >= s_.size()) return "the end of the input";
-    const unsigned char c = static_cast<unsigned char>(s_[i_]);
-    if (c < 0x20 || c >= 0x7f) return "byte " + std::to_string(c);
-    return std::string("'") + s_[i_] + "'";
-  }
-  void skip_space() {
-    while (i_ < s_.size()) {
-      const char c = s_[i_];
-      if (c == '\n') {
-        ++i_;
-        ++line_;
-        line_start_ = i_;
-      } else if (c == ' ' || c == '\t' || c == '\r') {
-        ++i_;
-      } else {
+/// Parses a JSON document of Google Benchmark (the non-finite words read as null); parse_error
+/// from `id` at the place of the problem, or when arrays and objects nest deeper than 200 levels.
+inline nlohmann::ordered_json parse_json(std::string_view text, const std::string& file, const std::string& id) {
+  constexpr int max_depth = 200;
+  // The text nlohmann reads, and where each non-finite word was replaced by "null": (offset in
+  // the copy just after the replacement, bytes the copy is longer than the text up to there).
+  std::string copy;
+  copy.reserve(text.size());
+  std::vector<std::pair<std::size_t, std::ptrdiff_t>> shifts;
+  std::ptrdiff_t shift = 0;
+  int depth = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      copy += c;
+      if (c == '\\' && i + 1 < text.size()) copy += text[++i];
+      else if (c == '"') in_string = false;
+      continue;
+    }
+    if (c == '"') in_string = true;
+    if (c == '[' || c == '{') {
+      if (++depth > max_depth)
+        RAYPROBE_THROW(parse_error(id, "arrays and objects nesting deeper than 200 levels",
+                                   json_place(text, i, file)));
+    }
+    if (c == ']' || c == '}') --depth;
+    bool replaced = false;
+    for (std::string_view word : {"-Infinity", "Infinity", "-NaN", "NaN"})
+      if (text.substr(i, word.size()) == word) {
+        copy += "null";
+        shift += 4 - static_cast<std::ptrdiff_t>(word.size());
+        shifts.emplace_back(copy.size(), shift);
+        i += word.size() - 1;
+        replaced = true;
         break;
       }
-    }
+    if (!replaced) copy += c;
   }
-  bool literal(std::string_view word) {
-    if (s_.substr(i_, word.size()) != word) return false;
-    i_ += word.size();
-    return true;
+  try {
+    return nlohmann::ordered_json::parse(copy);
+  } catch (const nlohmann::ordered_json::parse_error& e) {
+    // e.byte: 1-based, in the copy, of the byte the parser stopped at; back to the text's offset.
+    const std::size_t in_copy = e.byte == 0 ? 0 : e.byte - 1;
+    std::ptrdiff_t back = 0;
+    for (const auto& [at, s] : shifts)
+      if (at <= in_copy) back = s;
+    const std::size_t offset = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(in_copy) - back);
+    // nlohmann's what(): "[json.exception.parse_error.101] parse error at line 1, column 17:
+    // syntax error while parsing value - ..."; its reason is what follows the place.
+    std::string why = e.what();
+    const std::size_t place = why.find("parse error");
+    const std::size_t colon = why.find(": ", place == std::string::npos ? 0 : place);
+    if (colon != std::string::npos) why = why.substr(colon + 2);
+    RAYPROBE_THROW(parse_error(id, "malformed JSON: " + why, json_place(text, offset, file)));
   }
+}
 
-  json_value value(int depth) {
-    if (depth > max_depth) fail("nesting deeper than " + std::to_string(max_depth) + " levels");
-    json_value v;
-    v.line = line_;
-    v.column = column();
-    if (i_ >= s_.size()) fail("expected a value, found the end of the input");
-    const char c = s_[i_];
-    if (c == '{') {
-      v.type = json_value::kind::object;
-      ++i_;
-      skip_space();
-      if (i_ < s_.size() && s_[i_] == '}') {
-        ++i_;
-        return v;
-      }
-      for (;;) {
-        skip_space();
-        if (i_ >= s_.size() || s_[i_] != '"') fail("expected a member name in quotes, found " + found());
-        std::string k = string_body();
-        skip_space();
-        if (i_ >= s_.size() || s_[i_] != ':') fail("expected ':' after member name \"" + k + "\", found " + found());
-        ++i_;
-        skip_space();
-        json_value m = value(depth + 1);
-        v.members.emplace_back(std::move(k), std::move(m));
-        skip_space();
-        if (i_ < s_.size() && s_[i_] == ',') {
-          ++i_;
-          continue;
-        }
-        if (i_ < s_.size() && s_[i_] == '}') {
-          ++i_;
-          return v;
-        }
-        fail("expected ',' or '}' in an object, found " + found());
-      }
-    }
-    if (c == '[') {
-      v.type = json_value::kind::array;
-      ++i_;
-      skip_space();
-      if (i_ < s_.size() && s_[i_] == ']') {
-        ++i_;
-        return v;
-      }
-      for (;;) {
-        skip_space();
-        v.items.push_back(value(depth + 1));
-        skip_space();
-        if (i_ < s_.size() && s_[i_] == ',') {
-          ++i_;
-          continue;
-        }
-        if (i_ < s_.size() && s_[i_] == ']') {
-          ++i_;
-          return v;
-        }
-        fail("expected ',' or ']' in an array, found " + found());
-      }
-    }
-    if (c == '"') {
-      v.type = json_value::kind::string;
-      v.string = string_body();
-      return v;
-    }
-    if (literal("true")) {
-      v.type = json_value::kind::boolean;
-      v.boolean = true;
-      return v;
-    }
-    if (literal("false")) {
-      v.type = json_value::kind::boolean;
-      return v;
-    }
-    if (literal("null")) return v;
-    v.type = json_value::kind::number;
-    if (literal("NaN") || literal("-NaN")) {
-      v.number = std::numeric_limits<double>::quiet_NaN();
-      return v;
-    }
-    if (literal("Infinity")) {
-      v.number = std::numeric_limits<double>::infinity();
-      return v;
-    }
-    if (literal("-Infinity")) {
-      v.number = -std::numeric_limits<double>::infinity();
-      return v;
-    }
-    if (c == '-' || (c >= '0' && c <= '9')) {
-      const std::size_t start = i_;
-      if (s_[i_] == '-') ++i_;
-      auto digits = [&] {
-        const std::size_t d = i_;
-        while (i_ < s_.size() && s_[i_] >= '0' && s_[i_] <= '9') ++i_;
-        return i_ - d;
-      };
-      if (i_ < s_.size() && s_[i_] == '0' && i_ + 1 < s_.size() && s_[i_ + 1] >= '0' && s_[i_ + 1] <= '9')
-        fail("a number must not start with 0 followed by digits");
-      if (digits() == 0) fail("expected a digit in a number, found " + found());
-      if (i_ < s_.size() && s_[i_] == '.') {
-        ++i_;
-        if (digits() == 0) fail("expected a digit after '.', found " + found());
-      }
-      if (i_ < s_.size() && (s_[i_] == 'e' || s_[i_] == 'E')) {
-        ++i_;
-        if (i_ < s_.size() && (s_[i_] == '+' || s_[i_] == '-')) ++i_;
-        if (digits() == 0) fail("expected a digit in an exponent, found " + found());
-      }
-      const auto r = std::from_chars(s_.data() + start, s_.data() + i_, v.number);
-      if (r.ec != std::errc() || r.ptr != s_.data() + i_) {
-        i_ = start;
-        fail("number out of range");
-      }
-      return v;
-    }
-    fail("expected a value (object, array, string, number, true, false or null), found " + found());
+/// The kind of a JSON value, for messages: "null", "a boolean", "a number", ...
+inline const char* describe(const nlohmann::ordered_json& v) {
+  switch (v.type()) {
+    case nlohmann::ordered_json::value_t::null: return "null";
+    case nlohmann::ordered_json::value_t::boolean: return "a boolean";
+    case nlohmann::ordered_json::value_t::number_integer:
+    case nlohmann::ordered_json::value_t::number_unsigned:
+    case nlohmann::ordered_json::value_t::number_float: return "a number";
+    case nlohmann::ordered_json::value_t::string: return "a string";
+    case nlohmann::ordered_json::value_t::array: return "an array";
+    case nlohmann::ordered_json::value_t::object: return "an object";
+    default: return "a binary value";
   }
+}
 
-  static void append_utf8(std::string& out, std::uint32_t cp) {
-    if (cp < 0x80) {
-      out += static_cast<char>(cp);
-    } else if (cp < 0x800) {
-      out += static_cast<char>(0xC0 | (cp >> 6));
-      out += static_cast<char>(0x80 | (cp & 0x3F));
-    } else if (cp < 0x10000) {
-      out += static_cast<char>(0xE0 | (cp >> 12));
-      out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
-      out += static_cast<char>(0x80 | (cp & 0x3F));
-    } else {
-      out += static_cast<char>(0xF0 | (cp >> 18));
-      out += static_cast<char>(0x80 | ((cp >> 12) & 0x3F));
-      out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
-      out += static_cast<char>(0x80 | (cp & 0x3F));
-    }
-  }
-  std::uint32_t hex4() {
-    if (i_ + 4 > s_.size()) fail("expected 4 hex digits after \\u, found the end of the input");
-    std::uint32_t v = 0;
-    for (int k = 0; k < 4; ++k, ++i_) {
-      const char c = s_[i_];
-      v <<= 4;
-      if (c >= '0' && c <= '9') v |= static_cast<std::uint32_t>(c - '0');
-      else if (c >= 'a' && c <= 'f') v |= static_cast<std::uint32_t>(c - 'a' + 10);
-      else if (c >= 'A' && c <= 'F') v |= static_cast<std::uint32_t>(c - 'A' + 10);
-      else fail("expected a hex digit after \\u, found " + found());
-    }
-    return v;
-  }
-  /// A string literal starting at the opening quote; returns its text.
-  std::string string_body() {
-    ++i_;  // the quote
-    std::string out;
-    for (;;) {
-      if (i_ >= s_.size()) fail("unterminated string: expected '\"', found the end of the input");
-      const char c = s_[i_];
-      if (c == '"') {
-        ++i_;
-        return out;
-      }
-      if (static_cast<unsigned char>(c) < 0x20) fail("control character in a string (expected '\"' or an escape)");
-      if (c != '\\') {
-        out += c;
-        ++i_;
-        continue;
-      }
-      ++i_;
-      if (i_ >= s_.size()) fail("expected an escape after '\\', found the end of the input");
-      const char e = s_[i_++];
-      switch (e) {
-        case '"': out += '"'; break;
-        case '\\': out += '\\'; break;
-        case '/': out += '/'; break;
-        case 'b': out += '\b'; break;
-        case 'f': out += '\f'; break;
-        case 'n': out += '\n'; break;
-        case 'r': out += '\r'; break;
-        case 't': out += '\t'; break;
-        case 'u': {
-          std::uint32_t cp = hex4();
-          if (cp >= 0xD800 && cp < 0xDC00 && s_.substr(i_, 2) == "\\u") {
-            i_ += 2;
-            const std::uint32_t lo = hex4();
-            if (lo < 0xDC00 || lo >= 0xE000) fail("expected a low surrogate after a high one");
-            cp = 0x10000 + ((cp - 0xD800) << 10) + (lo - 0xDC00);
-          }
-          append_utf8(out, cp);
-          break;
-        }
-        default:
-          --i_;
-          fail("unknown escape '\\" + std::string(1, e) + "' in a string");
-      }
-    }
-  }
-
-  std::string_view s_;
-  std::string file_, id_;
-  std::size_t i_ = 0;
-  std::uint64_t line_ = 1;
-  std::size_t line_start_ = 0;
-};
-
-/// Parses a JSON document; parse_error with file, line and column on malformed input.
-inline json_value parse_json(std::string_view text, const std::string& file, const std::string& id) {
-  return json_parser(text, file, id).parse();
+/// The member `key` of the object `obj`, or nullptr (also when `obj` is no object).
+inline const nlohmann::ordered_json* member_of(const nlohmann::ordered_json& obj, std::string_view key) {
+  if (!obj.is_object()) return nullptr;
+  const auto it = obj.find(std::string(key));
+  return it == obj.end() ? nullptr : &*it;
 }
 
 }  // namespace rayprobe::detail
