@@ -11,7 +11,7 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 seconds="${1:-60}"
-targets="${RAYPROBE_FUZZ_TARGETS:-nff gltf recording spec}"
+targets="${RAYPROBE_FUZZ_TARGETS:-nff gltf recording spec benchmark_json}"
 jobs="${RAYPROBE_JOBS:-$(nproc)}"
 out="$root/build/fuzz"
 

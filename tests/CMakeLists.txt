@@ -66,7 +66,21 @@ if(TARGET minimal_rsa)
   rayprobe_program_test(examples/minimal_rsa PROGRAM $<TARGET_FILE:minimal_rsa> ARGS tetra:2 EXIT 0
     STDOUT "tetra:2 with box-and-list: primary 16641/4258 shadow 4100/0 tir 0\\nNRAYS 20741, rITM 52.30, steps per query 0.67")
 endif()
+# A mistake on a program's command line: exit 2 and a message naming the option.
+if(TARGET minimal_rsa)
+  rayprobe_program_test(examples/minimal_rsa_refuses_a_bad_size PROGRAM $<TARGET_FILE:minimal_rsa>
+    ARGS tetra:x EXIT 2
+    STDERR "minimal_rsa: scene: .*the size 'x' of 'tetra:x' is not a whole number from 1 to 12")
+endif()
+if(TARGET bench_replay)
+  rayprobe_program_test(examples/bench_replay_refuses_a_resolution_not_a_number
+    PROGRAM $<TARGET_FILE:bench_replay> ARGS --res 12x tetra:1 EXIT 2
+    STDERR "bench_replay: --res: .*12x.*Usage: bench_replay")
+endif()
 if(TARGET instrument_example)
+  rayprobe_program_test(examples/instrument_example_refuses_an_unknown_format
+    PROGRAM $<TARGET_FILE:instrument_example> ARGS --format xml EXIT 2
+    STDERR "instrument_example: --format: xml not in .text,markdown,csv,json,latex")
   rayprobe_program_test(examples/instrument_example PROGRAM $<TARGET_FILE:instrument_example>
     ARGS --size 2 --format csv EXIT 0
     STDOUT "scene,rsa,N,NG,NE,NEE,NER,rITM,NTS,NETS,NEETS,TB,TR,YAPP,YRAT,YRUN,NRAYS,rSI,TMIN_RSA,TAPP,[^\\n]*,flags,notes\\ncarpet:2,clusters:8x8,576,1,64,0,576,9,1.5,0.5,0,")
@@ -81,6 +95,8 @@ if(TARGET path_tracer)
   rayprobe_program_test(examples/path_tracer PROGRAM $<TARGET_FILE:path_tracer>
     ARGS --width 48 --height 27 --spp 2 --repeats 3 --format csv EXIT 0
     STDOUT "flags,notes\nrandom spheres:22,bvh_node,488,255,256,0,488,[0-9.]+,[0-9.]+,[0-9.]+,0,")
+  rayprobe_program_test(examples/path_tracer_refuses_a_width_out_of_range
+    PROGRAM $<TARGET_FILE:path_tracer> ARGS --width 0 EXIT 2 STDERR "--width: Value 0 not in range 1 to 8192")
   file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/out/instrumentation)
   add_test(NAME examples/path_tracer_instrumentation_shown_in_docs
     COMMAND ${CMAKE_COMMAND} -DPLAIN=${PROJECT_BINARY_DIR}/examples/path_tracer/plain/tracer.hpp

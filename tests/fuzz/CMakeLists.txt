@@ -27,6 +27,9 @@ endif()
 if(TARGET rayprobe_gltf)
   rayprobe_fuzz_target(gltf rayprobe::gltf)
 endif()
+if(TARGET rayprobe_benchmark)
+  rayprobe_fuzz_target(benchmark_json rayprobe::benchmark)
+endif()
 
 # The tool that wrote the recording seeds (not built by default).
 add_executable(fuzz_make_recording_seeds EXCLUDE_FROM_ALL make_recording_seeds.cpp)
