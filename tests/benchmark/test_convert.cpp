@@ -197,6 +197,7 @@ TEST_CASE("malformed benchmark JSON gives a clear error with the place") {
   CHECK(error_of("{\"a\": \"\\q\"}").find("forbidden character after backslash") != std::string::npos);
   CHECK(error_of("{\"a\": 01}").find("x.json:1:8: malformed JSON: ") != std::string::npos);
   CHECK(error_of(std::string(500, '[')) == "[rayprobe.benchmark] x.json:1:201: arrays and objects nesting deeper than 200 levels");
+  CHECK(error_of("{\"benchmarks\": [1e999]}") == "[rayprobe.benchmark] x.json: malformed JSON: number overflow parsing '1e999'");
   // A place after Google Benchmark's non-finite words is a place in the file as written.
   CHECK(error_of("[NaN, -Infinity, 1 2]").find("x.json:1:20: malformed JSON: ") != std::string::npos);
 

@@ -4,8 +4,8 @@
 /// file order, as the settings of the converted table list them). Google Benchmark writes a
 /// non-finite counter as the bare word NaN, -NaN, Infinity or -Infinity, which JSON has not: those
 /// words (outside strings) are read as null, which no figure accepts as a finite number. Malformed
-/// input throws parse_error naming the file, the line and column of the byte nlohmann stopped at,
-/// and nlohmann's reason.
+/// input throws parse_error naming the file, the line and column of the byte nlohmann stopped at
+/// (where it gives one: not for a number beyond double's range), and nlohmann's reason.
 
 #include <cstddef>
 #include <cstdint>
@@ -89,6 +89,13 @@ inline nlohmann::ordered_json parse_json(std::string_view text, const std::strin
     const std::size_t colon = why.find(": ", place == std::string::npos ? 0 : place);
     if (colon != std::string::npos) why = why.substr(colon + 2);
     RAYPROBE_THROW(parse_error(id, "malformed JSON: " + why, json_place(text, offset, file)));
+  } catch (const nlohmann::ordered_json::exception& e) {
+    // Another refusal of the parser (a number beyond double's range): its reason, without
+    // nlohmann's "[json.exception...] " tag; nlohmann gives no place.
+    std::string why = e.what();
+    if (const std::size_t tag = why.find("] "); why.rfind("[json.exception.", 0) == 0 && tag != std::string::npos)
+      why = why.substr(tag + 2);
+    RAYPROBE_THROW(parse_error(id, "malformed JSON: " + why, location{file, 0, 0, 0, false}));
   }
 }
 
