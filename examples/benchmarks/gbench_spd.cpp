@@ -81,6 +81,7 @@ int main(int argc, char** argv) {
   std::string scenes = default_scenes;
   std::vector<std::string> rsas;
   tp::experiment_settings st;
+  std::string estimator = "batch", tit = "per-call";
   st.tp.resolution = 256;
   st.repeats = 3;
   for (int i = 1; i < argc; ++i) {
@@ -95,8 +96,8 @@ int main(int argc, char** argv) {
     else if (bench::option_value(a, "resolution", v)) st.tp.resolution = read_number(v, "resolution", 1, 16384);
     else if (bench::option_value(a, "repeats", v)) st.repeats = read_number(v, "repeats", 1, 1000);
     else if (bench::option_value(a, "threads", v)) st.tp.threads = static_cast<unsigned>(read_number(v, "threads", 0, 256));
-    else if (bench::option_value(a, "estimator", v)) st.estimator = v;
-    else if (bench::option_value(a, "tit-estimator", v)) st.t_it_estimator = v;
+    else if (bench::option_value(a, "estimator", v)) estimator = v;
+    else if (bench::option_value(a, "tit-estimator", v)) tit = v;
     else {
       std::fprintf(stderr, "rayprobe_gbench: unknown argument '%s'\n%s", a.c_str(), usage);
       return 2;
@@ -106,8 +107,8 @@ int main(int argc, char** argv) {
 
   gbench::matrix m;
   try {
-    tp::check_estimator(st.estimator);
-    tp::check_t_it_estimator(st.t_it_estimator);
+    st.estimator = tp::parse_spd_tmin_estimator(estimator);
+    st.t_it = parse_t_it_estimator(tit);
     for (const auto& s : bench::split(scenes)) {
       bench::parse_scene(s, "rayprobe_gbench");  // an unknown scene or a bad size fails here
       m.scenes.push_back(s);
@@ -140,8 +141,8 @@ int main(int argc, char** argv) {
   benchmark::AddCustomContext("repeats", std::to_string(st.repeats) + " timed runs and " +
                                              std::to_string(st.repeats) + " replays per cell (medians)");
   benchmark::AddCustomContext("TR, TB", "wall clock (steady_clock) around the run / the build");
-  benchmark::AddCustomContext("TMIN_RSA", st.estimator);
-  benchmark::AddCustomContext("T_IT (YRAT)", tp::t_it_estimator_text(st.t_it_estimator));
+  benchmark::AddCustomContext("TMIN_RSA", name(st.estimator));
+  benchmark::AddCustomContext("T_IT (YRAT)", tp::t_it_estimator_text(st.t_it));
   benchmark::AddCustomContext("shadow replays", tp::occluder_text(st.nearest_occluder));
   benchmark::AddCustomContext("machine", cpu_model());
   benchmark::AddCustomContext("compiler", rayprobe::compiler_text());

@@ -88,7 +88,7 @@ rayprobe_cli_test(info_with_other_options EXIT 2 ARGS scene tetra --info ${cli_o
   STDERR "--info takes only the file to describe")
 
 # ---- the argument parser itself -----------------------------------------------------------------
-add_executable(cli_args_tests test_args.cpp test_turns.cpp ${PROJECT_SOURCE_DIR}/examples/cli/args.cpp)
+add_executable(cli_args_tests test_args.cpp ${PROJECT_SOURCE_DIR}/examples/cli/args.cpp)
 target_include_directories(cli_args_tests PRIVATE ${PROJECT_SOURCE_DIR}/examples/cli)
 target_link_libraries(cli_args_tests PRIVATE rayprobe_catch_main rayprobe::core)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")

@@ -153,7 +153,7 @@ TEST_CASE("estimator regimes: sampled:K with fewer tests than K does not report 
   rayprobe::tp::experiment_settings st;
   st.tp.resolution = 8;
   st.repeats = 2;
-  st.estimator = "sampled:1000000";
+  st.estimator = rayprobe::tp::parse_spd_tmin_estimator("sampled:1000000");
   const auto r = rayprobe::tp::run_spd_experiment(s, p, "bvh", st).row;
   REQUIRE(r.rSI.value() > 0);
   CHECK((!r.TMIN_RSA.has_value() || r.TMIN_RSA.flagged()));

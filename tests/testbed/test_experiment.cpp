@@ -29,7 +29,7 @@ TEST_CASE("an SPD experiment gives every figure, replayed in lockstep") {
   std::vector<std::string> phases;
   st.progress = [&](const char* phase, int, int) { phases.push_back(phase); };
   for (const char* est : {"per-call", "sampled:3", "batch", "difference"}) {
-    st.estimator = est;
+    st.estimator = rayprobe::tp::parse_spd_tmin_estimator(est);
     phases.clear();
     const auto out = rayprobe::tp::run_spd_experiment(s, p, "bvh", st);
     const auto& r = out.row;
@@ -60,12 +60,7 @@ TEST_CASE("an SPD experiment gives every figure, replayed in lockstep") {
     CHECK(r.invariants->issued(rayprobe::query_kind::primary) == 25u * 25u);
     CHECK(r.events.at("tir") == out.counted.counts.tir);
   }
-  CHECK_THROWS_AS(rayprobe::tp::run_spd_experiment(s, p, "bvh", [] {
-                    rayprobe::tp::experiment_settings x;
-                    x.estimator = "skip";
-                    return x;
-                  }()),
-                  rayprobe::usage_error);
+  CHECK_THROWS_AS(rayprobe::tp::parse_spd_tmin_estimator("skip"), rayprobe::usage_error);
 }
 
 namespace {
@@ -96,17 +91,16 @@ TEST_CASE("T_IT by per-call timers of the RSA's own tests, or by the cost model"
   const auto& p = tc.prepared;
   auto st = small_settings();
   for (const char* tit : {"per-call", "cost-model"}) {
-    st.t_it_estimator = tit;
+    st.t_it = rayprobe::parse_t_it_estimator(tit);
     const auto out = rayprobe::tp::run_spd_experiment(s, p, "kdtree", st);
     CAPTURE(tit);
     REQUIRE(out.row.YRAT.has_value());
     CHECK(out.row.YRAT.estimator() == tit);
     CHECK(out.row.YRAT.value() > 0);
   }
-  st.t_it_estimator = "guess";
-  CHECK_THROWS_AS(rayprobe::tp::run_spd_experiment(s, p, "kdtree", st), rayprobe::usage_error);
+  CHECK_THROWS_AS(rayprobe::parse_t_it_estimator("guess"), rayprobe::usage_error);
   // Tests the timers never see: T_IT falls back to the cost model, and the row says so.
-  st.t_it_estimator = "per-call";
+  st.t_it = rayprobe::t_it_estimator::per_call;
   const auto out = rayprobe::tp::run_spd_experiment(
       s, p,
       [&] {
@@ -206,7 +200,7 @@ TEST_CASE("an SPD experiment on one time base: CPU time summed over the threads,
   const auto s = rayprobe::scene::spd::generate("tetra", 1);
   const auto p = std::make_shared<const rayprobe::scene::prepared_scene>(s);
   rayprobe::tp::experiment_settings st = small_settings();
-  CHECK(st.clock == "thread-cpu");  // the default
+  CHECK(st.clock == rayprobe::tp::run_clock::thread_cpu);  // the default
   for (unsigned threads : {1u, 2u}) {
     CAPTURE(threads);
     st.tp.threads = threads;
@@ -219,14 +213,13 @@ TEST_CASE("an SPD experiment on one time base: CPU time summed over the threads,
     CHECK(r.TR_wall.estimator() == "wall");
     CHECK(r.TR_wall.samples().size() == 2);
   }
-  st.clock = "wall";
+  st.clock = rayprobe::tp::parse_run_clock("wall");
   st.tp.threads = 1;
   CHECK(rayprobe::tp::run_spd_experiment(s, p, "bvh", st).row.TR.estimator() == "wall");
   st.tp.threads = 2;  // a parallel run's wall time and its tests' summed time are two bases
   CHECK_THROWS_WITH(rayprobe::tp::run_spd_experiment(s, p, "bvh", st), Catch::Contains("one thread only"));
   st.tp.threads = 1;
-  st.clock = "sundial";
-  CHECK_THROWS_AS(rayprobe::tp::run_spd_experiment(s, p, "bvh", st), rayprobe::usage_error);
+  CHECK_THROWS_AS(rayprobe::tp::parse_run_clock("sundial"), rayprobe::usage_error);
 }
 
 TEST_CASE("an SPD run's work is its CPU time summed over the threads that did it", "[threads]") {

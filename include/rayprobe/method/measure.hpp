@@ -31,6 +31,7 @@
 #include "../probe/probe.hpp"
 #include "protocol.hpp"
 #include "report.hpp"
+#include "settings.hpp"
 #include "../probe/test_timing_counts.hpp"
 #include "../probe/timer.hpp"
 
@@ -52,21 +53,8 @@ struct renderer {
   bool steps_observable = true, tests_observable = true;
 };
 
-/// The estimator of TMIN_RSA.
-enum class tmin_estimator {
-  batch,    ///< the checked replay's tests re-timed in tight loops, in CPU time (the default)
-  per_call  ///< a replay of its own with a cycle-counter pair around each test, their cost subtracted
-};
-
 /// How rayprobe::measure runs the protocol: the protocol's settings (repeats, warm-up, max_cv,
-/// summary, progress — which is also told of the "build") and the estimators.
-/// The estimator of T_IT (and so YRAT).
-enum class t_it_estimator {
-  per_call,    ///< the RSA's own tests timed by the hooks in a run of their own (test_timing_counts)
-  cost_model,  ///< N_succ·C_succ + N_fail·C_fail, C_succ from TMIN_RSA, C_fail from failing tests
-  none         ///< not measured: YRAT undefined
-};
-
+/// summary, progress — which is also told of the "build") and the estimators (settings.hpp).
 struct measure_settings : protocol_settings {
   tmin_estimator estimator = tmin_estimator::batch;
   /// T_IT by per-call timers (the default; the cost model where they timed no test), the cost
@@ -75,9 +63,6 @@ struct measure_settings : protocol_settings {
   /// Threads of the batch re-timing (0: as many as made queries in the counted run).
   unsigned threads = 0;
 };
-
-/// The estimator's name, as the rows carry it.
-inline const char* name(tmin_estimator e) { return e == tmin_estimator::batch ? "batch" : "per-call"; }
 
 /// The protocol's observations of a renderer through probe `p` (see the file comment).
 template <class Probe>

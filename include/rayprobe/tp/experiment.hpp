@@ -6,7 +6,7 @@
 /// test output. Replays must reproduce the counted run's invariants and image exactly; the first
 /// replay also checks every query's fingerprint, untimed, so the timed replays carry no hashing.
 ///
-/// T_IT by one of two estimators (experiment_settings::t_it_estimator):
+/// T_IT by one of two estimators (experiment_settings::t_it; none leaves YRAT undefined):
 ///   per-call   — the RSA's own tests timed inside a run of its own by per-call cycle-counter
 ///                timers (test_timing_counts.hpp), the reads' cost measured in context and
 ///                subtracted, scaled by the counted run's tests over the tests timed; the RSA's
@@ -42,6 +42,7 @@
 #include "../scene/fingerprint.hpp"
 #include "../scene/prepared.hpp"
 #include "../probe/timer.hpp"
+#include "settings.hpp"
 #include "shared_ideal.hpp"
 #include "spd_tracer.hpp"
 
@@ -53,9 +54,9 @@ struct experiment_settings {
   int repeats = 5;                   ///< timed and replay runs
   int warmup = 1;                    ///< discarded timed runs and replays before them
   /// TMIN_RSA: batch (default: see docs/estimators.md), per-call, sampled:K or difference.
-  std::string estimator = "batch";
-  /// T_IT: per-call (default: docs/estimators.md) or cost-model (see the file comment).
-  std::string t_it_estimator = "per-call";
+  spd_tmin_estimator estimator;
+  /// T_IT: per-call (default: docs/estimators.md), cost-model (see the file comment) or none.
+  t_it_estimator t_it = t_it_estimator::per_call;
   double max_cv = 0.05;              ///< flag time figures whose spread exceeds this
   /// The value that summarises each time figure's repeats (the median, or the fastest repeat).
   repeat_summary summary = repeat_summary::median;
@@ -65,7 +66,7 @@ struct experiment_settings {
   /// clock around TR, TR_MIN and TB, for runs of one thread only (on several threads a run's wall
   /// time and its tests' summed time are two bases). Either way the timed runs' wall time is
   /// kept as TR_wall, the parallel speed.
-  std::string clock = "thread-cpu";
+  run_clock clock = run_clock::thread_cpu;
   /// When set, the recording goes to this file after the counted run (not kept in memory) and
   /// every replay streams it unit by unit; the seconds spent reading blocks (on the row's time
   /// base) are subtracted from TR_MIN.
@@ -114,34 +115,6 @@ struct rsa_under_test {
   bool exact_tests = true;
 };
 
-/// Checks an estimator name: per-call, sampled:K, batch, or difference (the whole-run difference
-/// of a replay with the single tests and one returning the recorded answers without them).
-inline void check_estimator(const std::string& e) {
-  if (e == "difference") return;
-  const rsa::replay_timing t = rsa::replay_timing::parse(e);
-  if (t.how == rsa::replay_timing::kind::none || t.how == rsa::replay_timing::kind::skip)
-    RAYPROBE_THROW(usage_error("rayprobe.experiment", "'" + e + "' is not an estimator of TMIN_RSA (expected per-call, sampled:K, batch or difference)"));
-}
-
-/// Checks a T_IT estimator name: per-call or cost-model.
-inline void check_t_it_estimator(const std::string& e) {
-  if (e != "per-call" && e != "cost-model")
-    RAYPROBE_THROW(usage_error("rayprobe.experiment", "unknown T_IT estimator '" + e +
-                                                          "' (expected per-call or cost-model)"));
-}
-
-/// How a T_IT estimator works, for a report's settings.
-inline std::string t_it_estimator_text(const std::string& e) {
-  return e == "per-call" ? "per-call: the RSA's own tests timed by cycle-counter timers, read cost subtracted"
-                         : "cost model: N_succ*C_succ + N_fail*C_fail";
-}
-
-/// What the shadow replays test, for a report's settings.
-inline std::string occluder_text(bool nearest) {
-  return nearest ? "the nearest object on the shadow ray (the same occluder for every RSA)"
-                 : "the occluder the RSA met first (TMIN_RSA may differ between RSAs)";
-}
-
 namespace detail {
 
 /// Seconds per failing test: the kept rays against other objects, keeping the tests that fail.
@@ -156,6 +129,277 @@ inline double failing_test_seconds(const scene::prepared_scene& p,
       });
 }
 
+
+
+/// One SPD experiment under way: the RSA's build, its counted run (the recording), timed runs and
+/// replays of the ideal RSA, and T_IT, as the protocol (method/protocol.hpp) calls for them.
+class spd_experiment {
+ public:
+  spd_experiment(const scene::scene& s, std::shared_ptr<const scene::prepared_scene> prepared,
+                 const experiment_settings& st)
+      : s_(s), prepared_(std::move(prepared)), st_(st), timing_(st.estimator.timing()),
+        difference_(st.estimator.how == spd_tmin_estimator::kind::difference),
+        cpu_(st.clock == run_clock::thread_cpu), run_threads_(detail::thread_count(st.tp.threads, spd_units(s, st.tp))),
+        units_(spd_units(s, st.tp)), ideal_(st.ideal ? st.ideal : std::make_shared<shared_ideal>(prepared_, false)) {
+    if (!cpu_ && run_threads_ != 1)
+      RAYPROBE_THROW(usage_error("rayprobe.experiment", "the wall clock times runs of one thread only (" +
+                                                            std::to_string(run_threads_) +
+                                                            " threads): their figures need the thread-cpu clock"));
+    if (ideal_->scene() != prepared_)
+      RAYPROBE_THROW(usage_error("rayprobe.experiment", "the shared ideal RSA was made over other prepared objects"));
+    quiet_ = st.tp;
+    quiet_.progress = nullptr;
+  }
+
+  /// The whole experiment: `build` is called once, after the "build" progress note.
+  experiment_result run(const std::function<rsa_under_test()>& build) {
+    (void)cycle_clock::seconds_per_tick();  // its one-off calibration (about 20 ms) before any run
+    build_rsa(build);
+    protocol_settings p;
+    p.repeats = st_.repeats;
+    p.warmup = st_.warmup;
+    p.max_cv = st_.max_cv;
+    p.summary = st_.summary;
+    p.progress = st_.progress;
+    bind_protocol_experiment();
+    observations o = observe(e_, p);
+    annotate(o);
+    out_.row = compute(o);
+    out_.observed = std::move(o);
+    return std::move(out_);
+  }
+
+ private:
+  double run_seconds(const spd_result& r) const { return cpu_ ? r.cpu_seconds : r.seconds; }
+
+  // The build (TB on the row's time base), and the recording the counted run will fill.
+  void build_rsa(const std::function<rsa_under_test()>& build) {
+    if (st_.progress) st_.progress("build", 0, 1);
+    const std::uint64_t cpu0 = process_cpu_clock::now();
+    under_ = build();
+    build_cpu_ = static_cast<double>(process_cpu_clock::now() - cpu0) * process_cpu_clock::seconds_per_tick();
+    const rsa::built_rsa& built = under_.built;
+    if (!built.counted || !built.timed)
+      RAYPROBE_THROW(usage_error("rayprobe.experiment", "the RSA '" + built.name + "' has no counted or timed shooter"));
+    recorded_hits_ = !under_.exact_tests;
+    const bool keep_hits = difference_ || recorded_hits_;  // replays return the recorded hits
+    info_ = {s_.name, scene::scene_fingerprint(s_), spd_settings_string(st_.tp, spd_resolution(s_, st_.tp)),
+             keep_hits ? rsa::hit_payload_bytes : 0u};
+    rec_ = std::make_shared<recording>(info_, units_);
+  }
+
+  // What the protocol runs: the row's fixed figures and the runs, bound to this experiment.
+  void bind_protocol_experiment() {
+    const rsa::built_rsa& built = under_.built;
+    experiment& e = e_;
+    e.scene = s_.name;
+    e.rsa = built.name;
+    e.objects = s_.objects.size();
+    e.census = under_.census;
+    e.census_reason = under_.census_reason;
+    e.tests_observable = under_.tests_observable;
+    e.tests_reason = under_.tests_reason;
+    e.steps_observable = under_.steps_observable;
+    e.steps_reason = under_.steps_reason;
+    e.TB = {cpu_ ? build_cpu_ : built.build_seconds};
+    e.TB_estimator = cpu_ ? "process-cpu" : "wall";
+    e.TMIN_estimator = name(st_.estimator);
+    tit_timers_ = st_.t_it == t_it_estimator::per_call && built.test_timed && under_.tests_observable;
+    if (st_.t_it != t_it_estimator::none) e.T_IT_estimator = tit_timers_ ? "per-call" : "cost-model";
+    e.TR_estimator = cpu_ ? "thread-cpu" : "wall";
+    e.counted_run = [this] {
+      const counts c = counted_run();
+      e_.events["tir"] = out_.counted.counts.tir;
+      return c;
+    };
+    e.timed_run = [this] {
+      const spd_result r = trace_spd(s_, *under_.built.timed, quiet_);
+      return timed_times{run_seconds(r), -1, r.seconds};
+    };
+    e.replay_run = [this] { return replay_run(); };
+    if (under_.tests_observable && st_.t_it != t_it_estimator::none)
+      e.t_it_model = [this](const counts& c, double tmin) {
+        return tit_timers_ ? per_call_tit(c, tmin) : cost_model(c, tmin);
+      };
+  }
+
+  // The counted run records the ideal RSA; the recording then goes to disk or to the ideal RSA.
+  counts counted_run() {
+    const rsa::built_rsa& built = under_.built;
+    auto recorder = std::make_shared<rsa::recording_shooter>(built.counted, *rec_,
+                                                             st_.nearest_occluder ? built.timed : nullptr);
+    out_.counted = trace_spd(s_, *recorder, st_.tp);
+    unconfirmed_ = recorder->unconfirmed_occluders();
+    for (std::uint32_t u = 0; u < rec_->units(); ++u)
+      for (const auto& x : rec_->unit(u)) replayed_tests_ += x.id >= 0;
+    out_.recorded_queries = rec_->queries();
+    out_.recording_digest = rec_->digest();
+    if (!st_.recording_file.empty()) {  // to disk, then out of memory: replays stream the file
+      write_recording(*rec_, st_.recording_file);
+      rec_.reset();
+      file_ = std::make_unique<recording_reader>(st_.recording_file);
+      file_->expect(info_);
+      out_.recording_bytes = std::filesystem::file_size(st_.recording_file);
+    } else {
+      replayed_ = ideal_->adopt(rec_, &out_.recording_shared);
+      rec_.reset();  // an identical copy is not kept twice
+    }
+    return out_.counted.counts.invariants();
+  }
+
+  // A replay reproduces the counted run's invariants and image exactly.
+  void check_lockstep(const spd_result& r, const char* what) const {
+    if (r.counts != out_.counted.counts)
+      RAYPROBE_THROW(divergence_error("rayprobe.experiment", std::string(what) + " of " + s_.name + ": invariants " +
+                                                               r.counts.str() + ", recorded " + out_.counted.counts.str()));
+    if (r.picture.rgb != out_.counted.picture.rgb)
+      RAYPROBE_THROW(divergence_error("rayprobe.experiment",
+                                      std::string(what) + " of " + s_.name + ": the image differs from the recorded run's"));
+  }
+
+  std::unique_ptr<replayer> make_replayer() const {
+    return file_ ? std::make_unique<replayer>(*file_) : std::make_unique<replayer>(*replayed_);
+  }
+
+  // The first replay checks every query's fingerprint, untimed; later ones need not.
+  void checked_replay() {
+    auto rp = make_replayer();
+    const rsa::replay_shooter shooter(prepared_, *rp, {}, recorded_hits_, units_, true);
+    check_lockstep(trace_spd(s_, shooter, quiet_), "checked replay");
+    rp->finish();
+    out_.load_seconds += rp->load_seconds();
+    checked_ = true;
+    ++out_.replays;
+  }
+
+  // A replay, on this thread: TMIN_RSA by `how` into *tmin, its figures' trust and C_fail noted.
+  spd_result replay_here(rsa::replay_timing how, double* tmin) {
+    if (!checked_) checked_replay();
+    auto rp = make_replayer();
+    rsa::replay_shooter shooter(prepared_, *rp, how, recorded_hits_, units_, false, &ideal_->kept());
+    shooter.retime_on(run_threads_);  // the batch re-timed under the run's own contention
+    shooter.reset();
+    spd_result r = trace_spd(s_, shooter, quiet_);
+    rp->finish();
+    check_lockstep(r, how.how == rsa::replay_timing::kind::none ? "replay" : "timed replay");  // after the timing
+    out_.load_seconds += rp->load_seconds();
+    // block reads are not the application's (a wall-clock run has one thread: one reader)
+    r.seconds = std::max(0.0, run_seconds(r) - (cpu_ ? rp->load_cpu_seconds() : rp->load_seconds()));
+    ++out_.replays;
+    if (tmin) *tmin = shooter.tmin_seconds();
+    if (how.how == rsa::replay_timing::kind::per_call || how.how == rsa::replay_timing::kind::sampled) {
+      timed_tests_ = std::min(timed_tests_, shooter.timed_tests());
+      probe_seconds_ = shooter.overhead_ticks() * cycle_clock::seconds_per_tick();
+    }
+    if (c_fail_ < 0 && how.how == rsa::replay_timing::kind::batch)
+      c_fail_ = detail::failing_test_seconds(*prepared_, shooter.kept());
+    return r;
+  }
+
+  // Every replay runs on the scene's ideal RSA's thread, its batch kept in the ideal RSA's memory.
+  spd_result replay(rsa::replay_timing how, double* tmin) {
+    spd_result r;
+    ideal_->run([&] { r = replay_here(how, tmin); });
+    return r;
+  }
+
+  // TR_MIN from a replay without a timer in the loop; TMIN_RSA by the estimator, in a run of its own.
+  replay_times replay_run() {
+    replay_times t;
+    const spd_result r = replay({}, nullptr);
+    t.TR_MIN = r.seconds;
+    t.invariants = r.counts.invariants();
+    if (difference_) {  // the same replay without the tests: TMIN_RSA = TR_MIN - TR_skip
+      const spd_result skip = replay(timing_, nullptr);
+      t.TMIN_RSA = t.TR_MIN - skip.seconds;
+    } else {
+      replay(timing_, &t.TMIN_RSA);
+    }
+    return t;
+  }
+
+  double cost_model(const counts& c, double tmin) {
+    if (replayed_tests_ == 0 || tmin <= 0) return -1.0;  // no successful test to cost, or a noise-level TMIN_RSA
+    if (c_fail_ < 0) replay(rsa::replay_timing::parse("batch"), nullptr);  // keeps the rays for C_fail
+    return t_it_cost_model(c, tmin, replayed_tests_, c_fail_);
+  }
+
+  // Per-call: a run of the RSA with its tests timed, after the repeat's timed and replay runs.
+  double per_call_tit(const counts& c, double tmin) {
+    const double tests = static_cast<double>(c[counter::tests]);
+    if (tests == 0) return 0.0;
+    if (!tit_fallback_) {
+      const counts_since window;
+      (void)trace_spd(s_, *under_.built.test_timed, quiet_);
+      const double t = test_time_seconds(window.elapsed(), tests);
+      if (t >= 0) return t;
+      tit_fallback_ = true;  // per-call timed no test: the RSA's tests bypass its Counts
+    }
+    return cost_model(c, tmin);
+  }
+
+  // Where per-call or sampled timing cannot be trusted, TMIN_RSA says so (docs/estimators.md);
+  // the notes say how the row was made.
+  void annotate(observations& o) const {
+    const double tmin_median = figure::median_of(o.TMIN_RSA);
+    if (probe_seconds_ > 0 && !o.TMIN_RSA.empty() && replayed_tests_ > 0) {
+      const double per_test = tmin_median / static_cast<double>(replayed_tests_);
+      if (per_test < 2 * probe_seconds_)
+        o.TMIN_flags.push_back("tests cheaper than two timer reads (" + rayprobe::number::fixed(per_test * 1e9, 1) +
+                               " ns against " + rayprobe::number::fixed(probe_seconds_ * 1e9, 1) +
+                               " ns): " + timing_.name() + " timing unreliable");
+      if (timed_tests_ != ~0ull && timed_tests_ < 100)
+        o.TMIN_flags.push_back("only " + std::to_string(timed_tests_) + " tests timed in a replay: " +
+                               timing_.name() + " extrapolates from too few");
+    }
+    if (tit_fallback_) {
+      o.T_IT_estimator = "cost-model";
+      o.notes.push_back("T_IT by the cost model: per-call timers saw none of the RSA's tests (they do not reach its Counts)");
+    }
+    if (st_.t_it == t_it_estimator::none) o.notes.push_back("T_IT not measured (estimator none): YRAT undefined");
+    o.notes.push_back("TP " + out_.counted.settings + ", " + std::to_string(run_threads_) + " thread(s)");
+    if (st_.nearest_occluder && unconfirmed_)
+      o.notes.push_back(std::to_string(unconfirmed_) +
+                        " occluded shadow ray(s) with no nearest object found: their replays test the occluder the RSA met");
+    if (!st_.nearest_occluder) o.notes.push_back("shadow replays test " + occluder_text(false));
+    if (recorded_hits_)
+      o.notes.push_back("replay returns the recorded hits (the RSA's tests round differently from the exact ones)");
+    if (file_)
+      o.notes.push_back("recording streamed from " + st_.recording_file + " (" + std::to_string(out_.recording_bytes) +
+                        " bytes; block reads kept out of TR_MIN)");
+  }
+
+  const scene::scene& s_;
+  std::shared_ptr<const scene::prepared_scene> prepared_;
+  const experiment_settings& st_;
+  spd_settings quiet_;               // the TP's settings without progress, for every run but the counted one
+  rsa::replay_timing timing_;        // the replay timing of TMIN_RSA ("skip" for the difference)
+  bool difference_;
+  bool cpu_;                         // the thread-cpu time base
+  unsigned run_threads_;
+  std::uint32_t units_;
+  std::shared_ptr<shared_ideal> ideal_;
+
+  rsa_under_test under_;
+  double build_cpu_ = 0;
+  bool recorded_hits_ = false;       // replays return the recorded hits (an RSA with float tests)
+  bool tit_timers_ = false;          // T_IT by per-call timers
+  recording_info info_;
+  std::shared_ptr<recording> rec_;
+  std::shared_ptr<const recording> replayed_;  // what the replays read: rec_ or an identical one
+  std::unique_ptr<recording_reader> file_;     // the recording on disk, when st.recording_file is set
+  experiment e_;                     // what the protocol runs
+  experiment_result out_;
+
+  std::uint64_t replayed_tests_ = 0;  // single tests per replay: the recorded hits
+  std::uint64_t timed_tests_ = ~0ull;  // fewest tests timed one by one in a replay (per-call, sampled)
+  double probe_seconds_ = 0;         // a cycle-counter read pair (per-call, sampled)
+  double c_fail_ = -1;               // seconds per failing test, measured once
+  std::uint64_t unconfirmed_ = 0;    // occluded shadow rays without a nearest object
+  bool checked_ = false;             // the checked replay has run
+  bool tit_fallback_ = false;        // per-call timed no test: T_IT by the cost model
+};
+
 }  // namespace detail
 
 /// Runs the experiment for one scene and an RSA built by the caller (`build` is called once,
@@ -164,216 +408,7 @@ inline experiment_result run_spd_experiment(const scene::scene& s,
                                             std::shared_ptr<const scene::prepared_scene> prepared,
                                             const std::function<rsa_under_test()>& build,
                                             const experiment_settings& st = {}) {
-  auto note = [&](const char* phase, int i, int n) {
-    if (st.progress) st.progress(phase, i, n);
-  };
-  check_estimator(st.estimator);
-  check_t_it_estimator(st.t_it_estimator);
-  const bool difference = st.estimator == "difference";
-  const rsa::replay_timing timing = rsa::replay_timing::parse(difference ? "skip" : st.estimator);
-  if (st.clock != "wall" && st.clock != "thread-cpu")
-    RAYPROBE_THROW(usage_error("rayprobe.experiment", "unknown clock '" + st.clock + "' (expected wall or thread-cpu)"));
-  const bool cpu = st.clock == "thread-cpu";
-  const unsigned run_threads = detail::thread_count(st.tp.threads, spd_units(s, st.tp));
-  if (!cpu && run_threads != 1)
-    RAYPROBE_THROW(usage_error("rayprobe.experiment", "the wall clock times runs of one thread only (" +
-                                                          std::to_string(run_threads) +
-                                                          " threads): their figures need the thread-cpu clock"));
-  auto run_seconds = [cpu](const spd_result& r) { return cpu ? r.cpu_seconds : r.seconds; };
-
-  (void)cycle_clock::seconds_per_tick();  // its one-off calibration (about 20 ms) before any run
-  note("build", 0, 1);
-  const std::uint64_t build_cpu0 = process_cpu_clock::now();
-  const rsa_under_test under = build();
-  const double build_cpu =
-      static_cast<double>(process_cpu_clock::now() - build_cpu0) * process_cpu_clock::seconds_per_tick();
-  const rsa::built_rsa& built = under.built;
-  if (!built.counted || !built.timed)
-    RAYPROBE_THROW(usage_error("rayprobe.experiment", "the RSA '" + built.name + "' has no counted or timed shooter"));
-  const bool keep_hits = difference || !under.exact_tests;  // replays return the recorded hits
-
-  const std::uint32_t units = spd_units(s, st.tp);
-  const int res = spd_resolution(s, st.tp);
-  const recording_info info{s.name, scene::scene_fingerprint(s), spd_settings_string(st.tp, res),
-                            keep_hits ? rsa::hit_payload_bytes : 0u};
-  auto rec = std::make_shared<recording>(info, units);
-  std::shared_ptr<const recording> replayed;  // what the replays read: rec or an identical one
-  std::unique_ptr<recording_reader> file;  // the recording on disk, when st.recording_file is set
-  const std::shared_ptr<shared_ideal> ideal = st.ideal ? st.ideal : std::make_shared<shared_ideal>(prepared, false);
-  if (ideal->scene() != prepared)
-    RAYPROBE_THROW(usage_error("rayprobe.experiment", "the shared ideal RSA was made over other prepared objects"));
-
-  experiment_result out;
-  experiment e;
-  e.scene = s.name;
-  e.rsa = built.name;
-  e.objects = s.objects.size();
-  e.census = under.census;
-  e.census_reason = under.census_reason;
-  e.tests_observable = under.tests_observable;
-  e.tests_reason = under.tests_reason;
-  e.steps_observable = under.steps_observable;
-  e.steps_reason = under.steps_reason;
-  e.TB = {cpu ? build_cpu : built.build_seconds};
-  e.TB_estimator = cpu ? "process-cpu" : "wall";
-  e.TMIN_estimator = difference ? "difference" : timing.name();
-  const bool tit_timers = st.t_it_estimator == "per-call" && built.test_timed && under.tests_observable;
-  e.T_IT_estimator = tit_timers ? "per-call" : "cost-model";
-  e.TR_estimator = cpu ? "thread-cpu" : "wall";
-
-  std::uint64_t replayed_tests = 0;  // single tests per replay: the recorded hits
-  std::uint64_t timed_tests = ~0ull;  // fewest tests timed one by one in a replay (per-call, sampled)
-  double probe_seconds = 0;          // a cycle-counter read pair (per-call, sampled)
-  double c_fail = -1;                // seconds per failing test, measured once
-  std::uint64_t unconfirmed = 0;     // occluded shadow rays without a nearest object
-
-  e.counted_run = [&] {
-    auto recorder = std::make_shared<rsa::recording_shooter>(built.counted, *rec,
-                                                             st.nearest_occluder ? built.timed : nullptr);
-    out.counted = trace_spd(s, *recorder, st.tp);
-    unconfirmed = recorder->unconfirmed_occluders();
-    for (std::uint32_t u = 0; u < rec->units(); ++u)
-      for (const auto& x : rec->unit(u)) replayed_tests += x.id >= 0;
-    out.recorded_queries = rec->queries();
-    out.recording_digest = rec->digest();
-    if (!st.recording_file.empty()) {  // to disk, then out of memory: replays stream the file
-      write_recording(*rec, st.recording_file);
-      rec.reset();
-      file = std::make_unique<recording_reader>(st.recording_file);
-      file->expect(info);
-      out.recording_bytes = std::filesystem::file_size(st.recording_file);
-    } else {
-      replayed = ideal->adopt(rec, &out.recording_shared);
-      rec.reset();  // an identical copy is not kept twice
-    }
-    e.events["tir"] = out.counted.counts.tir;
-    return out.counted.counts.invariants();
-  };
-  spd_settings quiet = st.tp;
-  quiet.progress = nullptr;
-  e.timed_run = [&] {
-    const spd_result r = trace_spd(s, *built.timed, quiet);
-    return timed_times{run_seconds(r), -1, r.seconds};
-  };
-  auto check_lockstep = [&](const spd_result& r, const char* what) {
-    if (r.counts != out.counted.counts)
-      RAYPROBE_THROW(divergence_error("rayprobe.experiment", std::string(what) + " of " + s.name + ": invariants " +
-                                                               r.counts.str() + ", recorded " + out.counted.counts.str()));
-    if (r.picture.rgb != out.counted.picture.rgb)
-      RAYPROBE_THROW(divergence_error("rayprobe.experiment",
-                                      std::string(what) + " of " + s.name + ": the image differs from the recorded run's"));
-  };
-  bool checked = false;  // the first replay checks every query's fingerprint; later ones need not
-  auto make_replayer = [&] { return file ? std::make_unique<replayer>(*file) : std::make_unique<replayer>(*replayed); };
-  const bool recorded_hits = !under.exact_tests;
-  auto replay_here = [&](rsa::replay_timing how, double* tmin) {  // a replay, on this thread
-    if (!checked) {
-      auto rp = make_replayer();
-      const rsa::replay_shooter shooter(prepared, *rp, {}, recorded_hits, units, true);
-      check_lockstep(trace_spd(s, shooter, quiet), "checked replay");
-      rp->finish();
-      out.load_seconds += rp->load_seconds();
-      checked = true;
-      ++out.replays;
-    }
-    auto rp = make_replayer();
-    rsa::replay_shooter shooter(prepared, *rp, how, recorded_hits, units, false, &ideal->kept());
-    shooter.retime_on(run_threads);  // the batch re-timed under the run's own contention
-    shooter.reset();
-    spd_result r = trace_spd(s, shooter, quiet);
-    rp->finish();
-    check_lockstep(r, how.how == rsa::replay_timing::kind::none ? "replay" : "timed replay");  // after the timing
-    out.load_seconds += rp->load_seconds();
-    // block reads are not the application's (a wall-clock run has one thread: one reader)
-    r.seconds = std::max(0.0, run_seconds(r) - (cpu ? rp->load_cpu_seconds() : rp->load_seconds()));
-    ++out.replays;
-    if (tmin) *tmin = shooter.tmin_seconds();
-    if (how.how == rsa::replay_timing::kind::per_call || how.how == rsa::replay_timing::kind::sampled) {
-      timed_tests = std::min(timed_tests, shooter.timed_tests());
-      probe_seconds = shooter.overhead_ticks() * cycle_clock::seconds_per_tick();
-    }
-    if (c_fail < 0 && how.how == rsa::replay_timing::kind::batch)
-      c_fail = detail::failing_test_seconds(*prepared, shooter.kept());
-    return r;
-  };
-  // Every replay runs on the scene's ideal RSA's thread, its batch kept in the ideal RSA's memory.
-  auto replay = [&](rsa::replay_timing how, double* tmin) {
-    spd_result r;
-    ideal->run([&] { r = replay_here(how, tmin); });
-    return r;
-  };
-  e.replay_run = [&] {
-    replay_times t;
-    const spd_result r = replay({}, nullptr);  // TR_MIN: no timer in the loop
-    t.TR_MIN = r.seconds;
-    t.invariants = r.counts.invariants();
-    if (difference) {  // the same replay without the tests: TMIN_RSA = TR_MIN - TR_skip
-      const spd_result skip = replay(timing, nullptr);
-      t.TMIN_RSA = t.TR_MIN - skip.seconds;
-    } else {
-      replay(timing, &t.TMIN_RSA);  // TMIN_RSA by the estimator, in a run of its own
-    }
-    return t;
-  };
-  bool tit_fallback = false;  // per-call timed no test: the RSA's tests bypass its Counts
-  auto cost_model = [&](const counts& c, double tmin) {
-    if (replayed_tests == 0 || tmin <= 0) return -1.0;  // no successful test to cost, or a noise-level TMIN_RSA
-    if (c_fail < 0) replay(rsa::replay_timing::parse("batch"), nullptr);  // keeps the rays for C_fail
-    return t_it_cost_model(c, tmin, replayed_tests, c_fail);
-  };
-  // Per-call: a run of the RSA with its tests timed, after the repeat's timed and replay runs.
-  auto per_call_tit = [&](const counts& c, double tmin) {
-    const double tests = static_cast<double>(c[counter::tests]);
-    if (tests == 0) return 0.0;
-    if (!tit_fallback) {
-      const counts_since window;
-      (void)trace_spd(s, *built.test_timed, quiet);
-      const double t = test_time_seconds(window.elapsed(), tests);
-      if (t >= 0) return t;
-      tit_fallback = true;
-    }
-    return cost_model(c, tmin);
-  };
-  if (under.tests_observable)
-    e.t_it_model = [&](const counts& c, double tmin) { return tit_timers ? per_call_tit(c, tmin) : cost_model(c, tmin); };
-
-  protocol_settings p;
-  p.repeats = st.repeats;
-  p.warmup = st.warmup;
-  p.max_cv = st.max_cv;
-  p.summary = st.summary;
-  p.progress = st.progress;
-  observations o = observe(e, p);
-  // Where per-call or sampled timing cannot be trusted, say so on TMIN_RSA (docs/estimators.md).
-  const double tmin_median = figure::median_of(o.TMIN_RSA);
-  if (probe_seconds > 0 && !o.TMIN_RSA.empty() && replayed_tests > 0) {
-    const double per_test = tmin_median / static_cast<double>(replayed_tests);
-    if (per_test < 2 * probe_seconds)
-      o.TMIN_flags.push_back("tests cheaper than two timer reads (" + rayprobe::number::fixed(per_test * 1e9, 1) +
-                             " ns against " + rayprobe::number::fixed(probe_seconds * 1e9, 1) +
-                             " ns): " + timing.name() + " timing unreliable");
-    if (timed_tests != ~0ull && timed_tests < 100)
-      o.TMIN_flags.push_back("only " + std::to_string(timed_tests) + " tests timed in a replay: " +
-                             timing.name() + " extrapolates from too few");
-  }
-  if (tit_fallback) {
-    o.T_IT_estimator = "cost-model";
-    o.notes.push_back("T_IT by the cost model: per-call timers saw none of the RSA's tests (they do not reach its Counts)");
-  }
-  o.notes.push_back("TP " + out.counted.settings + ", " + std::to_string(run_threads) + " thread(s)");
-  if (st.nearest_occluder && unconfirmed)
-    o.notes.push_back(std::to_string(unconfirmed) +
-                      " occluded shadow ray(s) with no nearest object found: their replays test the occluder the RSA met");
-  if (!st.nearest_occluder)
-    o.notes.push_back("shadow replays test " + occluder_text(false));
-  if (recorded_hits)
-    o.notes.push_back("replay returns the recorded hits (the RSA's tests round differently from the exact ones)");
-  if (file)
-    o.notes.push_back("recording streamed from " + st.recording_file + " (" + std::to_string(out.recording_bytes) +
-                      " bytes; block reads kept out of TR_MIN)");
-  out.row = compute(o);
-  out.observed = std::move(o);
-  return out;
+  return detail::spd_experiment(s, std::move(prepared), st).run(build);
 }
 
 /// Runs the experiment for one scene and one RSA spec of the registry (e.g. "kdtree",

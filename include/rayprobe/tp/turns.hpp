@@ -1,8 +1,9 @@
 #pragma once
-// Experiments that take turns: each of n experiments runs on a thread of its own, but only the one
-// whose turn it is runs. Round 0 is each experiment's build and counted run; round r + 1 its
-// repeat r (timed run, replay, T_IT). Turns go round the experiments in order, so a slow spell of
-// a shared machine falls on the repeats of all of them alike instead of on one experiment.
+/// \file tp/turns.hpp
+/// Experiments that take turns: each of n experiments runs on a thread of its own, but only the one
+/// whose turn it is runs. Round 0 is each experiment's build and counted run; round r + 1 its
+/// repeat r (timed run, replay, T_IT). Turns go round the experiments in order, so a slow spell of
+/// a shared machine falls on the repeats of all of them alike instead of on one experiment.
 
 #include <chrono>
 #include <condition_variable>
@@ -10,7 +11,7 @@
 #include <mutex>
 #include <vector>
 
-namespace rayprobe::cli {
+namespace rayprobe::tp {
 
 class turns {
  public:
@@ -73,4 +74,4 @@ class turns {
   std::size_t slot_ = 0;  ///< round * n + experiment of the current turn
 };
 
-}  // namespace rayprobe::cli
+}  // namespace rayprobe::tp

@@ -1,4 +1,4 @@
-// The turns of rayprobe run's experiments on one scene (examples/cli/turns.hpp).
+// The turns of the experiments of several RSAs on one scene (tp/turns.hpp).
 
 #include <catch2/catch.hpp>
 
@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-#include "turns.hpp"
+#include <rayprobe/tp/turns.hpp>
 
 namespace {
 
@@ -17,7 +17,7 @@ namespace {
 // repeats, and logs (j, round) while it holds each turn; `running` counts those at work.
 std::vector<std::pair<int, int>> run_turns(const std::vector<int>& rounds, int& most_at_once) {
   const std::size_t n = rounds.size();
-  rayprobe::cli::turns order(n);
+  rayprobe::tp::turns order(n);
   std::mutex m;
   std::vector<std::pair<int, int>> log;
   int running = 0;
@@ -50,7 +50,7 @@ std::vector<std::pair<int, int>> run_turns(const std::vector<int>& rounds, int& 
 
 }  // namespace
 
-TEST_CASE("turns: experiments run one at a time, one repeat each in order", "[cli][threads]") {
+TEST_CASE("turns: experiments run one at a time, one repeat each in order", "[threads]") {
   int most = 0;
   const auto log = run_turns({2, 2, 2}, most);
   const std::vector<std::pair<int, int>> want = {{0, 0}, {1, 0}, {2, 0}, {0, 1}, {1, 1}, {2, 1}, {0, 2}, {1, 2}, {2, 2}};
@@ -59,7 +59,7 @@ TEST_CASE("turns: experiments run one at a time, one repeat each in order", "[cl
 }
 
 TEST_CASE("turns: an experiment that finishes early (or fails) gives up its later turns",
-          "[cli][threads]") {
+          "[threads]") {
   int most = 0;
   const auto log = run_turns({1, 3, 0}, most);
   const std::vector<std::pair<int, int>> want = {{0, 0}, {1, 0}, {2, 0}, {0, 1}, {1, 1}, {1, 2}, {1, 3}};
@@ -67,8 +67,8 @@ TEST_CASE("turns: an experiment that finishes early (or fails) gives up its late
   CHECK(most == 1);
 }
 
-TEST_CASE("turns: a held turn's seconds are counted", "[cli]") {
-  rayprobe::cli::turns order(1);
+TEST_CASE("turns: a held turn's seconds are counted") {
+  rayprobe::tp::turns order(1);
   order.take(0, 0);
   std::this_thread::sleep_for(std::chrono::milliseconds(5));
   order.finish(0);
