@@ -1,7 +1,7 @@
 # The rayprobe command-line program (target rayprobe_cli, installed name `rayprobe`).
 add_executable(rayprobe_cli
   main.cpp
-  args.cpp
+  options.cpp
   atomic_output.cpp
   scene_files.cpp
   cmd_scene.cpp
@@ -12,7 +12,7 @@ add_executable(rayprobe_cli
   cmd_measure.cpp
   cmd_compare.cpp)
 set_target_properties(rayprobe_cli PROPERTIES OUTPUT_NAME rayprobe)
-target_link_libraries(rayprobe_cli PRIVATE rayprobe::testbed)
+target_link_libraries(rayprobe_cli PRIVATE rayprobe::testbed CLI11::CLI11)
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(rayprobe_cli PRIVATE nlohmann_json::nlohmann_json)
 if(TARGET rayprobe_gltf)

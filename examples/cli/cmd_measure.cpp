@@ -13,6 +13,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -34,11 +35,12 @@
 #include <rayprobe/method/process.hpp>
 #include <rayprobe/method/protocol.hpp>
 #include <rayprobe/method/report.hpp>
+#include <rayprobe/method/settings.hpp>
 #include <rayprobe/probe/timer.hpp>
 
-#include "args.hpp"
 #include "atomic_output.hpp"
 #include "commands.hpp"
+#include "options.hpp"
 
 namespace rayprobe::cli {
 
@@ -265,101 +267,47 @@ class runner {
   int cpu_;
 };
 
-/// The CPU of --cpu: start (the one this program runs on), none (-1), or a number; -1 where the
-/// platform cannot pin.
-int parse_cpu(const std::string& s, const std::string& usage) {
-  if (s == "none") return -1;
+/// The CPU of --cpu: the one this program runs on (start), -1 (none, or where the platform
+/// cannot pin), or the number given.
+int cpu_of(const cpu_choice& c) {
+  if (c.how == cpu_choice::kind::none) return -1;
 #if defined(__linux__)
-  if (s == "start") return sched_getcpu();
-  char* end = nullptr;
-  const long v = std::strtol(s.c_str(), &end, 10);
-  if (s.empty() || *end || v < 0 || v >= CPU_SETSIZE) throw command_line_error("--cpu must be start, none or a CPU number", usage);
+  if (c.how == cpu_choice::kind::start) return sched_getcpu();
   cpu_set_t set;
-  if (sched_getaffinity(0, sizeof set, &set) != 0 || !CPU_ISSET(static_cast<int>(v), &set))
-    throw command_line_error("cannot run on CPU " + s + " (not one of this process's)", usage);
-  return static_cast<int>(v);
+  if (c.number >= CPU_SETSIZE || sched_getaffinity(0, sizeof set, &set) != 0 || !CPU_ISSET(c.number, &set))
+    throw command_line_error("cannot run on CPU " + std::to_string(c.number) + " (not one of this process's)");
+  return c.number;
 #else
-  if (s != "start") throw command_line_error("--cpu: this platform cannot pin processes", usage);
+  if (c.how != cpu_choice::kind::start) throw command_line_error("--cpu: this platform cannot pin processes");
   return -1;
 #endif
 }
 
-}  // namespace
-
-int run_measure(const std::vector<std::string>& argv_all) {
-  std::vector<std::string> argv, cmd;
-  {
-    bool after = false;
-    for (const std::string& a : argv_all) {
-      if (!after && a == "--") {
-        after = true;
-        continue;
-      }
-      (after ? cmd : argv).push_back(a);
-    }
-  }
-  std::string estimator = "batch", tit = "cost-model", summary = "median", scene, rsa, tp, json, csv, markdown, latex,
-              format = "text", keep, cpu_name = "start";
-  int repeats = 3, warmup = 1, threads = 0;
-  double max_cv = 0.05;
+/// The options of `rayprobe measure`.
+struct measure_options {
+  repeat_options repeats{3, 1};
+  tmin_estimator estimator = tmin_estimator::batch;
+  t_it_estimator tit = t_it_estimator::cost_model;
+  int threads = 0;
+  std::string scene, rsa, tp, keep;
+  output_options out;
+  cpu_choice cpu;
   bool show_output = false;
-  arg_parser args(
-      "rayprobe measure [--repeats K] [--warmup W] [--estimator batch|per-call] [--tit-estimator cost-model|none]\n"
-      "                 [--summary median|fastest] [--max-cv CV] [--threads N] [--scene NAME] [--rsa NAME] [--tp TEXT]\n"
-      "                 [--json FILE] [--csv FILE] [--markdown FILE] [--latex FILE] [--format FMT] [--keep DIR]\n"
-      "                 [--cpu start|none|N] [--show-output] -- CMD ARGS...",
-      "Measures a renderer whose render is a whole process, instrumented with rayprobe's probe and\n"
-      "rayprobe::process_run (include/rayprobe/method/process.hpp): runs CMD once per run of the protocol, its\n"
-      "phase in the environment (RAYPROBE_PHASE and the rest) — the counted run (S, D, the recording),\n"
-      "a checked replay, W warm-up runs, then K timed runs (TR) interleaved with K replays of the ideal\n"
-      "RSA (TR_MIN, TMIN_RSA) — checks every run against the counted one (queries by kind, output hash,\n"
-      "nothing counted in a timed run or a replay), and prints the minimum test output as `rayprobe run`\n"
-      "does. A run that fails, diverges or writes no report stops the measurement with an error naming it.\n"
-      "The runs' reports, logs and recording go to a temporary directory, removed at the end (--keep DIR\n"
-      "keeps them). Times are the process's CPU time over the build and the render.");
-  args.option("repeats", 'k', "K", "timed runs and replays (default 3)", &repeats)
-      .option("warmup", 0, "W", "timed runs and replays before the repeats, discarded (default 1)", &warmup)
-      .option("estimator", 'e', "E", "TMIN_RSA estimator: batch (default: each checked replay's tests re-timed in CPU time after its render) or per-call (a replay of its own with a cycle-counter pair around each test)", &estimator)
-      .option("tit-estimator", 0, "E", "T_IT estimator: cost-model (default: N_succ*C_succ + N_fail*C_fail, C_fail from the checked replay) or none", &tit)
-      .option("summary", 0, "S", "each time figure's value: the median of its repeats (default) or the fastest", &summary)
-      .option("max-cv", 0, "CV", "flag time figures whose spread over repeats exceeds CV (default 0.05)", &max_cv)
-      .option("threads", 'j', "N", "threads of the batch re-timing (default 0: as many as made queries in the counted run)", &threads)
-      .option("scene", 0, "NAME", "the row's scene (default: the renderer's)", &scene)
-      .option("rsa", 0, "NAME", "the row's RSA (default: the renderer's)", &rsa)
-      .option("tp", 0, "TEXT", "the testing procedure in the settings lines (default: the command)", &tp)
-      .option("json", 0, "FILE", "write the row as JSON", &json)
-      .option("csv", 0, "FILE", "write the row as CSV", &csv)
-      .option("markdown", 0, "FILE", "write the table as Markdown", &markdown)
-      .option("latex", 0, "FILE", "write the table as LaTeX", &latex)
-      .option("format", 'f', "FMT", "format of the table on standard output (default text)", &format)
-      .option("cpu", 0, "C", "every run's process on CPU C (default start: the CPU this program starts on; none: wherever the scheduler puts it)", &cpu_name)
-      .option("keep", 0, "DIR", "keep the runs' reports, logs and the recording in DIR", &keep)
-      .flag("show-output", 0, "the renderer's standard error on this one's (default: kept in the run's log)", &show_output);
-  if (!args.parse(argv)) {
-    std::cout << args.help();
-    return 0;
-  }
-  if (cmd.empty()) throw command_line_error("no command to measure: give it after '--'", args.usage());
-  if (repeats < 1 || repeats > 1000) throw command_line_error("--repeats must be in 1..1000", args.usage());
-  if (warmup < 0 || warmup > 100) throw command_line_error("--warmup must be in 0..100", args.usage());
-  if (threads < 0 || threads > 1024) throw command_line_error("--threads must be in 0..1024", args.usage());
-  if (!(max_cv > 0)) throw command_line_error("--max-cv must be positive", args.usage());
-  if (estimator != "batch" && estimator != "per-call") throw command_line_error("--estimator must be batch or per-call", args.usage());
-  if (tit != "cost-model" && tit != "none") throw command_line_error("--tit-estimator must be cost-model or none", args.usage());
-  if (summary != "median" && summary != "fastest") throw command_line_error("--summary must be median or fastest", args.usage());
-  output_format fmt;
-  try {
-    fmt = parse_output_format(format);
-  } catch (const usage_error& e) {
-    throw command_line_error(e.message(), args.usage());
-  }
-  const bool batch = estimator == "batch";
-  const int cpu = parse_cpu(cpu_name, args.usage());
+  std::vector<std::string> cmd;
+};
 
-  work_dir dir(keep);
-  runner r(cmd, dir, show_output, cpu);
+int run_measure(const measure_options& o) {
+  if (o.cmd.empty()) throw command_line_error("no command to measure: give it after '--'");
+  const int repeats = o.repeats.repeats, warmup = o.repeats.warmup;
+  const bool batch = o.estimator == tmin_estimator::batch;
+  const bool cost_model = o.tit == t_it_estimator::cost_model;
+  const std::vector<std::string>& cmd = o.cmd;
+  const int cpu = cpu_of(o.cpu);
+
+  work_dir dir(o.keep);
+  runner r(cmd, dir, o.show_output, cpu);
   std::optional<run_report> counted, checked;
-  unsigned retime_threads = static_cast<unsigned>(threads);
+  unsigned retime_threads = static_cast<unsigned>(o.threads);
   std::vector<double> TB;
   std::string which;  // the next run's name, from the protocol's progress
   double c_fail = -1;
@@ -431,17 +379,17 @@ int run_measure(const std::vector<std::string>& argv_all) {
     }
     return x;
   };
-  if (tit == "cost-model")
+  if (cost_model)
     e.t_it_model = [&](const counts& c, double tmin) { return c_fail > 0 ? t_it_cost_model(c, tmin, replayed, c_fail) : -1.0; };
   else
     e.notes.push_back("T_IT not measured (--tit-estimator none): YRAT undefined");
-  if (tit == "cost-model") e.T_IT_estimator = "cost model: N_succ*C_succ + N_fail*C_fail";
+  if (cost_model) e.T_IT_estimator = "cost model: N_succ*C_succ + N_fail*C_fail";
 
   protocol_settings ps;
   ps.repeats = repeats;
   ps.warmup = warmup;
-  ps.max_cv = max_cv;
-  ps.summary = summary == "fastest" ? repeat_summary::fastest : repeat_summary::median;
+  ps.max_cv = o.repeats.max_cv;
+  ps.summary = o.repeats.summary;
   ps.progress = [&](const char* phase, int i, int) {
     const std::string p = phase;
     if (p == "warm-up") which = "warm-up timed run " + std::to_string(i + 1);
@@ -456,28 +404,28 @@ int run_measure(const std::vector<std::string>& argv_all) {
     return t;
   };
   const stopwatch<steady_clock> total;
-  observations o = observe(e, ps);
-  o.census = counted->cs;
-  if (!o.census) o.census_reason = "the renderer's report gave no census of its data structure";
-  o.scene = !scene.empty() ? scene : counted->has("scene") ? counted->kv["scene"] : "scene";
-  o.rsa = !rsa.empty() ? rsa : counted->has("rsa") ? counted->kv["rsa"] : "rsa";
-  o.objects = counted->whole("objects");
-  o.TB = TB;
-  if (TB.empty()) o.notes.push_back("TB not measured: the renderer reported no build time");
-  if (tit == "cost-model" && c_fail <= 0)
-    o.T_IT_reason = "the T_IT cost model needs C_fail, which the renderer's checked replay did not measure (its "
+  observations ob = observe(e, ps);
+  ob.census = counted->cs;
+  if (!ob.census) ob.census_reason = "the renderer's report gave no census of its data structure";
+  ob.scene = !o.scene.empty() ? o.scene : counted->has("scene") ? counted->kv["scene"] : "scene";
+  ob.rsa = !o.rsa.empty() ? o.rsa : counted->has("rsa") ? counted->kv["rsa"] : "rsa";
+  ob.objects = counted->whole("objects");
+  ob.TB = TB;
+  if (TB.empty()) ob.notes.push_back("TB not measured: the renderer reported no build time");
+  if (cost_model && c_fail <= 0)
+    ob.T_IT_reason = "the T_IT cost model needs C_fail, which the renderer's checked replay did not measure (its "
                     "queries cannot be tested again after the render)";
   for (const auto& [k, v] : counted->kv)
-    if (k.rfind("event ", 0) == 0) o.events[k.substr(6)] = std::stoull(v);
-  o.notes.push_back("each run a process of its own; batch re-timing on " + std::to_string(retime_threads) + " thread(s)");
-  const minimum_test_output row = compute(o);
+    if (k.rfind("event ", 0) == 0) ob.events[k.substr(6)] = std::stoull(v);
+  ob.notes.push_back("each run a process of its own; batch re-timing on " + std::to_string(retime_threads) + " thread(s)");
+  const minimum_test_output row = compute(ob);
   std::fprintf(stderr, "rayprobe measure: %d runs in %.1f s\n", 2 + (warmup + repeats) * (batch ? 2 : 3),
                total.seconds());
 
   result_table t;
   t.title = "Minimum test output: " + row.rsa;
   t.settings = {
-      {"testing procedure", tp.empty() ? shell_words(cmd) : tp},
+      {"testing procedure", o.tp.empty() ? shell_words(cmd) : o.tp},
       {"command", shell_words(cmd)},
       {"repeats", std::to_string(repeats) + " timed runs and " + std::to_string(repeats) + " replays after " +
                       std::to_string(warmup) + " of each discarded (warm-up), each a process of its own; " +
@@ -490,7 +438,7 @@ int run_measure(const std::vector<std::string>& argv_all) {
                            "tight loops after its render, fastest of three passes; TR_MIN includes the check)"
                          : "per-call (a replay of its own with a cycle-counter pair around each test, the pair's cost "
                            "subtracted; TR_MIN from a plain replay)"},
-      {"T_IT (YRAT)", tit == "cost-model" ? "cost model: N_succ*C_succ + N_fail*C_fail (C_fail: the checked replay's "
+      {"T_IT (YRAT)", cost_model ? "cost model: N_succ*C_succ + N_fail*C_fail (C_fail: the checked replay's "
                                             "queries against other objects)"
                                           : "not measured"},
       {"CPU", cpu >= 0 ? "every run on CPU " + std::to_string(cpu) + " (cores may differ in speed)"
@@ -498,17 +446,54 @@ int run_measure(const std::vector<std::string>& argv_all) {
       {"machine", rayprobe::machine_text()},
   };
   t.rows.push_back(row);
-  render(std::cout, t, fmt);
-  for (const auto& [path, f] : {std::pair<std::string, output_format>{json, output_format::json},
-                                {csv, output_format::csv},
-                                {markdown, output_format::markdown},
-                                {latex, output_format::latex}}) {
-    if (path.empty()) continue;
-    atomic_output out(path);
-    render(out.stream(), t, f);
-    out.commit();
-  }
+  render(std::cout, t, o.out.format);
+  write_outputs(o.out, [&](std::ostream& out, output_format f) { render(out, t, f); });
   return 0;
+}
+
+}  // namespace
+
+command add_measure(CLI::App& program) {
+  auto o = std::make_shared<measure_options>();
+  CLI::App* c = add_command(
+      program, "measure",
+      "measure a renderer process instrumented with the probe: rayprobe measure [options] -- CMD ARGS...",
+      "rayprobe measure [--repeats K] [--warmup W] [--estimator batch|per-call] [--tit-estimator cost-model|none]\n"
+      "                 [--summary median|fastest] [--max-cv CV] [--threads N] [--scene NAME] [--rsa NAME] [--tp TEXT]\n"
+      "                 [--json FILE] [--csv FILE] [--markdown FILE] [--latex FILE] [--format FMT] [--keep DIR]\n"
+      "                 [--cpu start|none|N] [--show-output] -- CMD ARGS...",
+      "Measures a renderer whose render is a whole process, instrumented with rayprobe's probe and\n"
+      "rayprobe::process_run (include/rayprobe/method/process.hpp): runs CMD once per run of the protocol, its\n"
+      "phase in the environment (RAYPROBE_PHASE and the rest) — the counted run (S, D, the recording),\n"
+      "a checked replay, W warm-up runs, then K timed runs (TR) interleaved with K replays of the ideal\n"
+      "RSA (TR_MIN, TMIN_RSA) — checks every run against the counted one (queries by kind, output hash,\n"
+      "nothing counted in a timed run or a replay), and prints the minimum test output as `rayprobe run`\n"
+      "does. A run that fails, diverges or writes no report stops the measurement with an error naming it.\n"
+      "The runs' reports, logs and recording go to a temporary directory, removed at the end (--keep DIR\n"
+      "keeps them). Times are the process's CPU time over the build and the render.");
+  add_repeat_options(*c, o->repeats);
+  add_choice(*c, "-e,--estimator", o->estimator, parse_tmin_estimator, tmin_estimator_names(), "E",
+             "TMIN_RSA estimator: batch (default: each checked replay's tests re-timed in CPU time after its render) "
+             "or per-call (a replay of its own with a cycle-counter pair around each test)");
+  add_choice(*c, "--tit-estimator", o->tit, parse_t_it_estimator, {"cost-model", "none"}, "E",
+             "T_IT estimator: cost-model (default: N_succ*C_succ + N_fail*C_fail, C_fail from the checked replay) "
+             "or none");
+  c->add_option("-j,--threads", o->threads,
+                "threads of the batch re-timing (default 0: as many as made queries in the counted run)")
+      ->type_name("N")
+      ->check(CLI::Range(0, 1024));
+  c->add_option("--scene", o->scene, "the row's scene (default: the renderer's)")->type_name("NAME");
+  c->add_option("--rsa", o->rsa, "the row's RSA (default: the renderer's)")->type_name("NAME");
+  c->add_option("--tp", o->tp, "the testing procedure in the settings lines (default: the command)")->type_name("TEXT");
+  add_output_options(*c, o->out, "the row");
+  add_cpu_option(*c, o->cpu,
+                 "every run's process on CPU C (default start: the CPU this program starts on; none: wherever the "
+                 "scheduler puts it)");
+  c->add_option("--keep", o->keep, "keep the runs' reports, logs and the recording in DIR")->type_name("DIR");
+  c->add_flag("--show-output", o->show_output,
+              "the renderer's standard error on this one's (default: kept in the run's log)");
+  c->add_option("CMD", o->cmd, "the renderer's command and its arguments, after '--'");
+  return {c, [o] { return run_measure(*o); }};
 }
 
 }  // namespace rayprobe::cli

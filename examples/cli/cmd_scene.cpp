@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -16,9 +17,9 @@
 #include <rayprobe/scene/scene.hpp>
 #include <rayprobe/scene/spd/spd.hpp>
 
-#include "args.hpp"
 #include "atomic_output.hpp"
 #include "commands.hpp"
+#include "options.hpp"
 #include "scene_files.hpp"
 
 namespace rayprobe::cli {
@@ -59,47 +60,63 @@ bool ends_with(const std::string& s, const std::string& tail) {
   return end == tail;
 }
 
-int write_spd_scene(const arg_parser& args, const std::string& name, bool size_given, int size,
-                    const std::string& output, std::string format, bool timed) {
-  if (output.empty())
-    throw command_line_error("missing -o FILE (the output file; '-' for standard output)",
-                             args.usage());
-  if (format.empty())
-    format = ends_with(output, ".pov") || ends_with(output, ".inc") ? "pov" : "nff";
-  if (format != "nff" && format != "pov")
-    throw command_line_error("unknown format '" + format + "'; expected nff or pov", args.usage());
-  const scene::spd::entry* entry = nullptr;
-  for (const auto& e : scene::spd::catalogue())
-    if (name == e.name) entry = &e;
-  if (!entry)
-    throw command_line_error("unknown scene '" + name + "'; valid scenes: " + scene_names(),
-                             args.usage());
-  const int factor = size_given ? size : entry->paper_size;
+/// The options of `rayprobe scene`.
+struct scene_options {
+  std::string name, output, format, info;
+  int size = 0;
+  bool timed = false;
+  CLI::Option *name_opt = nullptr, *size_opt = nullptr, *output_opt = nullptr, *format_opt = nullptr,
+              *info_opt = nullptr;
+};
+
+int write_spd_scene(const scene_options& o) {
+  if (o.output.empty()) throw command_line_error("missing -o FILE (the output file; '-' for standard output)");
+  const std::string format = !o.format.empty()                                          ? o.format
+                             : ends_with(o.output, ".pov") || ends_with(o.output, ".inc") ? "pov"
+                                                                                          : "nff";
+  const scene::spd::entry* entry = scene::spd::find(o.name);
+  if (!entry) throw command_line_error("unknown scene '" + o.name + "'; valid scenes: " + scene_names());
+  const int factor = o.size_opt->count() ? o.size : entry->paper_size;
   const auto t0 = std::chrono::steady_clock::now();
-  const scene::scene s = scene::spd::generate(name, factor);
-  if (timed)
-    report_time("generated " + name + ":" + std::to_string(factor) + ", " +
-                    std::to_string(s.objects.size()) + " objects,",
+  const scene::scene s = scene::spd::generate(o.name, factor);
+  if (o.timed)
+    report_time("generated " + o.name + ":" + std::to_string(factor) + ", " + std::to_string(s.objects.size()) +
+                    " objects,",
                 seconds_since(t0));
   const auto t1 = std::chrono::steady_clock::now();
-  atomic_output out(output);
+  atomic_output out(o.output);
   if (format == "pov") {
     scene::write_pov(s, out.stream());
   } else {
     scene::write_nff(s, out.stream());
   }
   out.commit();
-  if (timed) report_time("wrote " + format + " to " + output, seconds_since(t1));
+  if (o.timed) report_time("wrote " + format + " to " + o.output, seconds_since(t1));
   return 0;
+}
+
+int run_scene(const scene_options& o) {
+  if (o.info_opt->count()) {
+    if (o.name_opt->count() || o.output_opt->count() || o.size_opt->count() || o.format_opt->count())
+      throw command_line_error("--info takes only the file to describe");
+    const std::string kind = scene_file_format(o.info);
+    const auto t0 = std::chrono::steady_clock::now();
+    const scene::scene s = load_scene_file(o.info);
+    if (o.timed)
+      report_time("loaded " + o.info + ", " + std::to_string(s.objects.size()) + " objects,", seconds_since(t0));
+    describe_scene(s, kind, std::cout);
+    return 0;
+  }
+  if (!o.name_opt->count()) throw command_line_error("missing scene NAME (one of " + scene_names() + ")");
+  return write_spd_scene(o);
 }
 
 }  // namespace
 
-int run_scene(const std::vector<std::string>& argv) {
-  std::string name, output, format, info;
-  int size = 0;
-  bool timed = false;
-  arg_parser args(
+command add_scene(CLI::App& program) {
+  auto o = std::make_shared<scene_options>();
+  CLI::App* c = add_command(
+      program, "scene", "write an SPD scene as NFF or POV-Ray, or describe a scene file (--info)",
       "rayprobe scene NAME [--size S] -o FILE [--format nff|pov] [--time]\n"
       "rayprobe scene --info FILE [--time]",
       "Writes the SPD scene NAME at size factor S (default: the size of the 1987 paper) as NFF,\n"
@@ -109,32 +126,15 @@ int run_scene(const std::vector<std::string>& argv) {
       "generating, writing or loading took, and the peak memory, on standard error.\n"
       "\nscenes: " +
           scene_names());
-  args.positional("NAME", "SPD scene: " + scene_names(), &name)
-      .option("size", 's', "S", "size factor (a whole number >= 1)", &size)
-      .option("output", 'o', "FILE", "output file, '-' for standard output", &output)
-      .option("format", 'f', "FMT", "nff or pov (default: from the output file's extension)",
-              &format)
-      .option("info", 'i', "FILE", "describe an NFF or glTF scene file instead", &info)
-      .flag("time", 't', "print generation, write or load time and peak memory (stderr)", &timed);
-  if (!args.parse(argv)) {
-    std::cout << args.help();
-    return 0;
-  }
-  if (args.seen("info")) {
-    if (args.seen("NAME") || args.seen("output") || args.seen("size") || args.seen("format"))
-      throw command_line_error("--info takes only the file to describe", args.usage());
-    const std::string kind = scene_file_format(info);
-    const auto t0 = std::chrono::steady_clock::now();
-    const scene::scene s = load_scene_file(info);
-    if (timed)
-      report_time("loaded " + info + ", " + std::to_string(s.objects.size()) + " objects,",
-                  seconds_since(t0));
-    describe_scene(s, kind, std::cout);
-    return 0;
-  }
-  if (!args.seen("NAME"))
-    throw command_line_error("missing scene NAME (one of " + scene_names() + ")", args.usage());
-  return write_spd_scene(args, name, args.seen("size"), size, output, format, timed);
+  o->name_opt = c->add_option("NAME", o->name, "SPD scene: " + scene_names());
+  o->size_opt = c->add_option("-s,--size", o->size, "size factor (a whole number >= 1)")->type_name("S");
+  o->output_opt = c->add_option("-o,--output", o->output, "output file, '-' for standard output")->type_name("FILE");
+  o->format_opt = c->add_option("-f,--format", o->format, "nff or pov (default: from the output file's extension)")
+                      ->type_name("FMT")
+                      ->check(CLI::IsMember({"nff", "pov"}));
+  o->info_opt = c->add_option("-i,--info", o->info, "describe an NFF or glTF scene file instead")->type_name("FILE");
+  c->add_flag("-t,--time", o->timed, "print generation, write or load time and peak memory (stderr)");
+  return {c, [o] { return run_scene(*o); }};
 }
 
 }  // namespace rayprobe::cli

@@ -5,75 +5,79 @@
 
 #include <exception>
 #include <iostream>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 #include <rayprobe/probe/error.hpp>
 
-#include "args.hpp"
 #include "commands.hpp"
+#include "options.hpp"
 
 namespace rayprobe::cli {
 
-const std::vector<command>& commands() {
-  static const std::vector<command> list = {
-      {"scene", "write an SPD scene as NFF or POV-Ray, or describe a scene file (--info)",
-       &run_scene},
-      {"run", "measure RSAs on scenes: the minimum test output (13 figures) per scene and RSA",
-       &run_run},
-      {"measure", "measure a renderer process instrumented with the probe: rayprobe measure [options] -- CMD ARGS...",
-       &run_measure},
-      {"compare", "compare two RSAs from two `run --json` files (docs/method.md §7)", &run_compare},
-  };
-  return list;
-}
-
 namespace {
 
-std::string program_usage() {
-  std::string s =
-      "usage: rayprobe <command> [options]\n"
-      "       rayprobe <command> --help\n"
-      "       rayprobe --help\n";
-  return s;
-}
+const char* const program_synopsis =
+    "rayprobe <command> [options]\n"
+    "rayprobe <command> --help\n"
+    "rayprobe --help";
 
-std::string program_help() {
-  std::string s = program_usage();
-  s += "\nrayprobe measures ray shooting algorithms by the method of Havran & Purgathofer (2003).\n"
-       "\ncommands:\n";
-  for (const command& c : commands()) {
-    std::string name = c.name;
-    s += "  " + name + std::string(name.size() < 10 ? 10 - name.size() : 1, ' ') + c.summary + "\n";
+/// A usage mistake of `command` (null: of the program), on standard error; exit code 2.
+int usage_mistake(const CLI::App& program, const CLI::App* command, const std::string& message) {
+  if (!command) {
+    std::cerr << "rayprobe: " << message << '\n' << usage_of(program);
+    return 2;
   }
-  return s;
+  const std::string& name = command->get_name();
+  std::cerr << "rayprobe " << name << ": " << message << '\n'
+            << usage_of(*command) << "(see 'rayprobe " << name << " --help')\n";
+  return 2;
 }
 
 int run(int argc, char** argv) {
-  if (argc < 2) {
-    std::cerr << "rayprobe: no command given\n" << program_usage();
-    return 2;
-  }
+  CLI::App program("rayprobe", "rayprobe");
+  program.formatter(std::make_shared<help_formatter>(
+      program_synopsis, "rayprobe measures ray shooting algorithms by the method of Havran & Purgathofer (2003)."));
+  program.option_defaults()->group("options");
+  program.set_help_flag("-h,--help", "show this help and exit");
+  const std::vector<command> commands = {add_scene(program), add_run(program), add_measure(program),
+                                         add_compare(program)};
+  if (argc < 2) return usage_mistake(program, nullptr, "no command given");
   const std::string name = argv[1];
-  if (name == "--help" || name == "-h" || name == "help") {
-    std::cout << program_help();
+  if (name == "help") {
+    std::cout << program.help();
     return 0;
   }
-  const std::vector<std::string> args(argv + 2, argv + argc);
-  for (const command& c : commands()) {
-    if (name != c.name) continue;
-    try {
-      return c.run(args);
-    } catch (const command_line_error& e) {
-      std::cerr << "rayprobe " << name << ": " << e.message() << '\n';
-      if (!e.usage().empty()) std::cerr << e.usage() << "(see 'rayprobe " << name << " --help')\n";
+  if (name.empty() || name[0] != '-') {
+    bool known = false;
+    for (const command& c : commands) known = known || c.app->get_name() == name;
+    if (!known) {
+      std::cerr << "rayprobe: unknown command '" << name << "'\n" << program.help();
       return 2;
     }
   }
-  std::cerr << "rayprobe: unknown " << (name.size() > 1 && name[0] == '-' ? "option" : "command")
-            << " '" << name << "'\n"
-            << program_help();
-  return 2;
+  program.require_subcommand(1);
+  try {
+    program.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    std::cout << program.help();  // the help of the command given, if any
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    const auto given = program.get_subcommands();
+    return usage_mistake(program, given.empty() ? nullptr : given.front(), e.what());
+  }
+  for (const command& c : commands) {
+    if (!c.app->parsed()) continue;
+    try {
+      return c.run();
+    } catch (const command_line_error& e) {
+      return usage_mistake(program, c.app, e.message());
+    }
+  }
+  return usage_mistake(program, nullptr, "no command given");
 }
 
 }  // namespace

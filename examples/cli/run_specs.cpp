@@ -2,7 +2,7 @@
 
 #include <rayprobe/scene/spd/spd.hpp>
 
-#include "args.hpp"
+#include <rayprobe/probe/error.hpp>
 #include "scene_files.hpp"
 
 namespace rayprobe::cli {
@@ -22,16 +22,6 @@ std::vector<std::string> split(const std::string& s, char sep) {
   out.push_back(cur);
   return out;
 }
-const scene::spd::entry* find_spd(const std::string& name) {
-  for (const auto& e : scene::spd::catalogue())
-    if (name == e.name) return &e;
-  return nullptr;
-}
-std::string spd_names() {
-  std::string s;
-  for (const auto& e : scene::spd::catalogue()) s += (s.empty() ? "" : ", ") + std::string(e.name);
-  return s;
-}
 bool looks_like_file(const std::string& s) {
   return s.find('/') != std::string::npos || s.find(".nff") != std::string::npos ||
          s.find(".gltf") != std::string::npos || s.find(".glb") != std::string::npos;
@@ -48,42 +38,30 @@ std::string paper_scene_list() {
 std::vector<scene_spec> parse_scene_list(const std::string& list) {
   std::vector<scene_spec> out;
   for (const std::string& item : split(list, ',')) {
-    if (item.empty()) throw command_line_error("empty item in the scene list '" + list + "'");
+    if (item.empty()) RAYPROBE_THROW(usage_error("rayprobe.run", "empty item in the scene list '" + list + "'"));
     if (looks_like_file(item)) {
-      out.push_back({item, true});
+      out.push_back({item, true, {}});
       continue;
     }
-    const auto colon = item.find(':');
-    const std::string name = item.substr(0, colon);
-    if (!find_spd(name))
-      throw command_line_error("unknown scene '" + name + "' (SPD scenes: " + spd_names() +
-                               "; a file must end in .nff, .gltf or .glb or contain a '/')");
-    if (colon != std::string::npos) (void)parse_int(item.substr(colon + 1), "the size of " + name);
-    out.push_back({item, false});
+    out.push_back({item, false, scene::spd::parse_sized_name(item, "rayprobe.run")});
   }
   return out;
 }
 
 scene::scene load_scene_spec(const scene_spec& s) {
-  if (s.is_file) {
-    scene::scene sc = load_scene_file(s.text);
-    sc.name = s.text;
-    return sc;
-  }
-  const auto colon = s.text.find(':');
-  const std::string name = s.text.substr(0, colon);
-  const scene::spd::entry* e = find_spd(name);
-  const int size = colon == std::string::npos ? e->paper_size : parse_int(s.text.substr(colon + 1), "the size of " + name);
-  return scene::spd::generate(name, size);
+  if (!s.is_file) return scene::spd::generate(s.spd);
+  scene::scene sc = load_scene_file(s.text);
+  sc.name = s.text;
+  return sc;
 }
 
 std::vector<std::string> parse_rsa_list(const std::string& list) {
   std::vector<std::string> out;
   for (const std::string& item : split(list, ',')) {
-    if (item.empty()) throw command_line_error("empty item in the RSA list '" + list + "'");
+    if (item.empty()) RAYPROBE_THROW(usage_error("rayprobe.run", "empty item in the RSA list '" + list + "'"));
     const bool continuation = item.find(':') == std::string::npos && item.find('=') != std::string::npos;
     if (continuation) {
-      if (out.empty()) throw command_line_error("the RSA list '" + list + "' starts with a setting '" + item + "'");
+      if (out.empty()) RAYPROBE_THROW(usage_error("rayprobe.run", "the RSA list '" + list + "' starts with a setting '" + item + "'"));
       out.back() += "," + item;
     } else {
       out.push_back(item);

@@ -8,16 +8,19 @@
 #include <vector>
 
 #include <rayprobe/scene/scene.hpp>
+#include <rayprobe/scene/spd/spd.hpp>
 
 namespace rayprobe::cli {
 
-/// A scene to measure: the loaded scene and how the user named it.
+/// A scene to measure, as the user named it: an SPD scene with its size, or a file.
 struct scene_spec {
   std::string text;  ///< as given, e.g. "tetra:6"
   bool is_file = false;
+  scene::spd::sized_name spd;  ///< the SPD scene and size (not a file)
 };
 
-/// Splits a scene list; every item is checked (unknown SPD names and bad sizes are errors).
+/// Splits a scene list; every SPD item is read by scene::spd::parse_sized_name (unknown names
+/// and bad sizes are usage_errors).
 std::vector<scene_spec> parse_scene_list(const std::string& list);
 /// Generates or loads one scene (name set to e.g. "tetra:6" or the file name).
 scene::scene load_scene_spec(const scene_spec& s);

@@ -34,11 +34,11 @@ rayprobe_cli_test(unknown_command EXIT 2 ARGS frobnicate
 rayprobe_cli_test(scene_help EXIT 0 ARGS scene --help
   STDOUT "usage: rayprobe scene NAME.*--format.*--info")
 rayprobe_cli_test(unknown_option EXIT 2 ARGS scene tetra --bogus -o ${cli_out}/bogus.nff
-  STDERR "unknown option '--bogus'.*usage: rayprobe scene")
+  STDERR "argument was not expected: --bogus.*usage: rayprobe scene")
 rayprobe_cli_test(missing_value EXIT 2 ARGS scene tetra --size
-  STDERR "--size needs a value S.*usage: rayprobe scene")
+  STDERR "--size: 1 required S missing.*usage: rayprobe scene")
 rayprobe_cli_test(non_numeric_value EXIT 2 ARGS scene tetra --size four -o ${cli_out}/four.nff
-  STDERR "value 'four' for --size is not a whole number.*usage: rayprobe scene")
+  STDERR "Could not convert: --size = four.*usage: rayprobe scene")
 rayprobe_cli_test(missing_output EXIT 2 ARGS scene tetra --size 2 STDERR "missing -o FILE")
 
 # ---- rayprobe scene -----------------------------------------------------------------------------
@@ -73,7 +73,7 @@ rayprobe_cli_test(scene_tetra_pov EXIT 0
   REMOVE ${cli_out}/tetra2.txt FILE_EXISTS ${cli_out}/tetra2.txt
   FILE_REGEX "#version 3.7..*camera.*light_source.*triangle")
 rayprobe_cli_test(scene_unknown_format EXIT 2 ARGS scene tetra --format obj -o ${cli_out}/t.obj
-  STDERR "unknown format 'obj'. expected nff or pov")
+  STDERR "--format: obj not in .nff,pov.")
 if(TARGET rayprobe_gltf)
   rayprobe_cli_test(scene_info_gltf EXIT 0 ARGS scene --info ${PROJECT_SOURCE_DIR}/tests/data/gltf/Box.gltf
     STDOUT "\\(glTF\\)\\nobjects: 12\\n  patch: 12\\nbounding box: \\(-0.5, -0.5, -0.5\\) to \\(0.5, 0.5, 0.5\\)")
@@ -87,10 +87,12 @@ rayprobe_cli_test(scene_stdout EXIT 0 ARGS scene tetra --size 1 -o - STDOUT "^b 
 rayprobe_cli_test(info_with_other_options EXIT 2 ARGS scene tetra --info ${cli_out}/tetra2.nff
   STDERR "--info takes only the file to describe")
 
-# ---- the argument parser itself -----------------------------------------------------------------
-add_executable(cli_args_tests test_args.cpp ${PROJECT_SOURCE_DIR}/examples/cli/args.cpp)
+# ---- the command line's options (CLI11) -----------------------------------------------------------
+find_package(CLI11 2 REQUIRED)
+add_executable(cli_args_tests test_options.cpp ${PROJECT_SOURCE_DIR}/examples/cli/options.cpp
+  ${PROJECT_SOURCE_DIR}/examples/cli/atomic_output.cpp)
 target_include_directories(cli_args_tests PRIVATE ${PROJECT_SOURCE_DIR}/examples/cli)
-target_link_libraries(cli_args_tests PRIVATE rayprobe_catch_main rayprobe::core)
+target_link_libraries(cli_args_tests PRIVATE rayprobe_catch_main rayprobe::testbed CLI11::CLI11)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(cli_args_tests PRIVATE -Wall -Wextra)
 endif()
@@ -113,11 +115,11 @@ rayprobe_cli_test(run_small EXIT 0 THREADS
   REMOVE ${cli_out}/run.json FILE_EXISTS ${cli_out}/run.json
   FILE_REGEX "\"scene\": \"balls:1\".*\"rsa\": \"naive\".*\"YRUN\": [0-9].*\"YRUN_estimator\": \"batch\".*\"invariants\": .*\"primary\": .*\"issued\": 289"
   SETUP cli_run_json)
-rayprobe_cli_test(run_unknown_scene EXIT 2 ARGS run --scenes nosuch:2 STDERR "unknown scene 'nosuch'")
+rayprobe_cli_test(run_unknown_scene EXIT 2 ARGS run --scenes nosuch:2 STDERR "--scenes: unknown SPD scene 'nosuch'")
 rayprobe_cli_test(run_unknown_rsa EXIT 1 ARGS run --scenes tetra:1 --rsa octree --resolution 8 --repeats 1
   STDERR "\\[rayprobe.rsa\\].*octree")
 rayprobe_cli_test(run_bad_estimator EXIT 2 ARGS run --scenes tetra:1 --estimator guess
-  STDERR "unknown estimator 'guess'")
+  STDERR "--estimator: unknown estimator 'guess' .expected batch, per-call, sampled:K or difference.")
 rayprobe_cli_test(run_rsa_settings_list EXIT 0 THREADS
   ARGS run --scenes tetra:1 --rsa grid:rule=regular,D=2,bvh:leaf=4 --repeats 1 --resolution 8
   STDOUT "Minimum test output: grid:rule=regular,D=2.*Minimum test output: bvh:.*leaf=4")
@@ -146,11 +148,11 @@ rayprobe_cli_test(run_wall_clock_needs_one_thread EXIT 2
 rayprobe_cli_test(run_cpu_pinned EXIT 0
   ARGS run --scenes tetra:1 --rsa bvh --repeats 1 --resolution 16 --cpu 0 STDOUT "CPU: every run on CPU 0")
 rayprobe_cli_test(run_cpu_bad EXIT 2
-  ARGS run --scenes tetra:1 --rsa bvh --cpu fast STDERR "--cpu must be start, none or a CPU number")
+  ARGS run --scenes tetra:1 --rsa bvh --cpu fast STDERR "--cpu: must be start, none or a CPU number")
 rayprobe_cli_test(run_cpu_needs_one_thread EXIT 2
   ARGS run --scenes tetra:1 --rsa bvh --cpu 0 --threads 2 STDERR "--cpu N pins runs of one thread only")
 rayprobe_cli_test(run_ideal_bad EXIT 2
-  ARGS run --scenes tetra:1 --rsa bvh --ideal shared STDERR "--ideal must be pooled or own")
+  ARGS run --scenes tetra:1 --rsa bvh --ideal shared STDERR "--ideal: shared not in .pooled,own.")
 # The Y figures do not depend on the thread count (one time base: CPU time summed over the
 # threads), and with identical recordings two RSAs' own replays give one TMIN_RSA, whichever way
 # their experiments are scheduled. Generous bands (the machine is shared); a factor of 2 fails.
@@ -187,7 +189,7 @@ rayprobe_cli_test(compare_not_json EXIT 1 ARGS compare ${CMAKE_CURRENT_SOURCE_DI
 rayprobe_cli_test(run_occluder_found EXIT 0 THREADS
   ARGS run --scenes tetra:1 --rsa bvh,kdtree --repeats 1 --resolution 16 --occluder found
   STDOUT "shadow replays: the occluder the RSA met first")
-rayprobe_cli_test(run_occluder_bad EXIT 2 ARGS run --scenes tetra:1 --occluder any STDERR "--occluder must be nearest or found")
+rayprobe_cli_test(run_occluder_bad EXIT 2 ARGS run --scenes tetra:1 --occluder any STDERR "--occluder: any not in .nearest,found.")
 rayprobe_cli_test(run_summary_fastest EXIT 0
   ARGS run --scenes tetra:1 --rsa bvh --repeats 3 --resolution 16 --summary fastest --json ${cli_out}/fastest.json
   STDOUT "repeats: 3 timed runs and 3 replays; each time its fastest repeat"
@@ -202,8 +204,24 @@ rayprobe_cli_test(run_identical_recordings EXIT 0 THREADS
 rayprobe_cli_test(run_order_sequence EXIT 0
   ARGS run --scenes tetra:1 --rsa bvh,kdtree --repeats 2 --resolution 16 --order sequence
   STDOUT "order: each RSA's experiment whole, one after another")
-rayprobe_cli_test(run_order_bad EXIT 2 ARGS run --scenes tetra:1 --order random STDERR "--order must be turns or sequence")
-rayprobe_cli_test(run_summary_bad EXIT 2 ARGS run --scenes tetra:1 --summary mean STDERR "--summary must be median or fastest")
+rayprobe_cli_test(run_order_bad EXIT 2 ARGS run --scenes tetra:1 --order random STDERR "--order: random not in .turns,sequence.")
+rayprobe_cli_test(run_summary_bad EXIT 2 ARGS run --scenes tetra:1 --summary mean STDERR "--summary: mean not in .median,fastest.")
+# Typed options with ranges, and the help of each command (CLI11).
+rayprobe_cli_test(run_help EXIT 0 ARGS run --help
+  STDOUT "usage: rayprobe run .*Measures RSAs on scenes.*options:.*--scenes LIST +comma-separated scenes.*-k, --repeats K +timed runs.*--clock C +the time base.*--compare A/B +print the")
+rayprobe_cli_test(run_repeats_out_of_range EXIT 2 ARGS run --scenes tetra:1 --repeats 0
+  STDERR "--repeats: Value 0 not in range 1 to 1000.*usage: rayprobe run")
+rayprobe_cli_test(run_threads_not_a_number EXIT 2 ARGS run --scenes tetra:1 -j two STDERR "--threads: Value two not in range 0 to 256")
+rayprobe_cli_test(run_max_cv_not_positive EXIT 2 ARGS run --scenes tetra:1 --max-cv 0 STDERR "--max-cv: must be positive, not 0")
+rayprobe_cli_test(run_bad_format EXIT 2 ARGS run --scenes tetra:1 --format xml STDERR "--format: xml not in .text,")
+rayprobe_cli_test(run_empty_rsa_item EXIT 2 ARGS run --scenes tetra:1 --rsa bvh,,grid STDERR "--rsa: empty item in the RSA list")
+rayprobe_cli_test(measure_help EXIT 0 ARGS measure --help
+  STDOUT "usage: rayprobe measure .*Measures a renderer whose render.*arguments:.*CMD +the renderer's command.*-e, --estimator E +TMIN_RSA estimator: batch.*--show-output +the renderer's")
+rayprobe_cli_test(measure_no_command EXIT 2 ARGS measure --repeats 2 STDERR "no command to measure: give it after '--'.*usage: rayprobe measure")
+rayprobe_cli_test(measure_bad_estimator EXIT 2 ARGS measure --estimator sampled:4 -- true
+  STDERR "--estimator: sampled:4 not in .batch,per-call.")
+rayprobe_cli_test(measure_bad_tit_estimator EXIT 2 ARGS measure --tit-estimator per-call -- true
+  STDERR "--tit-estimator: per-call not in .cost-model,none.")
 
 # The ideal RSA's cost programs run to the end (their figures are for a quiet machine; here only
 # that they run, and that with the nearest occluder every RSA records the same answers).

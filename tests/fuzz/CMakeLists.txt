@@ -36,7 +36,7 @@ target_link_libraries(fuzz_make_recording_seeds PRIVATE rayprobe::core)
 set(RAYPROBE_CLI_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../../examples/cli)
 if(TARGET rayprobe_testbed AND EXISTS ${RAYPROBE_CLI_DIR}/run_specs.cpp)
   add_library(rayprobe_fuzz_cli_specs STATIC
-    ${RAYPROBE_CLI_DIR}/run_specs.cpp ${RAYPROBE_CLI_DIR}/args.cpp ${RAYPROBE_CLI_DIR}/scene_files.cpp)
+    ${RAYPROBE_CLI_DIR}/run_specs.cpp ${RAYPROBE_CLI_DIR}/scene_files.cpp)
   target_link_libraries(rayprobe_fuzz_cli_specs PUBLIC rayprobe::testbed)
   if(TARGET rayprobe_gltf)
     target_link_libraries(rayprobe_fuzz_cli_specs PUBLIC rayprobe::gltf)

@@ -60,7 +60,10 @@ inline spd_tmin_estimator parse_spd_tmin_estimator(std::string_view s) {
     e.how = spd_tmin_estimator::kind::difference;
     return e;
   }
-  const rsa::replay_timing t = rsa::replay_timing::parse(std::string(s));  // its errors name the text
+  if (s != "batch" && s != "per-call" && s.rfind("sampled:", 0) != 0)
+    RAYPROBE_THROW(usage_error("rayprobe.experiment", "unknown estimator '" + std::string(s) +
+                                                          "' (expected batch, per-call, sampled:K or difference)"));
+  const rsa::replay_timing t = rsa::replay_timing::parse(std::string(s));  // the sampling period's errors
   switch (t.how) {
     case rsa::replay_timing::kind::batch: e.how = spd_tmin_estimator::kind::batch; break;
     case rsa::replay_timing::kind::per_call: e.how = spd_tmin_estimator::kind::per_call; break;
