@@ -296,156 +296,186 @@ struct measure_options {
   std::vector<std::string> cmd;
 };
 
-int run_measure(const measure_options& o) {
-  if (o.cmd.empty()) throw command_line_error("no command to measure: give it after '--'");
-  const int repeats = o.repeats.repeats, warmup = o.repeats.warmup;
-  const bool batch = o.estimator == tmin_estimator::batch;
-  const bool cost_model = o.tit == t_it_estimator::cost_model;
-  const std::vector<std::string>& cmd = o.cmd;
-  const int cpu = cpu_of(o.cpu);
+/// One measurement of the renderer's processes: the runs of the protocol, each checked against
+/// the counted one (see the file comment).
+class process_measurement {
+ public:
+  process_measurement(const measure_options& o, runner& r)
+      : o_(o), r_(r), batch_(o.estimator == tmin_estimator::batch), retime_threads_(static_cast<unsigned>(o.threads)) {}
 
-  work_dir dir(o.keep);
-  runner r(cmd, dir, o.show_output, cpu);
-  std::optional<run_report> counted, checked;
-  unsigned retime_threads = static_cast<unsigned>(o.threads);
-  std::vector<double> TB;
-  std::string which;  // the next run's name, from the protocol's progress
-  double c_fail = -1;
-  std::uint64_t replayed = 0;
+  /// The protocol's observations of the renderer, with what its counted run reported.
+  observations observe_renderer() {
+    experiment e;
+    e.expect_counts = true;
+    e.TB_estimator = "process-cpu";
+    e.TR_estimator = "process-cpu";
+    e.TMIN_estimator = name(o_.estimator);
+    e.counted_run = [this] { return counted_run(); };
+    e.timed_run = [this] { return timed_run(); };
+    e.replay_run = [this] { return replay_run(); };
+    if (o_.tit == t_it_estimator::cost_model) {
+      e.t_it_model = [this](const counts& c, double tmin) {
+        return c_fail_ > 0 ? t_it_cost_model(c, tmin, replayed_, c_fail_) : -1.0;
+      };
+      e.T_IT_estimator = "cost model: N_succ*C_succ + N_fail*C_fail";
+    } else {
+      e.notes.push_back("T_IT not measured (--tit-estimator none): YRAT undefined");
+    }
+    protocol_settings ps;
+    ps.repeats = o_.repeats.repeats;
+    ps.warmup = o_.repeats.warmup;
+    ps.max_cv = o_.repeats.max_cv;
+    ps.summary = o_.repeats.summary;
+    ps.progress = [this](const char* phase, int i, int) {
+      const std::string p = phase;
+      if (p == "warm-up") which_ = "warm-up timed run " + std::to_string(i + 1);
+      else if (p == "timed") which_ = "timed run " + std::to_string(i + 1);
+      else if (p == "replay") which_ = "replay " + std::to_string(i + 1);
+    };
+    observations ob = observe(e, ps);
+    complete(ob);
+    return ob;
+  }
 
-  auto against_counted = [&](const run_report& x) {
-    if (!rayprobe::detail::same_invariants(x.invariants, counted->invariants))
+ private:
+  void against_counted(const run_report& x) const {
+    if (!rayprobe::detail::same_invariants(x.invariants, counted_->invariants))
       RAYPROBE_THROW(divergence_error("rayprobe.measure", x.name + " issued " + rayprobe::detail::invariants_text(x.invariants) +
                                                               ", the counted run " +
-                                                              rayprobe::detail::invariants_text(counted->invariants) +
+                                                              rayprobe::detail::invariants_text(counted_->invariants) +
                                                               ": the renderer's queries differ between its processes"));
-    if (x.hash != counted->hash) rayprobe::detail::different_output(x.name, x.hash, counted->hash);
+    if (x.hash != counted_->hash) rayprobe::detail::different_output(x.name, x.hash, counted_->hash);
     rayprobe::detail::add_counts(x.counted);  // the protocol's windows see what the run counted
-  };
+  }
 
-  experiment e;
-  e.expect_counts = true;
-  e.TB_estimator = "process-cpu";
-  e.TR_estimator = "process-cpu";
-  e.TMIN_estimator = batch ? "batch" : "per-call";
-  e.counted_run = [&] {
-    counted = r.run("counted run", process_phase::count, 1);
-    if (retime_threads == 0) retime_threads = std::max<unsigned>(1, static_cast<unsigned>(counted->whole("threads")));
-    rayprobe::detail::add_counts(counted->counted);
-    checked = r.run("checked replay", process_phase::replay, retime_threads);
-    {
-      counts none;
-      std::swap(none, checked->counted);  // checked below like every replay: nothing counted
-      against_counted(*checked);
-      const std::string c = rayprobe::detail::counted_in(none);
-      if (!c.empty())
-        RAYPROBE_THROW(usage_error("rayprobe.measure", "the checked replay counted " + c +
-                                                           ": a replay must count nothing (a hook that ignores the "
-                                                           "run-time switch)"));
-    }
-    replayed = checked->whole("replayed");
-    if (checked->has("c_fail")) c_fail = checked->number("c_fail");
-    if (batch && !checked->has("tmin_batch"))
+  // The counted run, then the checked replay: it must count nothing, and give what the estimator needs.
+  counts counted_run() {
+    counted_ = r_.run("counted run", process_phase::count, 1);
+    if (retime_threads_ == 0) retime_threads_ = std::max<unsigned>(1, static_cast<unsigned>(counted_->whole("threads")));
+    rayprobe::detail::add_counts(counted_->counted);
+    run_report checked = r_.run("checked replay", process_phase::replay, retime_threads_);
+    counts none;
+    std::swap(none, checked.counted);  // checked below like every replay: nothing counted
+    against_counted(checked);
+    const std::string c = rayprobe::detail::counted_in(none);
+    if (!c.empty())
+      RAYPROBE_THROW(usage_error("rayprobe.measure", "the checked replay counted " + c +
+                                                         ": a replay must count nothing (a hook that ignores the "
+                                                         "run-time switch)"));
+    replayed_ = checked.whole("replayed");
+    if (checked.has("c_fail")) c_fail_ = checked.number("c_fail");
+    if (batch_ && !checked.has("tmin_batch"))
       RAYPROBE_THROW(usage_error("rayprobe.measure",
                                  "the checked replay reported no batch re-timing: the renderer's queries cannot be "
                                  "tested again after its render (process_run::set_retimable(false)); use "
                                  "--estimator per-call"));
-    return counted->invariants;
-  };
-  e.timed_run = [&] {
-    const run_report t = r.run(which, process_phase::time, 1);
+    return counted_->invariants;
+  }
+
+  timed_times timed_run() {
+    const run_report t = r_.run(which_, process_phase::time, 1);
     against_counted(t);
     timed_times x;
-    if (!t.has("TR")) RAYPROBE_THROW(format_error("rayprobe.measure", which + "'s report has no TR (the render never ended?)"));
+    if (!t.has("TR")) RAYPROBE_THROW(format_error("rayprobe.measure", which_ + "'s report has no TR (the render never ended?)"));
     x.TR = t.number("TR");
     if (t.has("wall")) x.wall = t.number("wall");
-    if (t.has("TB") && which.rfind("warm-up", 0) != 0) TB.push_back(t.number("TB"));
+    if (t.has("TB") && which_.rfind("warm-up", 0) != 0) TB_.push_back(t.number("TB"));
+    // The warm-up's replay follows its timed run without a progress call of its own.
+    if (which_.rfind("warm-up timed run ", 0) == 0) which_ = "warm-up replay " + which_.substr(18);
     return x;
-  };
-  e.replay_run = [&] {
+  }
+
+  replay_times replay_run() {
     replay_times x;
-    const run_report p = r.run(which, batch ? process_phase::replay : process_phase::replay_plain, retime_threads);
+    const run_report p = r_.run(which_, batch_ ? process_phase::replay : process_phase::replay_plain, retime_threads_);
     against_counted(p);
     x.TR_MIN = p.number("TR");
     x.invariants = p.invariants;
-    if (batch) {
-      if (!p.has("tmin_batch")) RAYPROBE_THROW(format_error("rayprobe.measure", which + "'s report has no batch re-timing"));
+    if (batch_) {
+      if (!p.has("tmin_batch")) RAYPROBE_THROW(format_error("rayprobe.measure", which_ + "'s report has no batch re-timing"));
       x.TMIN_RSA = p.number("tmin_batch");
     } else {
-      const run_report c = r.run(which + " (per-call timers)", process_phase::replay_per_call, retime_threads);
+      const run_report c = r_.run(which_ + " (per-call timers)", process_phase::replay_per_call, retime_threads_);
       against_counted(c);
       if (!c.has("tmin_per_call")) RAYPROBE_THROW(format_error("rayprobe.measure", c.name + "'s report has no per-call time"));
       x.TMIN_RSA = c.number("tmin_per_call");
     }
     return x;
-  };
-  if (cost_model)
-    e.t_it_model = [&](const counts& c, double tmin) { return c_fail > 0 ? t_it_cost_model(c, tmin, replayed, c_fail) : -1.0; };
-  else
-    e.notes.push_back("T_IT not measured (--tit-estimator none): YRAT undefined");
-  if (cost_model) e.T_IT_estimator = "cost model: N_succ*C_succ + N_fail*C_fail";
+  }
 
-  protocol_settings ps;
-  ps.repeats = repeats;
-  ps.warmup = warmup;
-  ps.max_cv = o.repeats.max_cv;
-  ps.summary = o.repeats.summary;
-  ps.progress = [&](const char* phase, int i, int) {
-    const std::string p = phase;
-    if (p == "warm-up") which = "warm-up timed run " + std::to_string(i + 1);
-    else if (p == "timed") which = "timed run " + std::to_string(i + 1);
-    else if (p == "replay") which = "replay " + std::to_string(i + 1);
-  };
-  // The warm-up's replay follows its timed run without a progress call of its own.
-  auto timed = e.timed_run;
-  e.timed_run = [&, timed] {
-    timed_times t = timed();
-    if (which.rfind("warm-up timed run ", 0) == 0) which = "warm-up replay " + which.substr(18);
-    return t;
-  };
-  const stopwatch<steady_clock> total;
-  observations ob = observe(e, ps);
-  ob.census = counted->cs;
-  if (!ob.census) ob.census_reason = "the renderer's report gave no census of its data structure";
-  ob.scene = !o.scene.empty() ? o.scene : counted->has("scene") ? counted->kv["scene"] : "scene";
-  ob.rsa = !o.rsa.empty() ? o.rsa : counted->has("rsa") ? counted->kv["rsa"] : "rsa";
-  ob.objects = counted->whole("objects");
-  ob.TB = TB;
-  if (TB.empty()) ob.notes.push_back("TB not measured: the renderer reported no build time");
-  if (cost_model && c_fail <= 0)
-    ob.T_IT_reason = "the T_IT cost model needs C_fail, which the renderer's checked replay did not measure (its "
-                    "queries cannot be tested again after the render)";
-  for (const auto& [k, v] : counted->kv)
-    if (k.rfind("event ", 0) == 0) ob.events[k.substr(6)] = std::stoull(v);
-  ob.notes.push_back("each run a process of its own; batch re-timing on " + std::to_string(retime_threads) + " thread(s)");
-  const minimum_test_output row = compute(ob);
-  std::fprintf(stderr, "rayprobe measure: %d runs in %.1f s\n", 2 + (warmup + repeats) * (batch ? 2 : 3),
-               total.seconds());
+  // What the counted run's report says beyond the protocol's figures.
+  void complete(observations& ob) {
+    ob.census = counted_->cs;
+    if (!ob.census) ob.census_reason = "the renderer's report gave no census of its data structure";
+    ob.scene = !o_.scene.empty() ? o_.scene : counted_->has("scene") ? counted_->kv["scene"] : "scene";
+    ob.rsa = !o_.rsa.empty() ? o_.rsa : counted_->has("rsa") ? counted_->kv["rsa"] : "rsa";
+    ob.objects = counted_->whole("objects");
+    ob.TB = TB_;
+    if (TB_.empty()) ob.notes.push_back("TB not measured: the renderer reported no build time");
+    if (o_.tit == t_it_estimator::cost_model && c_fail_ <= 0)
+      ob.T_IT_reason = "the T_IT cost model needs C_fail, which the renderer's checked replay did not measure (its "
+                       "queries cannot be tested again after the render)";
+    for (const auto& [k, v] : counted_->kv)
+      if (k.rfind("event ", 0) == 0) ob.events[k.substr(6)] = std::stoull(v);
+    ob.notes.push_back("each run a process of its own; batch re-timing on " + std::to_string(retime_threads_) +
+                       " thread(s)");
+  }
 
+  const measure_options& o_;
+  runner& r_;
+  bool batch_;
+  unsigned retime_threads_;
+  std::optional<run_report> counted_;
+  std::vector<double> TB_;
+  std::string which_;  // the next run's name, from the protocol's progress
+  double c_fail_ = -1;
+  std::uint64_t replayed_ = 0;
+};
+
+/// The row's table with the settings lines of the measurement.
+result_table measurement_table(const measure_options& o, int cpu, const minimum_test_output& row) {
+  const int repeats = o.repeats.repeats;
+  const std::string cmd = shell_words(o.cmd);
   result_table t;
   t.title = "Minimum test output: " + row.rsa;
   t.settings = {
-      {"testing procedure", o.tp.empty() ? shell_words(cmd) : o.tp},
-      {"command", shell_words(cmd)},
+      {"testing procedure", o.tp.empty() ? cmd : o.tp},
+      {"command", cmd},
       {"repeats", std::to_string(repeats) + " timed runs and " + std::to_string(repeats) + " replays after " +
-                      std::to_string(warmup) + " of each discarded (warm-up), each a process of its own; " +
-                      (ps.summary == repeat_summary::fastest ? "each time its fastest repeat"
-                                                             : "each figure the median of its repeats")},
+                      std::to_string(o.repeats.warmup) + " of each discarded (warm-up), each a process of its own; " +
+                      (o.repeats.summary == repeat_summary::fastest ? "each time its fastest repeat"
+                                                                    : "each figure the median of its repeats")},
       {"time base", "work: the renderer process's CPU time (all its threads) over its build (TB) and its render (TR, "
                     "TR_MIN); the batch re-timing's CPU time summed over its threads; TR_wall (JSON, CSV) the timed "
                     "runs' wall time"},
-      {"TMIN_RSA", batch ? "batch (each replay is checked: fingerprints compared and its tests kept, then re-timed in "
-                           "tight loops after its render, fastest of three passes; TR_MIN includes the check)"
-                         : "per-call (a replay of its own with a cycle-counter pair around each test, the pair's cost "
-                           "subtracted; TR_MIN from a plain replay)"},
-      {"T_IT (YRAT)", cost_model ? "cost model: N_succ*C_succ + N_fail*C_fail (C_fail: the checked replay's "
-                                            "queries against other objects)"
-                                          : "not measured"},
+      {"TMIN_RSA", o.estimator == tmin_estimator::batch
+                       ? "batch (each replay is checked: fingerprints compared and its tests kept, then re-timed in "
+                         "tight loops after its render, fastest of three passes; TR_MIN includes the check)"
+                       : "per-call (a replay of its own with a cycle-counter pair around each test, the pair's cost "
+                         "subtracted; TR_MIN from a plain replay)"},
+      {"T_IT (YRAT)", o.tit == t_it_estimator::cost_model
+                          ? "cost model: N_succ*C_succ + N_fail*C_fail (C_fail: the checked replay's "
+                            "queries against other objects)"
+                          : "not measured"},
       {"CPU", cpu >= 0 ? "every run on CPU " + std::to_string(cpu) + " (cores may differ in speed)"
                        : "not pinned (the scheduler places every process)"},
       {"machine", rayprobe::machine_text()},
   };
   t.rows.push_back(row);
+  return t;
+}
+
+int run_measure(const measure_options& o) {
+  if (o.cmd.empty()) throw command_line_error("no command to measure: give it after '--'");
+  const int cpu = cpu_of(o.cpu);
+  work_dir dir(o.keep);
+  runner r(o.cmd, dir, o.show_output, cpu);
+  const stopwatch<steady_clock> total;
+  const minimum_test_output row = compute(process_measurement(o, r).observe_renderer());
+  const bool batch = o.estimator == tmin_estimator::batch;
+  std::fprintf(stderr, "rayprobe measure: %d runs in %.1f s\n",
+               2 + (o.repeats.warmup + o.repeats.repeats) * (batch ? 2 : 3), total.seconds());
+  const result_table t = measurement_table(o, cpu, row);
   render(std::cout, t, o.out.format);
   write_outputs(o.out, [&](std::ostream& out, output_format f) { render(out, t, f); });
   return 0;
