@@ -30,7 +30,8 @@ namespace {
 using namespace rayprobe;
 
 // Accepts what `check` accepts; its message otherwise.
-CLI::Validator checked_by(void (*check)(const std::string&), const char* name) {
+template <class Check>
+CLI::Validator checked_by(Check check, const char* name) {
   return CLI::Validator(
       [check](std::string& v) -> std::string {
         try {
@@ -79,6 +80,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> scenes;
   std::vector<std::string> rsas;
   tp::experiment_settings st;
+  std::string estimator = "batch", tit = "per-call";
   st.tp.resolution = 256;
   st.repeats = 3;
   options::add_scenes(app, scenes,
@@ -91,14 +93,16 @@ int main(int argc, char** argv) {
   options::add_repeats(app, st.repeats, "timed runs and replays per cell", 1, 1000);
   options::add_threads(app, st.tp.threads, "threads of the testing procedure (0: the hardware's count)")
       ->capture_default_str();
-  app.add_option("--estimator", st.estimator,
+  app.add_option("--estimator", estimator,
                  "TMIN_RSA estimator: per-call, sampled:K, batch, difference")
-      ->check(checked_by(&tp::check_estimator, "E"))
+      ->check(checked_by([](const std::string& v) { (void)tp::parse_spd_tmin_estimator(v); }, "E"))
       ->capture_default_str();
-  app.add_option("--tit-estimator", st.t_it_estimator, "T_IT estimator: per-call or cost-model")
-      ->check(checked_by(&tp::check_t_it_estimator, "E"))
+  app.add_option("--tit-estimator", tit, "T_IT estimator: per-call or cost-model")
+      ->check(checked_by([](const std::string& v) { (void)parse_t_it_estimator(v); }, "E"))
       ->capture_default_str();
   bench::parse(app, argc, argv);
+  st.estimator = tp::parse_spd_tmin_estimator(estimator);
+  st.t_it = parse_t_it_estimator(tit);
   if (scenes.empty()) scenes = bench::small_scenes();
   if (rsas.empty()) rsas = {"grid:rule=woo,D=1", "kdtree", "bvh"};
 
@@ -124,8 +128,8 @@ int main(int argc, char** argv) {
   benchmark::AddCustomContext("repeats", std::to_string(st.repeats) + " timed runs and " +
                                              std::to_string(st.repeats) + " replays per cell (medians)");
   benchmark::AddCustomContext("TR, TB", "wall clock (steady_clock) around the run / the build");
-  benchmark::AddCustomContext("TMIN_RSA", st.estimator);
-  benchmark::AddCustomContext("T_IT (YRAT)", tp::t_it_estimator_text(st.t_it_estimator));
+  benchmark::AddCustomContext("TMIN_RSA", name(st.estimator));
+  benchmark::AddCustomContext("T_IT (YRAT)", tp::t_it_estimator_text(st.t_it));
   benchmark::AddCustomContext("shadow replays", tp::occluder_text(st.nearest_occluder));
   benchmark::AddCustomContext("machine", cpu_model());
   benchmark::AddCustomContext("compiler", rayprobe::compiler_text());

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -34,11 +35,12 @@
 #include <rayprobe/method/process.hpp>
 #include <rayprobe/method/protocol.hpp>
 #include <rayprobe/method/report.hpp>
+#include <rayprobe/method/settings.hpp>
 #include <rayprobe/probe/timer.hpp>
 
-#include "args.hpp"
 #include "atomic_output.hpp"
 #include "commands.hpp"
+#include "options.hpp"
 
 namespace rayprobe::cli {
 
@@ -265,45 +267,227 @@ class runner {
   int cpu_;
 };
 
-/// The CPU of --cpu: start (the one this program runs on), none (-1), or a number; -1 where the
-/// platform cannot pin.
-int parse_cpu(const std::string& s, const std::string& usage) {
-  if (s == "none") return -1;
+/// The CPU of --cpu: the one this program runs on (start), -1 (none, or where the platform
+/// cannot pin), or the number given.
+int cpu_of(const cpu_choice& c) {
+  if (c.how == cpu_choice::kind::none) return -1;
 #if defined(__linux__)
-  if (s == "start") return sched_getcpu();
-  char* end = nullptr;
-  const long v = std::strtol(s.c_str(), &end, 10);
-  if (s.empty() || *end || v < 0 || v >= CPU_SETSIZE) throw command_line_error("--cpu must be start, none or a CPU number", usage);
+  if (c.how == cpu_choice::kind::start) return sched_getcpu();
   cpu_set_t set;
-  if (sched_getaffinity(0, sizeof set, &set) != 0 || !CPU_ISSET(static_cast<int>(v), &set))
-    throw command_line_error("cannot run on CPU " + s + " (not one of this process's)", usage);
-  return static_cast<int>(v);
+  if (c.number >= CPU_SETSIZE || sched_getaffinity(0, sizeof set, &set) != 0 || !CPU_ISSET(c.number, &set))
+    throw command_line_error("cannot run on CPU " + std::to_string(c.number) + " (not one of this process's)");
+  return c.number;
 #else
-  if (s != "start") throw command_line_error("--cpu: this platform cannot pin processes", usage);
+  if (c.how != cpu_choice::kind::start) throw command_line_error("--cpu: this platform cannot pin processes");
   return -1;
 #endif
 }
 
+/// The options of `rayprobe measure`.
+struct measure_options {
+  repeat_options repeats{3, 1};
+  tmin_estimator estimator = tmin_estimator::batch;
+  t_it_estimator tit = t_it_estimator::cost_model;
+  int threads = 0;
+  std::string scene, rsa, tp, keep;
+  output_options out;
+  cpu_choice cpu;
+  bool show_output = false;
+  std::vector<std::string> cmd;
+};
+
+/// One measurement of the renderer's processes: the runs of the protocol, each checked against
+/// the counted one (see the file comment).
+class process_measurement {
+ public:
+  process_measurement(const measure_options& o, runner& r)
+      : o_(o), r_(r), batch_(o.estimator == tmin_estimator::batch), retime_threads_(static_cast<unsigned>(o.threads)) {}
+
+  /// The protocol's observations of the renderer, with what its counted run reported.
+  observations observe_renderer() {
+    experiment e;
+    e.expect_counts = true;
+    e.TB_estimator = "process-cpu";
+    e.TR_estimator = "process-cpu";
+    e.TMIN_estimator = name(o_.estimator);
+    e.counted_run = [this] { return counted_run(); };
+    e.timed_run = [this] { return timed_run(); };
+    e.replay_run = [this] { return replay_run(); };
+    if (o_.tit == t_it_estimator::cost_model) {
+      e.t_it_model = [this](const counts& c, double tmin) {
+        return c_fail_ > 0 ? t_it_cost_model(c, tmin, replayed_, c_fail_) : -1.0;
+      };
+      e.T_IT_estimator = "cost model: N_succ*C_succ + N_fail*C_fail";
+    } else {
+      e.notes.push_back("T_IT not measured (--tit-estimator none): YRAT undefined");
+    }
+    protocol_settings ps;
+    ps.repeats = o_.repeats.repeats;
+    ps.warmup = o_.repeats.warmup;
+    ps.max_cv = o_.repeats.max_cv;
+    ps.summary = o_.repeats.summary;
+    ps.progress = [this](const char* phase, int i, int) {
+      const std::string p = phase;
+      if (p == "warm-up") which_ = "warm-up timed run " + std::to_string(i + 1);
+      else if (p == "timed") which_ = "timed run " + std::to_string(i + 1);
+      else if (p == "replay") which_ = "replay " + std::to_string(i + 1);
+    };
+    observations ob = observe(e, ps);
+    complete(ob);
+    return ob;
+  }
+
+ private:
+  void against_counted(const run_report& x) const {
+    if (!rayprobe::detail::same_invariants(x.invariants, counted_->invariants))
+      RAYPROBE_THROW(divergence_error("rayprobe.measure", x.name + " issued " + rayprobe::detail::invariants_text(x.invariants) +
+                                                              ", the counted run " +
+                                                              rayprobe::detail::invariants_text(counted_->invariants) +
+                                                              ": the renderer's queries differ between its processes"));
+    if (x.hash != counted_->hash) rayprobe::detail::different_output(x.name, x.hash, counted_->hash);
+    rayprobe::detail::add_counts(x.counted);  // the protocol's windows see what the run counted
+  }
+
+  // The counted run, then the checked replay: it must count nothing, and give what the estimator needs.
+  counts counted_run() {
+    counted_ = r_.run("counted run", process_phase::count, 1);
+    if (retime_threads_ == 0) retime_threads_ = std::max<unsigned>(1, static_cast<unsigned>(counted_->whole("threads")));
+    rayprobe::detail::add_counts(counted_->counted);
+    run_report checked = r_.run("checked replay", process_phase::replay, retime_threads_);
+    counts none;
+    std::swap(none, checked.counted);  // checked below like every replay: nothing counted
+    against_counted(checked);
+    const std::string c = rayprobe::detail::counted_in(none);
+    if (!c.empty())
+      RAYPROBE_THROW(usage_error("rayprobe.measure", "the checked replay counted " + c +
+                                                         ": a replay must count nothing (a hook that ignores the "
+                                                         "run-time switch)"));
+    replayed_ = checked.whole("replayed");
+    if (checked.has("c_fail")) c_fail_ = checked.number("c_fail");
+    if (batch_ && !checked.has("tmin_batch"))
+      RAYPROBE_THROW(usage_error("rayprobe.measure",
+                                 "the checked replay reported no batch re-timing: the renderer's queries cannot be "
+                                 "tested again after its render (process_run::set_retimable(false)); use "
+                                 "--estimator per-call"));
+    return counted_->invariants;
+  }
+
+  timed_times timed_run() {
+    const run_report t = r_.run(which_, process_phase::time, 1);
+    against_counted(t);
+    timed_times x;
+    if (!t.has("TR")) RAYPROBE_THROW(format_error("rayprobe.measure", which_ + "'s report has no TR (the render never ended?)"));
+    x.TR = t.number("TR");
+    if (t.has("wall")) x.wall = t.number("wall");
+    if (t.has("TB") && which_.rfind("warm-up", 0) != 0) TB_.push_back(t.number("TB"));
+    // The warm-up's replay follows its timed run without a progress call of its own.
+    if (which_.rfind("warm-up timed run ", 0) == 0) which_ = "warm-up replay " + which_.substr(18);
+    return x;
+  }
+
+  replay_times replay_run() {
+    replay_times x;
+    const run_report p = r_.run(which_, batch_ ? process_phase::replay : process_phase::replay_plain, retime_threads_);
+    against_counted(p);
+    x.TR_MIN = p.number("TR");
+    x.invariants = p.invariants;
+    if (batch_) {
+      if (!p.has("tmin_batch")) RAYPROBE_THROW(format_error("rayprobe.measure", which_ + "'s report has no batch re-timing"));
+      x.TMIN_RSA = p.number("tmin_batch");
+    } else {
+      const run_report c = r_.run(which_ + " (per-call timers)", process_phase::replay_per_call, retime_threads_);
+      against_counted(c);
+      if (!c.has("tmin_per_call")) RAYPROBE_THROW(format_error("rayprobe.measure", c.name + "'s report has no per-call time"));
+      x.TMIN_RSA = c.number("tmin_per_call");
+    }
+    return x;
+  }
+
+  // What the counted run's report says beyond the protocol's figures.
+  void complete(observations& ob) {
+    ob.census = counted_->cs;
+    if (!ob.census) ob.census_reason = "the renderer's report gave no census of its data structure";
+    ob.scene = !o_.scene.empty() ? o_.scene : counted_->has("scene") ? counted_->kv["scene"] : "scene";
+    ob.rsa = !o_.rsa.empty() ? o_.rsa : counted_->has("rsa") ? counted_->kv["rsa"] : "rsa";
+    ob.objects = counted_->whole("objects");
+    ob.TB = TB_;
+    if (TB_.empty()) ob.notes.push_back("TB not measured: the renderer reported no build time");
+    if (o_.tit == t_it_estimator::cost_model && c_fail_ <= 0)
+      ob.T_IT_reason = "the T_IT cost model needs C_fail, which the renderer's checked replay did not measure (its "
+                       "queries cannot be tested again after the render)";
+    for (const auto& [k, v] : counted_->kv)
+      if (k.rfind("event ", 0) == 0) ob.events[k.substr(6)] = std::stoull(v);
+    ob.notes.push_back("each run a process of its own; batch re-timing on " + std::to_string(retime_threads_) +
+                       " thread(s)");
+  }
+
+  const measure_options& o_;
+  runner& r_;
+  bool batch_;
+  unsigned retime_threads_;
+  std::optional<run_report> counted_;
+  std::vector<double> TB_;
+  std::string which_;  // the next run's name, from the protocol's progress
+  double c_fail_ = -1;
+  std::uint64_t replayed_ = 0;
+};
+
+/// The row's table with the settings lines of the measurement.
+result_table measurement_table(const measure_options& o, int cpu, const minimum_test_output& row) {
+  const int repeats = o.repeats.repeats;
+  const std::string cmd = shell_words(o.cmd);
+  result_table t;
+  t.title = "Minimum test output: " + row.rsa;
+  t.settings = {
+      {"testing procedure", o.tp.empty() ? cmd : o.tp},
+      {"command", cmd},
+      {"repeats", std::to_string(repeats) + " timed runs and " + std::to_string(repeats) + " replays after " +
+                      std::to_string(o.repeats.warmup) + " of each discarded (warm-up), each a process of its own; " +
+                      (o.repeats.summary == repeat_summary::fastest ? "each time its fastest repeat"
+                                                                    : "each figure the median of its repeats")},
+      {"time base", "work: the renderer process's CPU time (all its threads) over its build (TB) and its render (TR, "
+                    "TR_MIN); the batch re-timing's CPU time summed over its threads; TR_wall (JSON, CSV) the timed "
+                    "runs' wall time"},
+      {"TMIN_RSA", o.estimator == tmin_estimator::batch
+                       ? "batch (each replay is checked: fingerprints compared and its tests kept, then re-timed in "
+                         "tight loops after its render, fastest of three passes; TR_MIN includes the check)"
+                       : "per-call (a replay of its own with a cycle-counter pair around each test, the pair's cost "
+                         "subtracted; TR_MIN from a plain replay)"},
+      {"T_IT (YRAT)", o.tit == t_it_estimator::cost_model
+                          ? "cost model: N_succ*C_succ + N_fail*C_fail (C_fail: the checked replay's "
+                            "queries against other objects)"
+                          : "not measured"},
+      {"CPU", cpu >= 0 ? "every run on CPU " + std::to_string(cpu) + " (cores may differ in speed)"
+                       : "not pinned (the scheduler places every process)"},
+      {"machine", rayprobe::machine_text()},
+  };
+  t.rows.push_back(row);
+  return t;
+}
+
+int run_measure(const measure_options& o) {
+  if (o.cmd.empty()) throw command_line_error("no command to measure: give it after '--'");
+  const int cpu = cpu_of(o.cpu);
+  work_dir dir(o.keep);
+  runner r(o.cmd, dir, o.show_output, cpu);
+  const stopwatch<steady_clock> total;
+  const minimum_test_output row = compute(process_measurement(o, r).observe_renderer());
+  const bool batch = o.estimator == tmin_estimator::batch;
+  std::fprintf(stderr, "rayprobe measure: %d runs in %.1f s\n",
+               2 + (o.repeats.warmup + o.repeats.repeats) * (batch ? 2 : 3), total.seconds());
+  const result_table t = measurement_table(o, cpu, row);
+  render(std::cout, t, o.out.format);
+  write_outputs(o.out, [&](std::ostream& out, output_format f) { render(out, t, f); });
+  return 0;
+}
+
 }  // namespace
 
-int run_measure(const std::vector<std::string>& argv_all) {
-  std::vector<std::string> argv, cmd;
-  {
-    bool after = false;
-    for (const std::string& a : argv_all) {
-      if (!after && a == "--") {
-        after = true;
-        continue;
-      }
-      (after ? cmd : argv).push_back(a);
-    }
-  }
-  std::string estimator = "batch", tit = "cost-model", summary = "median", scene, rsa, tp, json, csv, markdown, latex,
-              format = "text", keep, cpu_name = "start";
-  int repeats = 3, warmup = 1, threads = 0;
-  double max_cv = 0.05;
-  bool show_output = false;
-  arg_parser args(
+command add_measure(CLI::App& program) {
+  auto o = std::make_shared<measure_options>();
+  CLI::App* c = add_command(
+      program, "measure",
+      "measure a renderer process instrumented with the probe: rayprobe measure [options] -- CMD ARGS...",
       "rayprobe measure [--repeats K] [--warmup W] [--estimator batch|per-call] [--tit-estimator cost-model|none]\n"
       "                 [--summary median|fastest] [--max-cv CV] [--threads N] [--scene NAME] [--rsa NAME] [--tp TEXT]\n"
       "                 [--json FILE] [--csv FILE] [--markdown FILE] [--latex FILE] [--format FMT] [--keep DIR]\n"
@@ -317,198 +501,29 @@ int run_measure(const std::vector<std::string>& argv_all) {
       "does. A run that fails, diverges or writes no report stops the measurement with an error naming it.\n"
       "The runs' reports, logs and recording go to a temporary directory, removed at the end (--keep DIR\n"
       "keeps them). Times are the process's CPU time over the build and the render.");
-  args.option("repeats", 'k', "K", "timed runs and replays (default 3)", &repeats)
-      .option("warmup", 0, "W", "timed runs and replays before the repeats, discarded (default 1)", &warmup)
-      .option("estimator", 'e', "E", "TMIN_RSA estimator: batch (default: each checked replay's tests re-timed in CPU time after its render) or per-call (a replay of its own with a cycle-counter pair around each test)", &estimator)
-      .option("tit-estimator", 0, "E", "T_IT estimator: cost-model (default: N_succ*C_succ + N_fail*C_fail, C_fail from the checked replay) or none", &tit)
-      .option("summary", 0, "S", "each time figure's value: the median of its repeats (default) or the fastest", &summary)
-      .option("max-cv", 0, "CV", "flag time figures whose spread over repeats exceeds CV (default 0.05)", &max_cv)
-      .option("threads", 'j', "N", "threads of the batch re-timing (default 0: as many as made queries in the counted run)", &threads)
-      .option("scene", 0, "NAME", "the row's scene (default: the renderer's)", &scene)
-      .option("rsa", 0, "NAME", "the row's RSA (default: the renderer's)", &rsa)
-      .option("tp", 0, "TEXT", "the testing procedure in the settings lines (default: the command)", &tp)
-      .option("json", 0, "FILE", "write the row as JSON", &json)
-      .option("csv", 0, "FILE", "write the row as CSV", &csv)
-      .option("markdown", 0, "FILE", "write the table as Markdown", &markdown)
-      .option("latex", 0, "FILE", "write the table as LaTeX", &latex)
-      .option("format", 'f', "FMT", "format of the table on standard output (default text)", &format)
-      .option("cpu", 0, "C", "every run's process on CPU C (default start: the CPU this program starts on; none: wherever the scheduler puts it)", &cpu_name)
-      .option("keep", 0, "DIR", "keep the runs' reports, logs and the recording in DIR", &keep)
-      .flag("show-output", 0, "the renderer's standard error on this one's (default: kept in the run's log)", &show_output);
-  if (!args.parse(argv)) {
-    std::cout << args.help();
-    return 0;
-  }
-  if (cmd.empty()) throw command_line_error("no command to measure: give it after '--'", args.usage());
-  if (repeats < 1 || repeats > 1000) throw command_line_error("--repeats must be in 1..1000", args.usage());
-  if (warmup < 0 || warmup > 100) throw command_line_error("--warmup must be in 0..100", args.usage());
-  if (threads < 0 || threads > 1024) throw command_line_error("--threads must be in 0..1024", args.usage());
-  if (!(max_cv > 0)) throw command_line_error("--max-cv must be positive", args.usage());
-  if (estimator != "batch" && estimator != "per-call") throw command_line_error("--estimator must be batch or per-call", args.usage());
-  if (tit != "cost-model" && tit != "none") throw command_line_error("--tit-estimator must be cost-model or none", args.usage());
-  if (summary != "median" && summary != "fastest") throw command_line_error("--summary must be median or fastest", args.usage());
-  output_format fmt;
-  try {
-    fmt = parse_output_format(format);
-  } catch (const usage_error& e) {
-    throw command_line_error(e.message(), args.usage());
-  }
-  const bool batch = estimator == "batch";
-  const int cpu = parse_cpu(cpu_name, args.usage());
-
-  work_dir dir(keep);
-  runner r(cmd, dir, show_output, cpu);
-  std::optional<run_report> counted, checked;
-  unsigned retime_threads = static_cast<unsigned>(threads);
-  std::vector<double> TB;
-  std::string which;  // the next run's name, from the protocol's progress
-  double c_fail = -1;
-  std::uint64_t replayed = 0;
-
-  auto against_counted = [&](const run_report& x) {
-    if (!rayprobe::detail::same_invariants(x.invariants, counted->invariants))
-      RAYPROBE_THROW(divergence_error("rayprobe.measure", x.name + " issued " + rayprobe::detail::invariants_text(x.invariants) +
-                                                              ", the counted run " +
-                                                              rayprobe::detail::invariants_text(counted->invariants) +
-                                                              ": the renderer's queries differ between its processes"));
-    if (x.hash != counted->hash) rayprobe::detail::different_output(x.name, x.hash, counted->hash);
-    rayprobe::detail::add_counts(x.counted);  // the protocol's windows see what the run counted
-  };
-
-  experiment e;
-  e.expect_counts = true;
-  e.TB_estimator = "process-cpu";
-  e.TR_estimator = "process-cpu";
-  e.TMIN_estimator = batch ? "batch" : "per-call";
-  e.counted_run = [&] {
-    counted = r.run("counted run", process_phase::count, 1);
-    if (retime_threads == 0) retime_threads = std::max<unsigned>(1, static_cast<unsigned>(counted->whole("threads")));
-    rayprobe::detail::add_counts(counted->counted);
-    checked = r.run("checked replay", process_phase::replay, retime_threads);
-    {
-      counts none;
-      std::swap(none, checked->counted);  // checked below like every replay: nothing counted
-      against_counted(*checked);
-      const std::string c = rayprobe::detail::counted_in(none);
-      if (!c.empty())
-        RAYPROBE_THROW(usage_error("rayprobe.measure", "the checked replay counted " + c +
-                                                           ": a replay must count nothing (a hook that ignores the "
-                                                           "run-time switch)"));
-    }
-    replayed = checked->whole("replayed");
-    if (checked->has("c_fail")) c_fail = checked->number("c_fail");
-    if (batch && !checked->has("tmin_batch"))
-      RAYPROBE_THROW(usage_error("rayprobe.measure",
-                                 "the checked replay reported no batch re-timing: the renderer's queries cannot be "
-                                 "tested again after its render (process_run::set_retimable(false)); use "
-                                 "--estimator per-call"));
-    return counted->invariants;
-  };
-  e.timed_run = [&] {
-    const run_report t = r.run(which, process_phase::time, 1);
-    against_counted(t);
-    timed_times x;
-    if (!t.has("TR")) RAYPROBE_THROW(format_error("rayprobe.measure", which + "'s report has no TR (the render never ended?)"));
-    x.TR = t.number("TR");
-    if (t.has("wall")) x.wall = t.number("wall");
-    if (t.has("TB") && which.rfind("warm-up", 0) != 0) TB.push_back(t.number("TB"));
-    return x;
-  };
-  e.replay_run = [&] {
-    replay_times x;
-    const run_report p = r.run(which, batch ? process_phase::replay : process_phase::replay_plain, retime_threads);
-    against_counted(p);
-    x.TR_MIN = p.number("TR");
-    x.invariants = p.invariants;
-    if (batch) {
-      if (!p.has("tmin_batch")) RAYPROBE_THROW(format_error("rayprobe.measure", which + "'s report has no batch re-timing"));
-      x.TMIN_RSA = p.number("tmin_batch");
-    } else {
-      const run_report c = r.run(which + " (per-call timers)", process_phase::replay_per_call, retime_threads);
-      against_counted(c);
-      if (!c.has("tmin_per_call")) RAYPROBE_THROW(format_error("rayprobe.measure", c.name + "'s report has no per-call time"));
-      x.TMIN_RSA = c.number("tmin_per_call");
-    }
-    return x;
-  };
-  if (tit == "cost-model")
-    e.t_it_model = [&](const counts& c, double tmin) { return c_fail > 0 ? t_it_cost_model(c, tmin, replayed, c_fail) : -1.0; };
-  else
-    e.notes.push_back("T_IT not measured (--tit-estimator none): YRAT undefined");
-  if (tit == "cost-model") e.T_IT_estimator = "cost model: N_succ*C_succ + N_fail*C_fail";
-
-  protocol_settings ps;
-  ps.repeats = repeats;
-  ps.warmup = warmup;
-  ps.max_cv = max_cv;
-  ps.summary = summary == "fastest" ? repeat_summary::fastest : repeat_summary::median;
-  ps.progress = [&](const char* phase, int i, int) {
-    const std::string p = phase;
-    if (p == "warm-up") which = "warm-up timed run " + std::to_string(i + 1);
-    else if (p == "timed") which = "timed run " + std::to_string(i + 1);
-    else if (p == "replay") which = "replay " + std::to_string(i + 1);
-  };
-  // The warm-up's replay follows its timed run without a progress call of its own.
-  auto timed = e.timed_run;
-  e.timed_run = [&, timed] {
-    timed_times t = timed();
-    if (which.rfind("warm-up timed run ", 0) == 0) which = "warm-up replay " + which.substr(18);
-    return t;
-  };
-  const stopwatch<steady_clock> total;
-  observations o = observe(e, ps);
-  o.census = counted->cs;
-  if (!o.census) o.census_reason = "the renderer's report gave no census of its data structure";
-  o.scene = !scene.empty() ? scene : counted->has("scene") ? counted->kv["scene"] : "scene";
-  o.rsa = !rsa.empty() ? rsa : counted->has("rsa") ? counted->kv["rsa"] : "rsa";
-  o.objects = counted->whole("objects");
-  o.TB = TB;
-  if (TB.empty()) o.notes.push_back("TB not measured: the renderer reported no build time");
-  if (tit == "cost-model" && c_fail <= 0)
-    o.T_IT_reason = "the T_IT cost model needs C_fail, which the renderer's checked replay did not measure (its "
-                    "queries cannot be tested again after the render)";
-  for (const auto& [k, v] : counted->kv)
-    if (k.rfind("event ", 0) == 0) o.events[k.substr(6)] = std::stoull(v);
-  o.notes.push_back("each run a process of its own; batch re-timing on " + std::to_string(retime_threads) + " thread(s)");
-  const minimum_test_output row = compute(o);
-  std::fprintf(stderr, "rayprobe measure: %d runs in %.1f s\n", 2 + (warmup + repeats) * (batch ? 2 : 3),
-               total.seconds());
-
-  result_table t;
-  t.title = "Minimum test output: " + row.rsa;
-  t.settings = {
-      {"testing procedure", tp.empty() ? shell_words(cmd) : tp},
-      {"command", shell_words(cmd)},
-      {"repeats", std::to_string(repeats) + " timed runs and " + std::to_string(repeats) + " replays after " +
-                      std::to_string(warmup) + " of each discarded (warm-up), each a process of its own; " +
-                      (ps.summary == repeat_summary::fastest ? "each time its fastest repeat"
-                                                             : "each figure the median of its repeats")},
-      {"time base", "work: the renderer process's CPU time (all its threads) over its build (TB) and its render (TR, "
-                    "TR_MIN); the batch re-timing's CPU time summed over its threads; TR_wall (JSON, CSV) the timed "
-                    "runs' wall time"},
-      {"TMIN_RSA", batch ? "batch (each replay is checked: fingerprints compared and its tests kept, then re-timed in "
-                           "tight loops after its render, fastest of three passes; TR_MIN includes the check)"
-                         : "per-call (a replay of its own with a cycle-counter pair around each test, the pair's cost "
-                           "subtracted; TR_MIN from a plain replay)"},
-      {"T_IT (YRAT)", tit == "cost-model" ? "cost model: N_succ*C_succ + N_fail*C_fail (C_fail: the checked replay's "
-                                            "queries against other objects)"
-                                          : "not measured"},
-      {"CPU", cpu >= 0 ? "every run on CPU " + std::to_string(cpu) + " (cores may differ in speed)"
-                       : "not pinned (the scheduler places every process)"},
-      {"machine", rayprobe::machine_text()},
-  };
-  t.rows.push_back(row);
-  render(std::cout, t, fmt);
-  for (const auto& [path, f] : {std::pair<std::string, output_format>{json, output_format::json},
-                                {csv, output_format::csv},
-                                {markdown, output_format::markdown},
-                                {latex, output_format::latex}}) {
-    if (path.empty()) continue;
-    atomic_output out(path);
-    render(out.stream(), t, f);
-    out.commit();
-  }
-  return 0;
+  add_repeat_options(*c, o->repeats);
+  add_choice(*c, "-e,--estimator", o->estimator, parse_tmin_estimator, tmin_estimator_names(), "E",
+             "TMIN_RSA estimator: batch (default: each checked replay's tests re-timed in CPU time after its render) "
+             "or per-call (a replay of its own with a cycle-counter pair around each test)");
+  add_choice(*c, "--tit-estimator", o->tit, parse_t_it_estimator, {"cost-model", "none"}, "E",
+             "T_IT estimator: cost-model (default: N_succ*C_succ + N_fail*C_fail, C_fail from the checked replay) "
+             "or none");
+  c->add_option("-j,--threads", o->threads,
+                "threads of the batch re-timing (default 0: as many as made queries in the counted run)")
+      ->type_name("N")
+      ->check(CLI::Range(0, 1024));
+  c->add_option("--scene", o->scene, "the row's scene (default: the renderer's)")->type_name("NAME");
+  c->add_option("--rsa", o->rsa, "the row's RSA (default: the renderer's)")->type_name("NAME");
+  c->add_option("--tp", o->tp, "the testing procedure in the settings lines (default: the command)")->type_name("TEXT");
+  add_output_options(*c, o->out, "the row");
+  add_cpu_option(*c, o->cpu,
+                 "every run's process on CPU C (default start: the CPU this program starts on; none: wherever the "
+                 "scheduler puts it)");
+  c->add_option("--keep", o->keep, "keep the runs' reports, logs and the recording in DIR")->type_name("DIR");
+  c->add_flag("--show-output", o->show_output,
+              "the renderer's standard error on this one's (default: kept in the run's log)");
+  c->add_option("CMD", o->cmd, "the renderer's command and its arguments, after '--'");
+  return {c, [o] { return run_measure(*o); }};
 }
 
 }  // namespace rayprobe::cli
