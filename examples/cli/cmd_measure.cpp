@@ -522,7 +522,8 @@ command add_measure(CLI::App& program) {
   c->add_option("--keep", o->keep, "keep the runs' reports, logs and the recording in DIR")->type_name("DIR");
   c->add_flag("--show-output", o->show_output,
               "the renderer's standard error on this one's (default: kept in the run's log)");
-  c->add_option("CMD", o->cmd, "the renderer's command and its arguments, after '--'");
+  c->add_option("CMD", o->cmd, "the renderer's command and its arguments, after '--'")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   return {c, [o] { return run_measure(*o); }};
 }
 

@@ -61,6 +61,8 @@ CLI::App* add_command(CLI::App& app, const std::string& name, const std::string&
   c->formatter(std::make_shared<help_formatter>(synopsis, description));
   c->group("commands");
   c->option_defaults()->group("options");
+  // An option given twice takes its last value (a script may append an override).
+  c->option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   c->set_help_flag("-h,--help", "show this help and exit");
   return c;
 }

@@ -70,6 +70,11 @@ TEST_CASE("options: typed values and choices become the library's types") {
   CHECK(f.estimator.every == 4);
   CHECK(name(f.estimator) == "sampled:4");
 
+  fixture h;  // an option given twice takes its last value
+  h.parse({"-k", "2", "--order", "sequence", "-k", "3", "--order", "turns"});
+  CHECK(h.repeats.repeats == 3);
+  CHECK(h.order == rayprobe::tp::run_order::turns);
+
   fixture g;  // the defaults stay where nothing is given
   g.parse({});
   CHECK(g.repeats.repeats == 5);
