@@ -97,7 +97,7 @@ class kdtree {
   explicit kdtree(std::shared_ptr<const scene::prepared_scene> s, const settings& set = {})
       : keep_(std::move(s)) {
     if (!keep_) RAYPROBE_THROW(usage_error("rayprobe.rsa", "kdtree: no prepared scene given"));
-    init(set, detail::kd_vertices_of(*keep_));
+    init(set, detail::kd_vertices_of(*keep_), {});
   }
   /// As above, taking the polygons' vertices for perfect splits from the scene `source` was
   /// prepared from (only during the build).
@@ -109,7 +109,8 @@ class kdtree {
       RAYPROBE_THROW(usage_error(
           "rayprobe.rsa", "kdtree: the source scene has " + std::to_string(source.objects.size()) +
                               " objects, the prepared scene " + std::to_string(keep_->size())));
-    init(set, detail::kd_vertices_of_source(source));
+    init(set, detail::kd_vertices_of_source(source),
+         [&source](std::uint32_t id) { return &source.objects[id].geometry; });
   }
 
   /// Nearest hit in [r.tmin, r.tmax]; of equal distances the lower id.
@@ -152,7 +153,8 @@ class kdtree {
   };
   static constexpr int stack_size = detail::kd_max_depth_limit + 4;
 
-  void init(const settings& set, const detail::kd_vertex_source& verts) {
+  void init(const settings& set, const detail::kd_vertex_source& verts,
+            const detail::kd_shape_source& shapes) {
     const std::size_t n = keep_->size();
     params_.ci = set.get_double("ci", 1.0, 1e-300, 1e300);
     params_.ct = set.get_double("ct", 1.0, 0.0, 1e300);
@@ -161,15 +163,19 @@ class kdtree {
         n > 1 ? static_cast<int>(std::lround(8.0 + 1.3 * std::log2(double(n)))) : 0;
     params_.max_depth = set.get_int("depth", std::min(auto_depth, detail::kd_max_depth_limit), 0,
                                     detail::kd_max_depth_limit);
-    const std::string clip = set.get_choice("clip", {"perfect", "box"}, verts ? "perfect" : "box");
-    if (clip == "perfect" && !verts)
-      set.fail("clip=perfect needs the polygons' vertices: build the kdtree with its source scene");
-    params_.perfect = clip == "perfect";
+    const std::string clip = set.get_choice("clip", {"perfect", "polygons", "box"},
+                                            shapes ? "perfect" : verts ? "polygons" : "box");
+    if (clip == "perfect" && !shapes)
+      set.fail("clip=perfect needs the source scene's shapes: build the kdtree with its source scene");
+    if (clip == "polygons" && !verts)
+      set.fail("clip=polygons needs the polygons' vertices: build the kdtree with its source scene");
+    params_.perfect = clip != "box";
+    params_.clip_curved = clip == "perfect";
     mailbox_ = set.get_int("mb", 0, 0, 1) == 1;
     set.check_unused();
     name_ = set.canonical("kdtree");
 
-    detail::kd_builder b(*keep_, params_, verts);
+    detail::kd_builder b(*keep_, params_, verts, shapes);
     b.run(nodes_, refs_);
     // Census and depth by one walk.
     std::vector<std::pair<std::uint32_t, int>> stack{{0u, 0}};

@@ -25,6 +25,7 @@
 #include "../../scene/aabb.hpp"
 #include "../../scene/clip.hpp"
 #include "../../scene/prepared.hpp"
+#include "kdtree_clip.hpp"
 #include "kdtree_node.hpp"
 
 namespace rayprobe::rsa::detail {
@@ -53,8 +54,15 @@ inline bool operator<(const kd_event& a, const kd_event& b) {
 /// Builds the node and reference arrays of a kd-tree.
 class kd_builder {
  public:
-  kd_builder(const scene::prepared_scene& s, const kd_params& p, const kd_vertex_source& v)
-      : s_(s), p_(p) {
+  kd_builder(const scene::prepared_scene& s, const kd_params& p, const kd_vertex_source& v,
+             const kd_shape_source& shapes = {})
+      : s_(s), p_(p), shapes_(p.clip_curved ? shapes : kd_shape_source{}) {
+    const scene::aabb& sb = s.scene_bounds();
+    if (!sb.empty()) {
+      double size = sb.diagonal();
+      for (int k = 0; k < 3; ++k) size = std::max({size, std::abs(sb.lo[k]), std::abs(sb.hi[k])});
+      grow_ = 1e-9 * size;  // as the grid grows its cells for the overlap test
+    }
     const std::size_t n = s.size();
     vfirst_.assign(n + 1, 0);
     std::vector<scene::vec3> tmp;
@@ -102,6 +110,11 @@ class kd_builder {
   scene::aabb extent(std::uint32_t id, const scene::aabb& box) {
     const std::size_t nv = vertex_count(id);
     if (nv >= 3) return scene::clipped_bounds(&vall_[vfirst_[id]], nv, box, clip_a_, clip_b_);
+    if (shapes_) {
+      const scene::shape_kind k = s_.kind(id);
+      if (k == scene::shape_kind::sphere || k == scene::shape_kind::cone)
+        if (const scene::shape* g = shapes_(id)) return kd_curved_extent(*g, s_.bounds(id), box, grow_);
+    }
     return scene::intersection(s_.bounds(id), box);
   }
 
@@ -255,6 +268,8 @@ class kd_builder {
 
   const scene::prepared_scene& s_;
   kd_params p_;
+  kd_shape_source shapes_;
+  double grow_ = 0;
   std::vector<std::size_t> vfirst_;
   std::vector<scene::vec3> vall_;
   std::vector<std::uint8_t> side_;

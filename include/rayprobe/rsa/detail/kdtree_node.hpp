@@ -27,6 +27,7 @@ struct kd_params {
   double eb = 0.9;      ///< factor λ on the cost of a split with an empty child (≤ 1)
   int max_depth = 24;   ///< no node deeper than this becomes an inner node
   bool perfect = true;  ///< clip polygons to the node ("perfect splits"); else box ∩ node
+  bool clip_curved = false;  ///< clip spheres and cones to the node too (rsa/detail/kdtree_clip.hpp)
 };
 
 /// The deepest tree the traversal's fixed stack allows.
