@@ -172,6 +172,8 @@ class kdtree {
     params_.perfect = clip != "box";
     params_.clip_curved = clip == "perfect";
     mailbox_ = set.get_int("mb", 0, 0, 1) == 1;
+    params_.bin_above = static_cast<std::size_t>(
+        set.get_int("bin", 1024, 0, std::numeric_limits<int>::max()));
     set.check_unused();
     name_ = set.canonical("kdtree");
 
@@ -247,6 +249,10 @@ class kdtree {
     stack_entry stack[stack_size];
     constexpr double slack_ulps = 8.0 * std::numeric_limits<double>::epsilon();
     constexpr double slack_limit = std::numeric_limits<double>::max();
+    // A plane's slack is slack_ulps·(|split| + |o_k|)·|inv_k|: the ray's part, once per query.
+    const double ao[3] = {std::abs(o[0]), std::abs(o[1]), std::abs(o[2])};
+    const double ai[3] = {slack_ulps * std::abs(inv[0]), slack_ulps * std::abs(inv[1]),
+                          slack_ulps * std::abs(inv[2])};
     int sp = 0;
     std::uint32_t node = 0;
     // The query's own mailbox (mb=1): the last object tested in each of its slots, by id.
@@ -286,7 +292,7 @@ class kdtree {
           // The interval's ends carry the rounding of the planes that set them (another axis,
           // whose slack may be far larger): a ray through a corner of two planes compares two
           // tplanes, each off by its own slack.
-          const double slack = slack_ulps * (std::abs(split) + std::abs(o[k])) * std::abs(inv[k]);
+          const double slack = (std::abs(split) + ao[k]) * ai[k];
           if (tplane > tmax + (slack + emax)) {
             node = first;
           } else if (tplane < tmin - (slack + emin)) {

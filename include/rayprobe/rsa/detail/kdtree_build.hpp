@@ -25,6 +25,7 @@
 #include "../../scene/aabb.hpp"
 #include "../../scene/clip.hpp"
 #include "../../scene/prepared.hpp"
+#include "kdtree_bins.hpp"
 #include "kdtree_clip.hpp"
 #include "kdtree_node.hpp"
 
@@ -82,17 +83,13 @@ class kd_builder {
     nodes.clear();
     refs.clear();
     const scene::aabb box = s_.scene_bounds();
-    std::vector<kd_event> events;
-    events.reserve(6 * s_.size());
-    std::size_t n = 0;
+    std::vector<kd_ref> all;
+    all.reserve(s_.size());
     for (std::uint32_t id = 0; id < s_.size(); ++id) {
       const scene::aabb b = extent(id, box);
-      if (b.empty()) continue;
-      add_events(id, b, events);
-      ++n;
+      if (!b.empty()) all.push_back({b, id});
     }
-    std::sort(events.begin(), events.end());
-    build(events, n, box, 0);
+    build_binned(all, box, 0);
   }
 
  private:
@@ -120,18 +117,73 @@ class kd_builder {
 
   static void add_events(std::uint32_t id, const scene::aabb& b, std::vector<kd_event>& out) {
     for (std::uint8_t k = 0; k < 3; ++k) {
-      if (b.lo[k] == b.hi[k]) {
-        out.push_back({b.lo[k], id, k, kd_planar});
+      const double lo = kd_at(b.lo, k), hi = kd_at(b.hi, k);
+      if (lo == hi) {
+        out.push_back({lo, id, k, kd_planar});
       } else {
-        out.push_back({b.lo[k], id, k, kd_start});
-        out.push_back({b.hi[k], id, k, kd_end});
+        out.push_back({lo, id, k, kd_start});
+        out.push_back({hi, id, k, kd_end});
       }
     }
   }
 
   double cost(double pl, double pr, std::size_t nl, std::size_t nr) const {
-    const double lambda = (nl == 0 || nr == 0) ? p_.eb : 1.0;
-    return lambda * (p_.ct + p_.ci * (pl * double(nl) + pr * double(nr)));
+    return kd_split_cost(p_, pl, pr, nl, nr);
+  }
+
+  /// A node of more than p_.bin_above objects chooses its plane by binning and partitions its
+  /// objects' extents; a smaller one (or one binning finds no plane for) sorts their events and
+  /// goes on by the exact sweep.
+  std::uint32_t build_binned(std::vector<kd_ref>& refs, const scene::aabb& box, int depth) {
+    kd_bin_choice sp;
+    const std::size_t n = refs.size();
+    if (n > p_.bin_above && depth < p_.max_depth && box.surface_area() > 0)
+      sp = kd_binned_split(refs, box, p_, static_cast<int>(std::min<std::size_t>(kd_bins, 2 * n)));
+    if (sp.axis < 0 || !(sp.cost < p_.ci * double(n))) {
+      std::vector<kd_event> events;
+      events.reserve(6 * n);
+      for (const kd_ref& r : refs) add_events(r.id, r.box, events);
+      std::vector<kd_ref>().swap(refs);
+      std::sort(events.begin(), events.end());
+      return build(events, n, box, depth);
+    }
+    if (nodes_->size() >= (std::size_t{1} << 30))
+      RAYPROBE_THROW(rayprobe::resource_error("rayprobe.rsa", "kdtree: too many nodes"));
+    const auto me = static_cast<std::uint32_t>(nodes_->size());
+    nodes_->emplace_back();
+    const int k = sp.axis;
+    const double p = sp.pos;
+    scene::aabb bl = box, br = box;
+    bl.hi[k] = p;
+    br.lo[k] = p;
+    std::size_t only_l = 0, only_r = 0;
+    for (const kd_ref& r : refs) {
+      only_l += kd_at(r.box.hi, k) <= p;
+      only_r += kd_at(r.box.lo, k) >= p && !(kd_at(r.box.hi, k) <= p);
+    }
+    const std::size_t both = n - only_l - only_r;
+    std::vector<kd_ref> rl, rr;
+    rl.reserve(only_l + both);
+    rr.reserve(only_r + both);
+    for (const kd_ref& r : refs) {
+      if (kd_at(r.box.hi, k) <= p) {  // a flat extent in the plane goes left, as with planar_left
+        rl.push_back(r);
+      } else if (kd_at(r.box.lo, k) >= p) {
+        rr.push_back(r);
+      } else {
+        const scene::aabb xl = extent(r.id, bl);
+        if (!xl.empty()) rl.push_back({xl, r.id});
+        const scene::aabb xr = extent(r.id, br);
+        if (!xr.empty()) rr.push_back({xr, r.id});
+      }
+    }
+    std::vector<kd_ref>().swap(refs);
+    build_binned(rl, bl, depth + 1);
+    const std::uint32_t right = build_binned(rr, br, depth + 1);
+    kd_node& nd = (*nodes_)[me];
+    nd.split = p;
+    nd.word = static_cast<std::uint32_t>(k) | (right << 2);
+    return me;
   }
 
   /// The sweep over the sorted events of all three axes: the cheapest plane of the node.
@@ -144,7 +196,8 @@ class kd_builder {
     const std::size_t m = e.size();
     while (i < m) {
       const int k = e[i].axis;
-      const double a = ext[(k + 1) % 3], b = ext[(k + 2) % 3];
+      const double a = kd_at(ext, (k + 1) % 3), b = kd_at(ext, (k + 2) % 3);
+      const double blo = kd_at(box.lo, k), bhi = kd_at(box.hi, k);
       const double ab = a * b, apb = a + b;
       std::size_t nl = 0, nr = n;
       while (i < m && e[i].axis == k) {
@@ -154,9 +207,9 @@ class kd_builder {
         while (i < m && e[i].axis == k && e[i].pos == p && e[i].type == kd_planar) ++pp, ++i;
         while (i < m && e[i].axis == k && e[i].pos == p && e[i].type == kd_start) ++ps, ++i;
         nr -= pp + pe;
-        if (p > box.lo[k] && p < box.hi[k]) {
-          const double pl = 2.0 * (ab + (p - box.lo[k]) * apb) * inv_sa;
-          const double pr = 2.0 * (ab + (box.hi[k] - p) * apb) * inv_sa;
+        if (p > blo && p < bhi) {
+          const double pl = 2.0 * (ab + (p - blo) * apb) * inv_sa;
+          const double pr = 2.0 * (ab + (bhi - p) * apb) * inv_sa;
           const double cl = cost(pl, pr, nl + pp, nr);
           const double cr = cost(pl, pr, nl, nr + pp);
           if (cl < best.cost || cr < best.cost) {
@@ -198,56 +251,44 @@ class kd_builder {
 
     const int k = sp.axis;
     const double p = sp.pos;
-    // Classification: left only, right only, or both sides.
-    for (const kd_event& ev : e) side_[ev.obj] = both_;
-    for (const kd_event& ev : e) {
-      if (ev.axis != k) continue;
-      if (ev.type == kd_end && ev.pos <= p) {
-        side_[ev.obj] = left_;
-      } else if (ev.type == kd_start && ev.pos >= p) {
-        side_[ev.obj] = right_;
-      } else if (ev.type == kd_planar) {
-        side_[ev.obj] = ev.pos < p   ? left_
-                        : ev.pos > p ? right_
-                                     : (sp.planar_left ? left_ : right_);
-      }
-    }
-    std::vector<kd_event> el, er;
-    std::vector<std::uint32_t> straddling;
-    std::size_t nl = 0, nr = 0;
-    for (const kd_event& ev : e) {
-      const std::uint8_t sd = side_[ev.obj];
-      const bool first_of_object = ev.axis == 0 && ev.type != kd_end;
-      if (sd == left_) {
-        el.push_back(ev);
-        nl += first_of_object;
-      } else if (sd == right_) {
-        er.push_back(ev);
-        nr += first_of_object;
-      } else if (first_of_object) {
-        straddling.push_back(ev.obj);
-      }
-    }
+    const std::size_t a1 = axis_end(e, 0), a2 = axis_end(e, 1);
+    const std::size_t ka = k == 0 ? 0 : k == 1 ? a1 : a2, kb = k == 0 ? a1 : k == 1 ? a2 : e.size();
+    classify(e, a1, ka, kb, p, sp.planar_left);
     scene::aabb bl = box, br = box;
     bl.hi[k] = p;
     br.lo[k] = p;
-    // Objects on both sides: clipped to each child anew; their few events sorted and merged.
+    // Objects on both sides (each has one start or planar event on axis 0): clipped to each
+    // child anew; their few events are sorted and merged into the children's lists.
     std::vector<kd_event> sl, sr;
-    for (const std::uint32_t id : straddling) {
-      const scene::aabb xl = extent(id, bl);
-      if (!xl.empty()) {
-        add_events(id, xl, sl);
+    std::size_t nl = 0, nr = 0;
+    for (std::size_t i = 0; i < a1; ++i) {
+      const kd_event& ev = e[i];
+      if (ev.type == kd_end) continue;
+      const std::uint8_t sd = side_[ev.obj];
+      if (sd == left_) {
         ++nl;
-      }
-      const scene::aabb xr = extent(id, br);
-      if (!xr.empty()) {
-        add_events(id, xr, sr);
+      } else if (sd == right_) {
         ++nr;
+      } else {
+        const scene::aabb xl = extent(ev.obj, bl);
+        if (!xl.empty()) {
+          add_events(ev.obj, xl, sl);
+          ++nl;
+        }
+        const scene::aabb xr = extent(ev.obj, br);
+        if (!xr.empty()) {
+          add_events(ev.obj, xr, sr);
+          ++nr;
+        }
       }
     }
+    std::sort(sl.begin(), sl.end());
+    std::sort(sr.begin(), sr.end());
+    std::vector<kd_event> el, er;
+    distribute(e, sl, sr, el, er);
     std::vector<kd_event>().swap(e);
-    merge_into(el, sl);
-    merge_into(er, sr);
+    std::vector<kd_event>().swap(sl);
+    std::vector<kd_event>().swap(sr);
     build(el, nl, bl, depth + 1);
     const std::uint32_t right = build(er, nr, br, depth + 1);
     kd_node& nd = (*nodes_)[me];
@@ -256,14 +297,50 @@ class kd_builder {
     return me;
   }
 
-  /// Sorts extra and merges it into the sorted list.
-  static void merge_into(std::vector<kd_event>& list, std::vector<kd_event>& extra) {
-    if (extra.empty()) return;
-    std::sort(extra.begin(), extra.end());
-    std::vector<kd_event> out;
-    out.reserve(list.size() + extra.size());
-    std::merge(list.begin(), list.end(), extra.begin(), extra.end(), std::back_inserter(out));
-    list.swap(out);
+  /// The end of axis k's events in the sorted list.
+  static std::size_t axis_end(const std::vector<kd_event>& e, int k) {
+    return static_cast<std::size_t>(
+        std::partition_point(e.begin(), e.end(), [k](const kd_event& ev) { return ev.axis <= k; }) -
+        e.begin());
+  }
+
+  /// Sets side_ of every object of the node (its axis-0 events are e[0, a1)): left only, right
+  /// only, or both sides of plane p on the axis whose events are e[ka, kb).
+  void classify(const std::vector<kd_event>& e, std::size_t a1, std::size_t ka, std::size_t kb,
+                double p, bool planar_left) {
+    for (std::size_t i = 0; i < a1; ++i) side_[e[i].obj] = both_;
+    for (std::size_t i = ka; i < kb; ++i) {
+      const kd_event& ev = e[i];
+      if (ev.type == kd_end && ev.pos <= p) {
+        side_[ev.obj] = left_;
+      } else if (ev.type == kd_start && ev.pos >= p) {
+        side_[ev.obj] = right_;
+      } else if (ev.type == kd_planar) {
+        side_[ev.obj] = ev.pos < p   ? left_
+                        : ev.pos > p ? right_
+                                     : (planar_left ? left_ : right_);
+      }
+    }
+  }
+
+  /// Splits the node's sorted events e into the children's sorted lists el and er by side_,
+  /// merging in the straddling objects' new events sl and sr (sorted).
+  void distribute(const std::vector<kd_event>& e, const std::vector<kd_event>& sl,
+                  const std::vector<kd_event>& sr, std::vector<kd_event>& el,
+                  std::vector<kd_event>& er) const {
+    std::size_t il = 0, ir = 0;
+    for (const kd_event& ev : e) {
+      const std::uint8_t sd = side_[ev.obj];
+      if (sd == left_) {
+        while (il < sl.size() && sl[il] < ev) el.push_back(sl[il++]);
+        el.push_back(ev);
+      } else if (sd == right_) {
+        while (ir < sr.size() && sr[ir] < ev) er.push_back(sr[ir++]);
+        er.push_back(ev);
+      }
+    }
+    el.insert(el.end(), sl.begin() + static_cast<std::ptrdiff_t>(il), sl.end());
+    er.insert(er.end(), sr.begin() + static_cast<std::ptrdiff_t>(ir), sr.end());
   }
 
   const scene::prepared_scene& s_;

@@ -2,6 +2,7 @@
 /// \file rsa/detail/kdtree_node.hpp
 /// The kd-tree's node record and its build parameters.
 
+#include <cstddef>
 #include <cstdint>
 
 namespace rayprobe::rsa::detail {
@@ -27,8 +28,12 @@ struct kd_params {
   double eb = 0.9;      ///< factor λ on the cost of a split with an empty child (≤ 1)
   int max_depth = 24;   ///< no node deeper than this becomes an inner node
   bool perfect = true;  ///< clip polygons to the node ("perfect splits"); else box ∩ node
+  std::size_t bin_above = 1024;  ///< nodes of more objects choose their plane by binning
   bool clip_curved = false;  ///< clip spheres and cones to the node too (rsa/detail/kdtree_clip.hpp)
 };
+
+/// Bins per axis of the binned plane choice (rsa/detail/kdtree_bins.hpp).
+inline constexpr int kd_bins = 64;
 
 /// The deepest tree the traversal's fixed stack allows.
 inline constexpr int kd_max_depth_limit = 60;

@@ -1,0 +1,91 @@
+#pragma once
+/// \file rsa/detail/kdtree_bins.hpp
+/// The binned choice of a kd-tree node's split plane, for nodes too large for the exact event
+/// sweep to pay (the upper levels of a large scene): each object's extent in the node is counted
+/// in the bin of its lower and of its upper end on every axis ("min-max binning", Shevtsov et al.
+/// 2007; Wald & Havran 2006, section 5.1), and the SAH is evaluated at the bins' boundaries. The
+/// counts at a boundary are exact for an object whose ends lie in different bins and may count
+/// an object on both sides when both ends share the boundary's bin; the children's real counts
+/// come from the partition that follows.
+
+#include <algorithm>
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "../../scene/aabb.hpp"
+#include "kdtree_node.hpp"
+
+namespace rayprobe::rsa::detail {
+
+/// Component k of v, read as glm::value_ptr does (glm's operator[] is a switch).
+inline double kd_at(const scene::vec3& v, int k) { return (&v.x)[k]; }
+
+/// An object's extent in a node.
+struct kd_ref {
+  scene::aabb box;
+  std::uint32_t id;
+};
+
+/// A plane chosen among bin boundaries; axis -1 when none is inside the node.
+struct kd_bin_choice {
+  double cost = std::numeric_limits<double>::infinity();
+  double pos = 0;
+  int axis = -1;
+};
+
+/// The SAH cost of a split with nl and nr objects and children of relative areas pl and pr.
+inline double kd_split_cost(const kd_params& p, double pl, double pr, std::size_t nl,
+                            std::size_t nr) {
+  const double lambda = (nl == 0 || nr == 0) ? p.eb : 1.0;
+  return lambda * (p.ct + p.ci * (pl * double(nl) + pr * double(nr)));
+}
+
+/// The cheapest of the planes at the boundaries of `bins` (at most kd_bins) equal bins per axis over the node box.
+inline kd_bin_choice kd_binned_split(const std::vector<kd_ref>& refs, const scene::aabb& box,
+                                     const kd_params& p, int bins) {
+  kd_bin_choice best;
+  const scene::vec3 ext = box.extent();
+  const double inv_sa = 1.0 / box.surface_area();
+  const std::size_t n = refs.size();
+  bins = std::min(bins, kd_bins);
+  std::array<std::uint32_t, kd_bins> lo, hi;
+  for (int k = 0; k < 3; ++k) {
+    if (!(kd_at(ext, k) > 0)) continue;
+    lo.fill(0u);
+    hi.fill(0u);
+    const double scale = double(bins) / kd_at(ext, k), base = kd_at(box.lo, k);
+    auto bin = [&](double x) {
+      const double f = (x - base) * scale;
+      const int b = f > 0 ? static_cast<int>(f) : 0;
+      return b < bins ? b : bins - 1;
+    };
+    for (const kd_ref& r : refs) {
+      ++lo[static_cast<std::size_t>(bin(kd_at(r.box.lo, k)))];
+      ++hi[static_cast<std::size_t>(bin(kd_at(r.box.hi, k)))];
+    }
+    const double a = kd_at(ext, (k + 1) % 3), b = kd_at(ext, (k + 2) % 3);
+    const double blo = kd_at(box.lo, k), bhi = kd_at(box.hi, k);
+    const double ab = a * b, apb = a + b;
+    std::size_t nl = 0, ended = 0;
+    for (int i = 1; i < bins; ++i) {
+      nl += lo[static_cast<std::size_t>(i - 1)];
+      ended += hi[static_cast<std::size_t>(i - 1)];
+      const double pos = base + double(i) / scale;
+      if (!(pos > blo && pos < bhi)) continue;
+      const double pl = 2.0 * (ab + (pos - blo) * apb) * inv_sa;
+      const double pr = 2.0 * (ab + (bhi - pos) * apb) * inv_sa;
+      const double c = kd_split_cost(p, pl, pr, nl, n - ended);
+      if (c < best.cost) {
+        best.cost = c;
+        best.pos = pos;
+        best.axis = k;
+      }
+    }
+  }
+  return best;
+}
+
+}  // namespace rayprobe::rsa::detail
