@@ -12,6 +12,7 @@
 #include <ctime>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <rayprobe/census.hpp>
@@ -170,6 +171,69 @@ TEST_CASE("kdtree with box clipping and odd settings agrees with naive", "[kdtre
     INFO(res.summary());
     CHECK(res.ok());
   }
+}
+
+TEST_CASE("kdtree with binned planes and each clipping agrees with naive", "[kdtree]") {
+  // The SPD scenes here are smaller than the default bin=1024, so only these settings bin; each
+  // clipping on the scenes with spheres and cones (balls, jacks, rings, tree) and with polygons.
+  for (const auto& [name, size] : std::vector<std::pair<std::string, int>>{
+           {"balls", 3}, {"jacks", 2}, {"rings", 2}, {"tree", 5}, {"teapot", 2}, {"gears", 2}}) {
+    const auto tc = rsa_check::spd_case(name, size);
+    std::vector<ray> rays = rsa_check::test_rays(tc, 300, 31);
+    const auto ap = axis_parallel_rays(tc.prepared->scene_bounds(), 100, 32);
+    rays.insert(rays.end(), ap.begin(), ap.end());
+    const kdtree exact(tc.prepared, settings("kdtree:bin=1000000000"), tc.source);
+    for (const char* spec : {"kdtree:bin=0", "kdtree:bin=16,mb=1", "kdtree:bin=64,clip=box",
+                             "kdtree:clip=polygons", "kdtree:clip=perfect,mb=0"}) {
+      const kdtree t(tc.prepared, settings(spec), tc.source);
+      INFO(name << ":" << size << " " << spec << " -> " << t.name());
+      check_census(t, tc.prepared->size());
+      std::vector<ray> all = rays;
+      const auto sp = split_plane_rays(t, tc.prepared->scene_bounds(), 200, 33);
+      all.insert(all.end(), sp.begin(), sp.end());
+      const auto res = rsa_check::check_against_naive(*tc.prepared, t, all);
+      INFO(res.summary());
+      CHECK(res.ok());
+      CHECK(res.hits > 0);
+    }
+    // bin=0 bins every node that has objects, so its planes are other than the exact sweep's.
+    const kdtree binned(tc.prepared, settings("kdtree:bin=0"), tc.source);
+    bool same = binned.nodes().size() == exact.nodes().size();
+    for (std::size_t i = 0; same && i < exact.nodes().size(); ++i)
+      same = binned.nodes()[i].split == exact.nodes()[i].split &&
+             binned.nodes()[i].word == exact.nodes()[i].word;
+    CHECK_FALSE(same);
+  }
+}
+
+TEST_CASE("kdtree clips spheres and cones to the node", "[kdtree]") {
+  using rayprobe::rsa::detail::kd_ball_extent;
+  // The unit ball's part in x, y >= 0.5: |z| <= sqrt(1 - 0.5) there, and x, y <= sqrt(1 - 0.25).
+  const aabb b{vec3(0.5, 0.5, -2), vec3(2, 2, 2)};
+  const aabb e = kd_ball_extent(vec3(0), 1.0, b);
+  REQUIRE_FALSE(e.empty());
+  CHECK(e.lo.x == 0.5);
+  CHECK(e.lo.y == 0.5);
+  CHECK(e.hi.x == Approx(std::sqrt(0.75)).epsilon(1e-12));
+  CHECK(e.hi.x >= std::sqrt(0.75));  // rounded outwards
+  CHECK(e.lo.z == Approx(-std::sqrt(0.5)).epsilon(1e-12));
+  CHECK(e.hi.z == Approx(std::sqrt(0.5)).epsilon(1e-12));
+  CHECK(e.hi.z >= std::sqrt(0.5));
+  // A box beyond the ball in its corner region: nothing of the ball inside.
+  CHECK(kd_ball_extent(vec3(0), 1.0, aabb{vec3(0.6, 0.6, 0.6), vec3(2, 2, 2)}).empty());
+  // Points of the sphere in the box are inside the extent.
+  rsa_check::rng g(5);
+  for (int i = 0; i < 2000; ++i) {
+    const vec3 p = g.direction();
+    if (!b.contains(p)) continue;
+    INFO(p.x << " " << p.y << " " << p.z);
+    CHECK(e.contains(p));
+  }
+  // On balls the clipped spheres make fewer references than their boxes cut by the node would.
+  const auto tc = rsa_check::spd_case("balls", 3);
+  const kdtree clipped(tc.prepared, settings("kdtree:clip=perfect"), tc.source);
+  const kdtree boxed(tc.prepared, settings("kdtree:clip=polygons"), tc.source);
+  CHECK(clipped.census().NER < boxed.census().NER);
 }
 
 TEST_CASE("kdtree: a ray through the corner of two split planes keeps the cell behind it",
