@@ -263,7 +263,7 @@ TEST_CASE("kdtree: a ray through the corner of two split planes keeps the cell b
 TEST_CASE("kdtree with a mailbox answers alike with fewer tests", "[kdtree]") {
   for (const char* name : {"balls", "teapot"}) {
     const auto tc = rsa_check::spd_case(name, 2);
-    const kdtree plain(tc.prepared, settings("kdtree"), tc.source);
+    const kdtree plain(tc.prepared, settings("kdtree:mb=0"), tc.source);
     const kdtree mail(tc.prepared, settings("kdtree:mb=1"), tc.source);
     CHECK(mail.census() == plain.census());
     const auto rays = rsa_check::test_rays(tc, 300, 21);
@@ -288,20 +288,23 @@ TEST_CASE("kdtree with a mailbox answers alike with fewer tests", "[kdtree]") {
 TEST_CASE("kdtree settings and names", "[kdtree]") {
   const auto tc = rsa_check::spd_case("tetra", 2);
   const kdtree d(tc.prepared, settings("kdtree"), tc.source);
-  CHECK(d.name() == "kdtree:ci=1,ct=1,eb=0.9,depth=13,clip=perfect,mb=0");
+  CHECK(d.name() == "kdtree:ci=1,ct=1,eb=0.9,depth=13,clip=perfect,mb=1,bin=1024");
   const kdtree b(tc.prepared, settings("kdtree:ci=2,depth=5,clip=box"), tc.source);
-  CHECK(b.name() == "kdtree:ci=2,ct=1,eb=0.9,depth=5,clip=box,mb=0");
+  CHECK(b.name() == "kdtree:ci=2,ct=1,eb=0.9,depth=5,clip=box,mb=1,bin=1024");
   CHECK(b.depth() <= 5);
   // Without the source scene's vertices there is no perfect clipping, unless prepared_scene
   // provides the vertices itself.
   const kdtree p(tc.prepared);
   if constexpr (!rayprobe::rsa::detail::kd_has_vertices<rayprobe::scene::prepared_scene>::value) {
-    CHECK(p.name() == "kdtree:ci=1,ct=1,eb=0.9,depth=13,clip=box,mb=0");
+    CHECK(p.name() == "kdtree:ci=1,ct=1,eb=0.9,depth=13,clip=box,mb=1,bin=1024");
     CHECK_THROWS_AS(kdtree(tc.prepared, settings("kdtree:clip=perfect")), rayprobe::parse_error);
+    CHECK_THROWS_AS(kdtree(tc.prepared, settings("kdtree:clip=polygons")), rayprobe::parse_error);
   }
   CHECK_THROWS_AS(kdtree(tc.prepared, settings("kdtree:bogus=1")), rayprobe::parse_error);
   CHECK_THROWS_AS(kdtree(tc.prepared, settings("kdtree:eb=1.5")), rayprobe::parse_error);
   CHECK_THROWS_AS(kdtree(tc.prepared, settings("kdtree:depth=61")), rayprobe::parse_error);
+  CHECK_THROWS_AS(kdtree(tc.prepared, settings("kdtree:bin=-1")), rayprobe::parse_error);
+  CHECK_THROWS_AS(kdtree(tc.prepared, settings("kdtree:mb=2")), rayprobe::parse_error);
   CHECK_THROWS_AS(kdtree(tc.prepared, settings("kdtree:ci=0")), rayprobe::parse_error);
   CHECK_THROWS_AS(kdtree(nullptr), rayprobe::usage_error);
   rayprobe::scene::scene other = tc.source;

@@ -43,43 +43,66 @@ inline double kd_split_cost(const kd_params& p, double pl, double pr, std::size_
   return lambda * (p.ct + p.ci * (pl * double(nl) + pr * double(nr)));
 }
 
-/// The cheapest of the planes at the boundaries of `bins` (at most kd_bins) equal bins per axis over the node box.
+/// Per axis, how many extents start (lo) and end (hi) in each bin.
+struct kd_bin_counts {
+  std::array<std::array<std::uint32_t, kd_bins>, 3> lo{}, hi{};
+  double base[3] = {0, 0, 0}, scale[3] = {0, 0, 0};
+  int bins = 0;
+};
+
+/// Counts the extents of refs in `bins` (at most kd_bins) equal bins per axis over box, in one
+/// pass over refs.
+inline void kd_fill_bins(const std::vector<kd_ref>& refs, const scene::aabb& box, int bins,
+                         kd_bin_counts& c) {
+  c.bins = std::min(bins, kd_bins);
+  const double top = double(c.bins - 1);
+  for (int k = 0; k < 3; ++k) {
+    const double e = kd_at(box.hi, k) - kd_at(box.lo, k);
+    c.base[k] = kd_at(box.lo, k);
+    c.scale[k] = e > 0 ? double(c.bins) / e : 0.0;
+  }
+  auto bin = [&](double x, int k) {
+    const double f = std::min(std::max((x - c.base[k]) * c.scale[k], 0.0), top);
+    return static_cast<std::size_t>(f);
+  };
+  for (const kd_ref& r : refs) {
+    const double* lo = &r.box.lo.x;  // as glm::value_ptr
+    const double* hi = &r.box.hi.x;
+    for (int k = 0; k < 3; ++k) {
+      ++c.lo[static_cast<std::size_t>(k)][bin(lo[k], k)];
+      ++c.hi[static_cast<std::size_t>(k)][bin(hi[k], k)];
+    }
+  }
+}
+
+/// The cheapest of the planes at the boundaries of `bins` (at most kd_bins) equal bins per axis
+/// over the node box.
 inline kd_bin_choice kd_binned_split(const std::vector<kd_ref>& refs, const scene::aabb& box,
                                      const kd_params& p, int bins) {
   kd_bin_choice best;
   const scene::vec3 ext = box.extent();
   const double inv_sa = 1.0 / box.surface_area();
   const std::size_t n = refs.size();
-  bins = std::min(bins, kd_bins);
-  std::array<std::uint32_t, kd_bins> lo, hi;
+  kd_bin_counts c;
+  kd_fill_bins(refs, box, bins, c);
   for (int k = 0; k < 3; ++k) {
     if (!(kd_at(ext, k) > 0)) continue;
-    lo.fill(0u);
-    hi.fill(0u);
-    const double scale = double(bins) / kd_at(ext, k), base = kd_at(box.lo, k);
-    auto bin = [&](double x) {
-      const double f = (x - base) * scale;
-      const int b = f > 0 ? static_cast<int>(f) : 0;
-      return b < bins ? b : bins - 1;
-    };
-    for (const kd_ref& r : refs) {
-      ++lo[static_cast<std::size_t>(bin(kd_at(r.box.lo, k)))];
-      ++hi[static_cast<std::size_t>(bin(kd_at(r.box.hi, k)))];
-    }
+    const auto& lo = c.lo[static_cast<std::size_t>(k)];
+    const auto& hi = c.hi[static_cast<std::size_t>(k)];
     const double a = kd_at(ext, (k + 1) % 3), b = kd_at(ext, (k + 2) % 3);
     const double blo = kd_at(box.lo, k), bhi = kd_at(box.hi, k);
     const double ab = a * b, apb = a + b;
     std::size_t nl = 0, ended = 0;
-    for (int i = 1; i < bins; ++i) {
+    for (int i = 1; i < c.bins; ++i) {
       nl += lo[static_cast<std::size_t>(i - 1)];
       ended += hi[static_cast<std::size_t>(i - 1)];
-      const double pos = base + double(i) / scale;
+      const double pos = c.base[k] + double(i) / c.scale[k];
       if (!(pos > blo && pos < bhi)) continue;
       const double pl = 2.0 * (ab + (pos - blo) * apb) * inv_sa;
       const double pr = 2.0 * (ab + (bhi - pos) * apb) * inv_sa;
-      const double c = kd_split_cost(p, pl, pr, nl, n - ended);
-      if (c < best.cost) {
-        best.cost = c;
+      const double cost = kd_split_cost(p, pl, pr, nl, n - ended);
+      if (cost < best.cost) {
+        best.cost = cost;
         best.pos = pos;
         best.axis = k;
       }

@@ -193,25 +193,24 @@ class kd_builder {
     const scene::vec3 ext = box.extent();
     const double inv_sa = 1.0 / box.surface_area();
     std::size_t i = 0;
-    const std::size_t m = e.size();
-    while (i < m) {
-      const int k = e[i].axis;
+    for (int k = 0; k < 3; ++k) {
+      const std::size_t m = axis_end(e, k);  // axis k's events are e[i, m)
       const double a = kd_at(ext, (k + 1) % 3), b = kd_at(ext, (k + 2) % 3);
       const double blo = kd_at(box.lo, k), bhi = kd_at(box.hi, k);
       const double ab = a * b, apb = a + b;
       std::size_t nl = 0, nr = n;
-      while (i < m && e[i].axis == k) {
+      while (i < m) {
         const double p = e[i].pos;
-        std::size_t pe = 0, pp = 0, ps = 0;
-        while (i < m && e[i].axis == k && e[i].pos == p && e[i].type == kd_end) ++pe, ++i;
-        while (i < m && e[i].axis == k && e[i].pos == p && e[i].type == kd_planar) ++pp, ++i;
-        while (i < m && e[i].axis == k && e[i].pos == p && e[i].type == kd_start) ++ps, ++i;
+        std::size_t count[3] = {0, 0, 0};  // by type: end, planar, start
+        do ++count[e[i].type];
+        while (++i < m && e[i].pos == p);
+        const std::size_t pe = count[kd_end], pp = count[kd_planar], ps = count[kd_start];
         nr -= pp + pe;
         if (p > blo && p < bhi) {
           const double pl = 2.0 * (ab + (p - blo) * apb) * inv_sa;
           const double pr = 2.0 * (ab + (bhi - p) * apb) * inv_sa;
           const double cl = cost(pl, pr, nl + pp, nr);
-          const double cr = cost(pl, pr, nl, nr + pp);
+          const double cr = pp == 0 ? cl : cost(pl, pr, nl, nr + pp);
           if (cl < best.cost || cr < best.cost) {
             best.planar_left = cl <= cr;
             best.cost = std::min(cl, cr);
