@@ -156,28 +156,33 @@ class kd_builder {
     scene::aabb bl = box, br = box;
     bl.hi[k] = p;
     br.lo[k] = p;
-    std::size_t only_l = 0, only_r = 0;
+    std::size_t only_r = 0, both = 0;
     for (const kd_ref& r : refs) {
-      only_l += kd_at(r.box.hi, k) <= p;
-      only_r += kd_at(r.box.lo, k) >= p && !(kd_at(r.box.hi, k) <= p);
+      const bool left = kd_at(r.box.hi, k) <= p;
+      only_r += !left && kd_at(r.box.lo, k) >= p;
+      both += !left && kd_at(r.box.lo, k) < p;
     }
-    const std::size_t both = n - only_l - only_r;
-    std::vector<kd_ref> rl, rr;
-    rl.reserve(only_l + both);
+    // The left child's extents overwrite the node's in place (at most one per object read so
+    // far); the right child's go to a list of their own.
+    std::vector<kd_ref> rr;
     rr.reserve(only_r + both);
-    for (const kd_ref& r : refs) {
+    std::size_t w = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const kd_ref r = refs[i];
       if (kd_at(r.box.hi, k) <= p) {  // a flat extent in the plane goes left, as with planar_left
-        rl.push_back(r);
+        refs[w++] = r;
       } else if (kd_at(r.box.lo, k) >= p) {
         rr.push_back(r);
       } else {
         const scene::aabb xl = extent(r.id, bl);
-        if (!xl.empty()) rl.push_back({xl, r.id});
         const scene::aabb xr = extent(r.id, br);
+        if (!xl.empty()) refs[w++] = {xl, r.id};
         if (!xr.empty()) rr.push_back({xr, r.id});
       }
     }
-    std::vector<kd_ref>().swap(refs);
+    refs.resize(w);
+    std::vector<kd_ref> rl;
+    rl.swap(refs);
     build_binned(rl, bl, depth + 1);
     const std::uint32_t right = build_binned(rr, br, depth + 1);
     kd_node& nd = (*nodes_)[me];
@@ -284,6 +289,8 @@ class kd_builder {
     std::sort(sl.begin(), sl.end());
     std::sort(sr.begin(), sr.end());
     std::vector<kd_event> el, er;
+    el.reserve(e.size() + sl.size());  // at most every event of the node goes to either side
+    er.reserve(e.size() + sr.size());
     distribute(e, sl, sr, el, er);
     std::vector<kd_event>().swap(e);
     std::vector<kd_event>().swap(sl);
