@@ -207,6 +207,7 @@ class kdtree {
     for (int k = 0; k < 3; ++k) {
       lo_[k] = box_.lo[k];
       hi_[k] = box_.hi[k];
+      abs_box_[k] = std::max(std::abs(lo_[k]), std::abs(hi_[k]));
     }
   }
 
@@ -258,10 +259,11 @@ class kdtree {
     stack_entry stack[stack_size];
     constexpr double slack_ulps = 8.0 * std::numeric_limits<double>::epsilon();
     constexpr double slack_limit = std::numeric_limits<double>::max();
-    // A plane's slack is slack_ulps·(|split| + |o_k|)·|inv_k|: the ray's part, once per query.
-    const double ao[3] = {std::abs(o[0]), std::abs(o[1]), std::abs(o[2])};
-    const double ai[3] = {slack_ulps * std::abs(inv[0]), slack_ulps * std::abs(inv[1]),
-                          slack_ulps * std::abs(inv[2])};
+    // A plane's slack, slack_ulps·(|split| + |o_k|)·|inv_k|, bounded once per query by the
+    // largest |split| on axis k, that of the scene box's farther face.
+    double slack_k[3];
+    for (int k = 0; k < 3; ++k)
+      slack_k[k] = slack_ulps * (abs_box_[k] + std::abs(o[k])) * std::abs(inv[k]);
     int sp = 0;
     std::uint32_t node = 0;
     // The query's own mailbox (mb=1): the last object tested in each of its slots, by id.
@@ -301,7 +303,7 @@ class kdtree {
           // The interval's ends carry the rounding of the planes that set them (another axis,
           // whose slack may be far larger): a ray through a corner of two planes compares two
           // tplanes, each off by its own slack.
-          const double slack = (std::abs(split) + ao[k]) * ai[k];
+          const double slack = slack_k[k];
           if (tplane > tmax + (slack + emax)) {
             node = first;
           } else if (tplane < tmin - (slack + emin)) {
@@ -368,6 +370,7 @@ class kdtree {
   std::vector<std::uint32_t> refs_;
   scene::aabb box_;
   double lo_[3] = {0, 0, 0}, hi_[3] = {0, 0, 0};
+  double abs_box_[3] = {0, 0, 0};  ///< the largest |coordinate| of the scene box per axis
   rayprobe::census census_;
   std::string name_;
   int depth_ = 0;
