@@ -3,40 +3,8 @@
 /// The kd-tree RSA: a surface-area-heuristic kd-tree built in O(N log N) after Wald & Havran
 /// (2006) — binned planes in the large nodes, the exact event sweep in the small ones — with
 /// split clipping of every kind of object, traversed front to back with a stack and a mailbox.
-///
-/// Settings (`kdtree:ci=1,ct=1,eb=0.9,depth=25,clip=perfect,mb=1,bin=1024`):
-/// * ci, ct — the SAH's costs of a ray-object test and of a traversal step; only their ratio
-///   and eb shape the tree. The defaults (ci=1, ct=1, eb=0.9) gave the least trace time over the
-///   ten SPD scenes at paper size on our machine, of ci in {0.75, 1, 1.25, 1.5, 2, 3} with ct=1
-///   and eb in {0.6, 0.8, 0.9, 1} (Wald–Havran's KI=20, KT=15, λ=0.8 is ci:ct = 1.33); measured
-///   per step and per test (rayprobe_gbench_costs) the two costs are alike here, 11–16 ns.
-/// * eb — the factor λ on the cost of a split with an empty child (Wald–Havran's 0.8): below 1
-///   it cuts off empty space.
-/// * depth — the maximum depth; default round(8 + 1.3·log2 N), at most 60.
-/// * mb — 1 (default): a per-query mailbox (16 slots on the stack, direct-mapped by id) skips
-///   objects the query has already tested; 0: every reference is tested, so rITM shows the cost
-///   of objects that straddle several leaves.
-/// * clip — an object's extent in a node. `perfect` (default with the source scene): a
-///   polygon's is its clipped polygon's box, a sphere's the box of the ball cut by the node, and
-///   a cone is left out of a node its surface cannot meet (rsa/detail/kdtree_clip.hpp);
-///   `polygons`: polygons as with perfect, spheres and cones by their box intersected with the
-///   node's; `box`: every object by its box intersected with the node's. perfect needs the
-///   source scene (the constructor taking it), polygons the polygons' vertices (from the source
-///   scene, or from prepared_scene::vertices(id) when prepared_scene provides it); without
-///   them the default is `box`.
-/// * bin — a node of more than `bin` objects chooses its plane among 64 bins per axis and
-///   partitions its objects' extents (rsa/detail/kdtree_bins.hpp); smaller nodes sort their
-///   events and sweep them exactly. Default 1024: the ten SPD scenes' trees at paper size are
-///   binned only in their top levels; a large bin (1000000000) is the exact build throughout.
-///
-/// Traversal: the ray is clipped to the scene box (a ray that misses it takes no step); each
-/// inner node entered is one step; when the plane cuts the ray's interval, the child the ray is
-/// in before the plane is taken first and the other pushed with its interval. A ray parallel to
-/// a split plane (a ±0 direction component) goes to its origin's side, or to both children when
-/// it lies in the plane. Each leaf entered (empty ones too) is one step and its objects are
-/// tested over the whole [tmin, best hit] of the ray, so without the mailbox (mb=0) an object is
-/// tested again in every leaf that holds it. A pushed node whose interval starts beyond the best
-/// hit is not entered: a hit is final once it is no farther than the current leaf's exit.
+////// Settings (`kdtree:ci=1,ct=1,eb=0.9,depth=25,clip=perfect,mb=1,bin=1024`) — SAH costs, empty
+/// bonus, depth, mailbox, clipping, binning — and the traversal's rules: docs/kdtree.md.
 
 #include <algorithm>
 #include <cmath>
