@@ -3,7 +3,8 @@
 /// The kd-tree RSA: a surface-area-heuristic kd-tree built in O(N log N) after Wald & Havran
 /// (2006) — binned planes in the large nodes, the exact event sweep in the small ones — with
 /// split clipping of every kind of object, traversed front to back with a stack and a mailbox.
-////// Settings (`kdtree:ci=1,ct=1,eb=0.9,depth=25,clip=perfect,mb=1,bin=1024`) — SAH costs, empty
+///
+/// Settings (`kdtree:ci=1,ct=1,eb=0.9,depth=25,clip=perfect,mb=1,bin=1024`) — SAH costs, empty
 /// bonus, depth, mailbox, clipping, binning — and the traversal's rules: docs/kdtree.md.
 
 #include <algorithm>
