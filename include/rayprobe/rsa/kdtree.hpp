@@ -1,33 +1,11 @@
 #pragma once
 /// \file rsa/kdtree.hpp
 /// The kd-tree RSA: a surface-area-heuristic kd-tree built in O(N log N) after Wald & Havran
-/// (2006) with perfect splits for polygons, traversed front to back with a stack.
+/// (2006) — binned planes in the large nodes, the exact event sweep in the small ones — with
+/// split clipping of every kind of object, traversed front to back with a stack and a mailbox.
 ///
-/// Settings (`kdtree:ci=1,ct=1,eb=0.9,depth=25,clip=perfect,mb=0`):
-/// * ci, ct — the SAH's costs of a ray-object test and of a traversal step; only their ratio
-///   and eb shape the tree. The defaults (ci=1, ct=1, eb=0.9) gave the least trace time over the
-///   ten SPD scenes at paper size on our machine, of ci in {0.75, 1, 1.25, 1.5, 2, 3} with ct=1
-///   and eb in {0.6, 0.8, 0.9, 1} (Wald–Havran's KI=20, KT=15, λ=0.8 is ci:ct = 1.33).
-/// * eb — the factor λ on the cost of a split with an empty child (Wald–Havran's 0.8): below 1
-///   it cuts off empty space.
-/// * depth — the maximum depth; default round(8 + 1.3·log2 N), at most 60.
-/// * mb — 1: a per-query mailbox (16 slots on the stack, direct-mapped by id) skips objects
-///   the query has already tested; 0 (default): every reference is tested, so rITM shows the
-///   cost of objects that straddle several leaves.
-/// * clip — `perfect`: a polygon's extent in a node is its clipped polygon's box; `box`: its
-///   box intersected with the node's. Spheres and cones always use the latter. `perfect` needs
-///   the polygons' vertices: from the source scene (the constructor taking it) or from
-///   prepared_scene::vertices(id) when prepared_scene provides it; without them the default is
-///   `box`.
-///
-/// Traversal: the ray is clipped to the scene box (a ray that misses it takes no step); each
-/// inner node entered is one step; when the plane cuts the ray's interval, the child the ray is
-/// in before the plane is taken first and the other pushed with its interval. A ray parallel to
-/// a split plane (a ±0 direction component) goes to its origin's side, or to both children when
-/// it lies in the plane. Each leaf entered (empty ones too) is one step and its
-/// objects are tested over the whole [tmin, best hit] of the ray, so an object is tested again
-/// in every leaf that holds it (unless mb=1). A pushed node whose interval starts beyond the
-/// best hit is not entered: a hit is final once it is no farther than the current leaf's exit.
+/// Settings (`kdtree:ci=1,ct=1,eb=0.9,depth=25,clip=perfect,mb=1,bin=1024`) — SAH costs, empty
+/// bonus, depth, mailbox, clipping, binning — and the traversal's rules: docs/kdtree.md.
 
 #include <algorithm>
 #include <cmath>
@@ -93,11 +71,11 @@ inline kd_vertex_source kd_vertices_of_source(const scene::scene& src) {
 /// SAH kd-tree (Wald–Havran O(N log N) build, perfect splits, front-to-back stack traversal).
 class kdtree {
  public:
-  /// Over a prepared scene (kept alive by the RSA), with settings ct, ci, eb, depth, clip.
+  /// Over a prepared scene (kept alive by the RSA), with settings ct, ci, eb, depth, clip, mb, bin.
   explicit kdtree(std::shared_ptr<const scene::prepared_scene> s, const settings& set = {})
       : keep_(std::move(s)) {
     if (!keep_) RAYPROBE_THROW(usage_error("rayprobe.rsa", "kdtree: no prepared scene given"));
-    init(set, detail::kd_vertices_of(*keep_));
+    init(set, detail::kd_vertices_of(*keep_), {});
   }
   /// As above, taking the polygons' vertices for perfect splits from the scene `source` was
   /// prepared from (only during the build).
@@ -109,7 +87,8 @@ class kdtree {
       RAYPROBE_THROW(usage_error(
           "rayprobe.rsa", "kdtree: the source scene has " + std::to_string(source.objects.size()) +
                               " objects, the prepared scene " + std::to_string(keep_->size())));
-    init(set, detail::kd_vertices_of_source(source));
+    init(set, detail::kd_vertices_of_source(source),
+         [&source](std::uint32_t id) { return &source.objects[id].geometry; });
   }
 
   /// Nearest hit in [r.tmin, r.tmax]; of equal distances the lower id.
@@ -131,7 +110,7 @@ class kdtree {
   /// NG inner nodes, NE leaves (NG + 1), NEE empty leaves, NER references.
   rayprobe::census census() const { return census_; }
   /// "kdtree:" with every setting's value, e.g.
-  /// "kdtree:ci=1,ct=1,eb=0.9,depth=25,clip=perfect,mb=0".
+  /// "kdtree:ci=1,ct=1,eb=0.9,depth=25,clip=perfect,mb=1,bin=1024".
   std::string name() const { return name_; }
   /// The prepared scene.
   const scene::prepared_scene& scene() const { return *keep_; }
@@ -152,7 +131,8 @@ class kdtree {
   };
   static constexpr int stack_size = detail::kd_max_depth_limit + 4;
 
-  void init(const settings& set, const detail::kd_vertex_source& verts) {
+  void init(const settings& set, const detail::kd_vertex_source& verts,
+            const detail::kd_shape_source& shapes) {
     const std::size_t n = keep_->size();
     params_.ci = set.get_double("ci", 1.0, 1e-300, 1e300);
     params_.ct = set.get_double("ct", 1.0, 0.0, 1e300);
@@ -161,15 +141,21 @@ class kdtree {
         n > 1 ? static_cast<int>(std::lround(8.0 + 1.3 * std::log2(double(n)))) : 0;
     params_.max_depth = set.get_int("depth", std::min(auto_depth, detail::kd_max_depth_limit), 0,
                                     detail::kd_max_depth_limit);
-    const std::string clip = set.get_choice("clip", {"perfect", "box"}, verts ? "perfect" : "box");
-    if (clip == "perfect" && !verts)
-      set.fail("clip=perfect needs the polygons' vertices: build the kdtree with its source scene");
-    params_.perfect = clip == "perfect";
-    mailbox_ = set.get_int("mb", 0, 0, 1) == 1;
+    const std::string clip = set.get_choice("clip", {"perfect", "polygons", "box"},
+                                            shapes ? "perfect" : verts ? "polygons" : "box");
+    if (clip == "perfect" && !shapes)
+      set.fail("clip=perfect needs the source scene's shapes: build the kdtree with its source scene");
+    if (clip == "polygons" && !verts)
+      set.fail("clip=polygons needs the polygons' vertices: build the kdtree with its source scene");
+    params_.perfect = clip != "box";
+    params_.clip_curved = clip == "perfect";
+    mailbox_ = set.get_int("mb", 1, 0, 1) == 1;
+    params_.bin_above = static_cast<std::size_t>(
+        set.get_int("bin", 1024, 0, std::numeric_limits<int>::max()));
     set.check_unused();
     name_ = set.canonical("kdtree");
 
-    detail::kd_builder b(*keep_, params_, verts);
+    detail::kd_builder b(*keep_, params_, verts, shapes);
     b.run(nodes_, refs_);
     // Census and depth by one walk.
     std::vector<std::pair<std::uint32_t, int>> stack{{0u, 0}};
@@ -190,6 +176,7 @@ class kdtree {
     for (int k = 0; k < 3; ++k) {
       lo_[k] = box_.lo[k];
       hi_[k] = box_.hi[k];
+      abs_box_[k] = std::max(std::abs(lo_[k]), std::abs(hi_[k]));
     }
   }
 
@@ -241,6 +228,11 @@ class kdtree {
     stack_entry stack[stack_size];
     constexpr double slack_ulps = 8.0 * std::numeric_limits<double>::epsilon();
     constexpr double slack_limit = std::numeric_limits<double>::max();
+    // A plane's slack, slack_ulps·(|split| + |o_k|)·|inv_k|, bounded once per query by the
+    // largest |split| on axis k, that of the scene box's farther face.
+    double slack_k[3];
+    for (int k = 0; k < 3; ++k)
+      slack_k[k] = slack_ulps * (abs_box_[k] + std::abs(o[k])) * std::abs(inv[k]);
     int sp = 0;
     std::uint32_t node = 0;
     // The query's own mailbox (mb=1): the last object tested in each of its slots, by id.
@@ -280,7 +272,7 @@ class kdtree {
           // The interval's ends carry the rounding of the planes that set them (another axis,
           // whose slack may be far larger): a ray through a corner of two planes compares two
           // tplanes, each off by its own slack.
-          const double slack = slack_ulps * (std::abs(split) + std::abs(o[k])) * std::abs(inv[k]);
+          const double slack = slack_k[k];
           if (tplane > tmax + (slack + emax)) {
             node = first;
           } else if (tplane < tmin - (slack + emin)) {
@@ -347,6 +339,7 @@ class kdtree {
   std::vector<std::uint32_t> refs_;
   scene::aabb box_;
   double lo_[3] = {0, 0, 0}, hi_[3] = {0, 0, 0};
+  double abs_box_[3] = {0, 0, 0};  ///< the largest |coordinate| of the scene box per axis
   rayprobe::census census_;
   std::string name_;
   int depth_ = 0;
