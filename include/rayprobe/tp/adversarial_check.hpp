@@ -28,11 +28,11 @@
 namespace rayprobe::tp {
 
 /// The reference RSA settings the adversarial check covers by default: every grid rule,
-/// mailboxes and overlap test, the kd-tree with and without its mailbox and perfect clipping,
+/// mailboxes and overlap test, the kd-tree by default and without its mailbox or clipping,
 /// the BVH with its default and its smallest leaves.
 inline std::vector<std::string> adversarial_reference_specs() {
   return {"grid", "grid:rule=regular,mailbox=1", "grid:rule=klimaszewski,overlap=box", "kdtree",
-          "kdtree:mb=1,clip=box", "bvh", "bvh:leaf=1,bins=4"};
+          "kdtree:mb=0,clip=box", "bvh", "bvh:leaf=1,bins=4"};
 }
 
 /// An RSA to check: its name, a shooter, and its tolerance factor tol (see the file comment).
