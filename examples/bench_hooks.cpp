@@ -1,8 +1,8 @@
 // Cost of rayprobe's hooks in a tight traversal-like loop: hooks compiled out, hooks on
 // (thread-local counting, committed once per query), hooks switched off at run time (one thread:
-// the switch is the program's, so two benchmark threads could not hold it differently), and a baseline that counts into shared
-// atomics as Embree's statistics counters do — on 1 and 2 threads, with the ratios to the
-// compiled-out loop printed from the same run.
+// the switch is the program's, so two benchmark threads could not hold it differently), and a
+// baseline that counts into shared atomics as Embree's statistics counters do — on 1 and 2 threads,
+// with the ratios to the compiled-out loop printed from the same run.
 #undef RAYPROBE_ENABLE
 #define RAYPROBE_ENABLE 1
 #include "bench_hooks_work.hpp"
@@ -94,13 +94,16 @@ int main(int argc, char** argv) {
     for (const char* v : {"hooks_off", "hooks_on", "hooks_switched_off", "shared_atomics"}) {
       const std::string key = std::string(v) + "/" + threads;
       if (rep.times.count(key))
-        std::printf("  %-16s %-10s %8.2f ns  x%.3f\n", v, threads, rep.times[key], rep.times[key] / base);
+        std::printf("  %-16s %-10s %8.2f ns  x%.3f\n", v, threads, rep.times[key],
+                    rep.times[key] / base);
     }
   }
   // The counts of the hooked loop are exact: one commit per query.
   const auto c = rayprobe::totals();
   std::printf("hooked queries counted: %llu, steps per query: %.2f\n",
               static_cast<unsigned long long>(c.queries()),
-              c.queries() ? static_cast<double>(c[rayprobe::counter::steps]) / static_cast<double>(c.queries()) : 0.0);
+              c.queries() ? static_cast<double>(c[rayprobe::counter::steps]) /
+                                static_cast<double>(c.queries())
+                          : 0.0);
   return 0;
 }

@@ -32,27 +32,32 @@ inline work make_work() {
 /// How a variant counts.
 enum class mode { hooks, atomics };
 
-inline std::atomic<std::uint64_t> shared_queries{0}, shared_steps{0}, shared_tests{0}, shared_successes{0};
+inline std::atomic<std::uint64_t> shared_queries{0}, shared_steps{0}, shared_tests{0},
+    shared_successes{0};
 
 RAYPROBE_SWITCHED_BEGIN  // the body differs with the hooks on and off
 
-/// One query: returns a value so that nothing is optimised away.
-template <mode M>
-inline float query(const work& w, std::uint32_t q) {
+    /// One query: returns a value so that nothing is optimised away.
+    template <mode M>
+    inline float query(const work& w, std::uint32_t q) {
   if constexpr (M == mode::hooks) RAYPROBE_QUERY_BEGIN(rayprobe::query_kind::primary);
   const float ox = static_cast<float>(q % 97) * 0.01f, oy = static_cast<float>(q % 89) * 0.01f;
   float acc = 0;
   std::uint32_t node = q & 1023u;
   for (int d = 0; d < w.depth; ++d) {
-    if constexpr (M == mode::hooks) RAYPROBE_STEP_GENERIC();
-    else shared_steps.fetch_add(1, std::memory_order_relaxed);
+    if constexpr (M == mode::hooks)
+      RAYPROBE_STEP_GENERIC();
+    else
+      shared_steps.fetch_add(1, std::memory_order_relaxed);
     const float* b = &w.boxes[6 * node];
     const float t0 = (b[0] - ox) * (b[3] + 2.0f), t1 = (b[1] - oy) * (b[4] + 2.0f);
     acc += t0 < t1 ? t0 : t1;
     node = (node * 2 + (t0 < t1 ? 1u : 2u)) & 1023u;
   }
-  if constexpr (M == mode::hooks) RAYPROBE_STEP_LEAF(w.leaf_prims);
-  else shared_steps.fetch_add(1, std::memory_order_relaxed);
+  if constexpr (M == mode::hooks)
+    RAYPROBE_STEP_LEAF(w.leaf_prims);
+  else
+    shared_steps.fetch_add(1, std::memory_order_relaxed);
   bool hit = false;
   for (int p = 0; p < w.leaf_prims; ++p) {
     const float* s = &w.prims[4 * ((node + static_cast<std::uint32_t>(p)) & 1023u)];
@@ -67,8 +72,10 @@ inline float query(const work& w, std::uint32_t q) {
     hit |= ok;
     acc += ok ? dx : dy;
   }
-  if constexpr (M == mode::hooks) RAYPROBE_QUERY_END(hit);
-  else shared_queries.fetch_add(1, std::memory_order_relaxed);
+  if constexpr (M == mode::hooks)
+    RAYPROBE_QUERY_END(hit);
+  else
+    shared_queries.fetch_add(1, std::memory_order_relaxed);
   return acc;
 }
 

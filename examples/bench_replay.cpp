@@ -6,10 +6,10 @@
 //                       fingerprints not checked, as in the timed replays) against an oracle
 //                       shooter that looks each answer up in a flat table and makes the same
 //                       test, both asked through the shooter interface as the TP asks (a call
-//                       the compiler can neither resolve nor inline), in units of the bare tests (the same tests on the same rays with
-//                       nothing around them; target: at most 5% of TMIN_RSA); the oracle's own
-//                       excess over the bare tests is the shooter interface's (the call and the
-//                       answer), which every RSA's run pays alike;
+//                       the compiler can neither resolve nor inline), in units of the bare tests
+//                       (the same tests on the same rays with nothing around them; target: at most
+//                       5% of TMIN_RSA); the oracle's own excess over the bare tests is the shooter
+//                       interface's (the call and the answer), which every RSA's run pays alike;
 //   bytes per query     of the recording in memory and of its file.
 // Each figure is the fastest of --passes runs in the thread's CPU time; the variants are timed in
 // turns, --repeats times, and the table gives medians of the per-repeat ratios, with their min
@@ -29,11 +29,11 @@
 #include <string>
 #include <vector>
 
+#include <rayprobe/method/recording_file.hpp>
 #include <rayprobe/probe/clock.hpp>
 #include <rayprobe/probe/recording.hpp>
-#include <rayprobe/method/recording_file.hpp>
-#include <rayprobe/rsa/ideal.hpp>
 #include <rayprobe/rsa/capture.hpp>
+#include <rayprobe/rsa/ideal.hpp>
 #include <rayprobe/rsa/registry.hpp>
 #include <rayprobe/scene/fingerprint.hpp>
 #include <rayprobe/scene/spd/spd.hpp>
@@ -55,13 +55,15 @@ using capture = rayprobe::rsa::capturing_shooter;
 // query's key, one test for a hit — the interface's own cost, which every RSA's run pays too.
 class oracle final : public shooter {
  public:
-  oracle(std::shared_ptr<const rayprobe::scene::prepared_scene> p, const rayprobe::recording& rec) : p_(std::move(p)) {
+  oracle(std::shared_ptr<const rayprobe::scene::prepared_scene> p, const rayprobe::recording& rec)
+      : p_(std::move(p)) {
     for (std::uint32_t u = 0; u < rec.units(); ++u) {
       first_.push_back(static_cast<std::uint32_t>(ids_.size()));
       for (const auto& r : rec.unit(u)) ids_.push_back(r.id);
     }
   }
-  rayprobe::rsa::closest_hit closest(const ray& r, query_kind, const query_key& key) const override {
+  rayprobe::rsa::closest_hit closest(const ray& r, query_kind,
+                                     const query_key& key) const override {
     const std::int32_t id = ids_[first_[key.unit] + key.index];
     if (id < 0) return {};
     rayprobe::rsa::closest_hit h;
@@ -102,7 +104,8 @@ stat summary(std::vector<double> v) {
 int main(int argc, char** argv) {
   CLI::App app(
       "The ideal RSA's own costs on SPD scenes with the SPD testing procedure and an RSA of the\n"
-      "registry: the recording overhead (TR of the RSA's uncounted shooter wrapped by the recorder\n"
+      "registry: the recording overhead (TR of the RSA's uncounted shooter wrapped by the "
+      "recorder\n"
       "against TR unwrapped; target at most 2% of TR), the replay loop (the recorded queries\n"
       "replayed through the ideal RSA's shooter against an oracle that looks each answer up in a\n"
       "flat table, in units of the bare tests; target at most 5% of TMIN_RSA) and the bytes per\n"
@@ -119,8 +122,8 @@ int main(int argc, char** argv) {
   app.add_option("--passes", passes, "runs per figure (the fastest is kept)")
       ->check(CLI::Range(1, 100))
       ->capture_default_str();
-  rayprobe::options::add_scene_arguments(app, scene_specs,
-                                         "SPD scenes name[:size] (default: the ten at the paper's sizes)");
+  rayprobe::options::add_scene_arguments(
+      app, scene_specs, "SPD scenes name[:size] (default: the ten at the paper's sizes)");
   app.footer(
       "scripts/replay-instructions.sh counts the same costs in instructions under callgrind (one\n"
       "repeat, one pass), which a busy machine does not disturb.");
@@ -129,10 +132,13 @@ int main(int argc, char** argv) {
       rayprobe::options::sized_scenes(scene_specs);
 
   try {
-    std::printf("Ideal RSA costs: %s, SPD procedure at %dx%d, one thread, CPU time, fastest of %d runs, medians of %d repeats in turns [min, max]\n",
-                rsa_spec.c_str(), res, res, passes, repeats);
-    std::printf("%-12s %9s %10s %24s %7s %24s %7s %24s %7s %8s\n", "scene", "queries", "TR [ms]", "recording overhead",
-                "[ns/q]", "replayer overhead", "[ns/q]", "interface (any RSA)", "B/q mem", "B/q file");
+    std::printf(
+        "Ideal RSA costs: %s, SPD procedure at %dx%d, one thread, CPU time, fastest of %d runs, "
+        "medians of %d repeats in turns [min, max]\n",
+        rsa_spec.c_str(), res, res, passes, repeats);
+    std::printf("%-12s %9s %10s %24s %7s %24s %7s %24s %7s %8s\n", "scene", "queries", "TR [ms]",
+                "recording overhead", "[ns/q]", "replayer overhead", "[ns/q]",
+                "interface (any RSA)", "B/q mem", "B/q file");
     std::vector<double> all_rec, all_loop, all_iface;
     for (const rayprobe::scene::spd::sized_name& n : scenes) {
       const std::string name = n.scene->name;
@@ -194,8 +200,10 @@ int main(int argc, char** argv) {
         const shooter& via = *opaque;
         const std::uint64_t t0 = cpu_now();
         for (const query& q : qs) {
-          if (q.any) sink += via.occluded(q.r, q.kind, q.key);
-          else sink += via.closest(q.r, q.kind, q.key).id;
+          if (q.any)
+            sink += via.occluded(q.r, q.kind, q.key);
+          else
+            sink += via.closest(q.r, q.kind, q.key).id;
         }
         return cpu_seconds_since(t0);
       };
@@ -238,30 +246,38 @@ int main(int argc, char** argv) {
       }
       if (sink == 42) std::printf(" ");  // keeps the loops
 
-      const std::string path = (std::filesystem::temp_directory_path() / ("bench_replay_" + name + ".rprec")).string();
+      const std::string path =
+          (std::filesystem::temp_directory_path() / ("bench_replay_" + name + ".rprec")).string();
       rayprobe::write_recording(rec, path);
-      const double file_bytes = static_cast<double>(std::filesystem::file_size(path)) / static_cast<double>(rec.queries());
+      const double file_bytes = static_cast<double>(std::filesystem::file_size(path)) /
+                                static_cast<double>(rec.queries());
       std::filesystem::remove(path);
 
-      const stat r = summary(rec_ratio), l = summary(loop_ratio), t = summary(tr), f = summary(iface_ratio),
-                 ns = summary(per_query_ns), rn = summary(rec_ns);
+      const stat r = summary(rec_ratio), l = summary(loop_ratio), t = summary(tr),
+                 f = summary(iface_ratio), ns = summary(per_query_ns), rn = summary(rec_ns);
       all_rec.push_back(r.median);
       all_loop.push_back(l.median);
       all_iface.push_back(f.median);
       char rc[64], lc[64], fc[64];
-      std::snprintf(rc, sizeof rc, "%+.2f%% [%+.1f, %+.1f]", r.median * 100, r.lo * 100, r.hi * 100);
-      std::snprintf(lc, sizeof lc, "%+.2f%% [%+.1f, %+.1f]", l.median * 100, l.lo * 100, l.hi * 100);
-      std::snprintf(fc, sizeof fc, "%+.1f%% [%+.1f, %+.1f]", f.median * 100, f.lo * 100, f.hi * 100);
+      std::snprintf(rc, sizeof rc, "%+.2f%% [%+.1f, %+.1f]", r.median * 100, r.lo * 100,
+                    r.hi * 100);
+      std::snprintf(lc, sizeof lc, "%+.2f%% [%+.1f, %+.1f]", l.median * 100, l.lo * 100,
+                    l.hi * 100);
+      std::snprintf(fc, sizeof fc, "%+.1f%% [%+.1f, %+.1f]", f.median * 100, f.lo * 100,
+                    f.hi * 100);
       std::printf("%-12s %9llu %10.2f %24s %7.2f %24s %7.2f %24s %7.2f %8.2f\n", s.name.c_str(),
-                  static_cast<unsigned long long>(rec.queries()), t.median * 1e3, rc, rn.median, lc, ns.median, fc,
-                  static_cast<double>(sizeof(rayprobe::record)), file_bytes);
+                  static_cast<unsigned long long>(rec.queries()), t.median * 1e3, rc, rn.median, lc,
+                  ns.median, fc, static_cast<double>(sizeof(rayprobe::record)), file_bytes);
       std::fflush(stdout);
     }
     const stat r = summary(all_rec), l = summary(all_loop), f = summary(all_iface);
-    std::printf("median over scenes: recording overhead %+.2f%% of TR (target <= 2%%); replayer overhead %+.2f%% of the bare tests\n"
-                "(target <= 5%%), above the %+.1f%% that the shooter interface itself costs (the call and the answer, paid by\n"
-                "every RSA's run alike, so part of TAPP)\n",
-                r.median * 100, l.median * 100, f.median * 100);
+    std::printf(
+        "median over scenes: recording overhead %+.2f%% of TR (target <= 2%%); replayer overhead "
+        "%+.2f%% of the bare tests\n"
+        "(target <= 5%%), above the %+.1f%% that the shooter interface itself costs (the call and "
+        "the answer, paid by\n"
+        "every RSA's run alike, so part of TAPP)\n",
+        r.median * 100, l.median * 100, f.median * 100);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_replay: %s\n", e.what());
     return 1;

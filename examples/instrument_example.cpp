@@ -128,7 +128,8 @@ std::vector<unsigned char> render(int size, const std::vector<sphere>& s, Answer
         const double dist = std::sqrt(dot(l, l));
         const double lambert = dot(n, l * (1 / dist));
         double ts;
-        if (lambert > 0 && answer(rayprobe::query_kind::shadow, ray{p + n * 1e-7, l * (1 / dist), dist}, ts) < 0)
+        if (lambert > 0 &&
+            answer(rayprobe::query_kind::shadow, ray{p + n * 1e-7, l * (1 / dist), dist}, ts) < 0)
           shade += 0.9 * lambert;
       }
       const auto v = static_cast<unsigned char>(std::min(255.0, shade * 255));
@@ -143,10 +144,11 @@ std::vector<unsigned char> render(int size, const std::vector<sphere>& s, Answer
 }  // namespace toy
 
 int main(int argc, char** argv) {
-  CLI::App app("A toy renderer (a carpet of spheres, clusters of spheres as its acceleration\n"
-               "structure) instrumented with rayprobe's core layer; rayprobe::measure runs the\n"
-               "protocol and prints the row of the minimum test output.\n",
-               "instrument_example");
+  CLI::App app(
+      "A toy renderer (a carpet of spheres, clusters of spheres as its acceleration\n"
+      "structure) instrumented with rayprobe's core layer; rayprobe::measure runs the\n"
+      "protocol and prints the row of the minimum test output.\n",
+      "instrument_example");
   int size = 512;
   std::string image;
   rayprobe::output_format format = rayprobe::output_format::text;
@@ -159,7 +161,8 @@ int main(int argc, char** argv) {
     std::vector<toy::sphere> spheres;
     for (int i = 0; i < 24; ++i)
       for (int j = 0; j < 24; ++j)
-        spheres.push_back({{-1 + (i + 0.5) / 12, 0.03 * ((i * 7 + j * 3) % 5), -1 + (j + 0.5) / 12}, 0.04});
+        spheres.push_back(
+            {{-1 + (i + 0.5) / 12, 0.03 * ((i * 7 + j * 3) % 5), -1 + (j + 0.5) / 12}, 0.04});
 
     // The probe at the query site: the hit's object is the sphere's index; one test of one sphere.
     struct hit {
@@ -173,7 +176,9 @@ int main(int argc, char** argv) {
           h.id = h.t > 0 ? id : -1;
           return h.t > 0;
         },
-        [](const toy::ray& r) { return rayprobe::fingerprint_of(r.o.x, r.o.y, r.o.z, r.d.x, r.d.y, r.d.z, r.tmax); });
+        [](const toy::ray& r) {
+          return rayprobe::fingerprint_of(r.o.x, r.o.y, r.o.z, r.d.x, r.d.y, r.d.z, r.tmax);
+        });
     toy::clusters rsa;
     std::vector<unsigned char> img;
     auto answer = [&](rayprobe::query_kind kind, const toy::ray& r, double& t) {
@@ -192,7 +197,8 @@ int main(int argc, char** argv) {
     renderer.build = [&] { rsa.build(spheres, 8); };
     renderer.render = [&] {
       img = toy::render(size, spheres, answer);
-      std::uint64_t h = 1469598103934665603ull;  // FNV-1a of the image: every run must make the same
+      std::uint64_t h =
+          1469598103934665603ull;  // FNV-1a of the image: every run must make the same
       for (unsigned char c : img) h = (h ^ c) * 1099511628211ull;
       return h;
     };
@@ -201,11 +207,12 @@ int main(int argc, char** argv) {
     settings.repeats = 5;
     settings.max_cv = 0.10;
     const rayprobe::minimum_test_output row = rayprobe::measure(probe, renderer, settings);
-    rayprobe::render(std::cout,
-                     rayprobe::measured_table({row}, settings,
-                                              "primary rays at pixel centres + one shadow ray per lit hit",
-                                              "Minimum test output: toy renderer, clusters RSA"),
-                     format);
+    rayprobe::render(
+        std::cout,
+        rayprobe::measured_table({row}, settings,
+                                 "primary rays at pixel centres + one shadow ray per lit hit",
+                                 "Minimum test output: toy renderer, clusters RSA"),
+        format);
     if (!image.empty()) {
       std::ofstream f(image, std::ios::binary);
       f << "P6\n" << size << " " << size << "\n255\n";

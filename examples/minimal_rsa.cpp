@@ -71,11 +71,13 @@ class box_and_list final : public rayprobe::rsa::shooter {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app("The smallest RSA (one bounding box and a list of every object, counted with the\n"
-               "core hooks) run under the SPD testing procedure at 128 x 128 pixels.\n",
-               "minimal_rsa");
+  CLI::App app(
+      "The smallest RSA (one bounding box and a list of every object, counted with the\n"
+      "core hooks) run under the SPD testing procedure at 128 x 128 pixels.\n",
+      "minimal_rsa");
   std::string spec = "tetra:2";
-  app.add_option("scene", spec, "an SPD scene name[:size], e.g. tetra:3 (a bare name: the paper's size)")
+  app.add_option("scene", spec,
+                 "an SPD scene name[:size], e.g. tetra:3 (a bare name: the paper's size)")
       ->check(rayprobe::options::sized_scene_name())
       ->capture_default_str();
   rayprobe::options::parse(app, argc, argv);
@@ -88,11 +90,13 @@ int main(int argc, char** argv) {
     rayprobe::counts_since window;
     const auto result = rayprobe::tp::trace_spd(s, rsa, st);
     const rayprobe::counts c = window.elapsed();
-    std::printf("%s with %s: %s\n", s.name.c_str(), rsa.name().c_str(), result.counts.str().c_str());
+    std::printf("%s with %s: %s\n", s.name.c_str(), rsa.name().c_str(),
+                result.counts.str().c_str());
     std::printf("NRAYS %llu, rITM %.2f, steps per query %.2f, %.3f s\n",
                 static_cast<unsigned long long>(c.queries()),
                 c.hits() ? double(c[rayprobe::counter::tests]) / double(c.hits()) : 0.0,
-                c.queries() ? double(c[rayprobe::counter::steps]) / double(c.queries()) : 0.0, result.seconds);
+                c.queries() ? double(c[rayprobe::counter::steps]) / double(c.queries()) : 0.0,
+                result.seconds);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 1;

@@ -92,8 +92,9 @@ int main(int argc, char** argv) {
   app.add_option("--reference", reference, "the Readme's statistics table")
       ->check(CLI::ExistingFile)
       ->default_str("tests/data/spd_readme_stats.txt");
-  app.add_flag("--all", all,
-               "add the SPD scenes the Readme has no figures for (jacks, lattice, sombrero), ours only");
+  app.add_flag(
+      "--all", all,
+      "add the SPD scenes the Readme has no figures for (jacks, lattice, sombrero), ours only");
   std::vector<std::string> scene_names;
   for (const rayprobe::scene::spd::entry& e : rayprobe::scene::spd::catalogue())
     scene_names.push_back(e.name);
@@ -139,10 +140,12 @@ int main(int argc, char** argv) {
       const std::string d1 = rel(eye, r.eye_hits, worst, h), d2 = rel(refl, r.reflect, worst, h),
                         d3 = rel(refr, r.refract, worst, h), d4 = rel(shadow, r.shadow, worst, h);
       auto ref = [h](double v) { return h ? std::to_string(static_cast<long long>(v)) : "-"; };
-      std::printf("%-10s %-8s %10.0f %10s %9s  %10.0f %10s %9s  %10.0f %10s %9s  %10.0f %10s %9s  %7.3f %7.2f\n",
-                  (r.scene + ":" + std::to_string(r.size)).c_str(), "spd", eye, ref(r.eye_hits).c_str(),
-                  d1.c_str(), refl, ref(r.reflect).c_str(), d2.c_str(), refr, ref(r.refract).c_str(),
-                  d3.c_str(), shadow, ref(r.shadow).c_str(), d4.c_str(), rsa.build_seconds, res.seconds);
+      std::printf(
+          "%-10s %-8s %10.0f %10s %9s  %10.0f %10s %9s  %10.0f %10s %9s  %10.0f %10s %9s  %7.3f "
+          "%7.2f\n",
+          (r.scene + ":" + std::to_string(r.size)).c_str(), "spd", eye, ref(r.eye_hits).c_str(),
+          d1.c_str(), refl, ref(r.reflect).c_str(), d2.c_str(), refr, ref(r.refract).c_str(),
+          d3.c_str(), shadow, ref(r.shadow).c_str(), d4.c_str(), rsa.build_seconds, res.seconds);
       std::printf("%-10s   counts: %s (refracted %llu + tir %llu)\n", "", c.str().c_str(),
                   static_cast<unsigned long long>(c.issued_of(query_kind::refracted)),
                   static_cast<unsigned long long>(c.tir));
@@ -154,7 +157,8 @@ int main(int argc, char** argv) {
       }
     }
     std::printf("largest relative difference: %.3f%% (target 0.5%%); RSA %s, %s\n", 100 * worst_all,
-                spec.c_str(), rayprobe::tp::spd_settings_string(rayprobe::tp::spd_settings{}, 512).c_str());
+                spec.c_str(),
+                rayprobe::tp::spd_settings_string(rayprobe::tp::spd_settings{}, 512).c_str());
     return worst_all <= 0.005 ? 0 : 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "spd_stats: %s\n", e.what());

@@ -35,8 +35,10 @@ std::atomic<unsigned long> threads_started{0};
 #include <dlfcn.h>
 #include <pthread.h>
 
-extern "C" __attribute__((visibility("default"))) int pthread_create(
-    pthread_t* thread, const pthread_attr_t* attr, void* (*start)(void*), void* arg) {
+extern "C" __attribute__((visibility("default"))) int pthread_create(pthread_t* thread,
+                                                                     const pthread_attr_t* attr,
+                                                                     void* (*start)(void*),
+                                                                     void* arg) {
   using create_fn = int (*)(pthread_t*, const pthread_attr_t*, void* (*)(void*), void*);
   static const create_fn next = reinterpret_cast<create_fn>(dlsym(RTLD_NEXT, "pthread_create"));
   threads_started.fetch_add(1);
@@ -78,10 +80,11 @@ int main(int argc, char** argv) {
                  "tag it [threads], so that the ThreadSanitizer stage runs it\n",
                  name.c_str());
   for (const std::string& name : idle)
-    std::fprintf(stderr,
-                 "error: the test case \"%s\" has the ctest label \"threads\" but starts no thread: "
-                 "drop its [threads] tag\n",
-                 name.c_str());
+    std::fprintf(
+        stderr,
+        "error: the test case \"%s\" has the ctest label \"threads\" but starts no thread: "
+        "drop its [threads] tag\n",
+        name.c_str());
   if (!unlabelled.empty() || !idle.empty()) return result != 0 ? result : 1;
 #endif
   return result;

@@ -64,10 +64,11 @@ int main(int argc, char** argv) {
   app.add_option("--queries", st.count, "queries per scene")->capture_default_str();
   app.add_option("--seed", seed, "the seed of the queries")->capture_default_str();
   rayprobe::options::add_threads(app, st.threads, "worker threads (default: the hardware's count)");
-  app.add_option("--rsa", specs,
-                 "an RSA spec (repeatable; replaces the default list: the reference RSAs in several\n"
-                 "settings, and the Embree modes when the adapter is built; \"embree...\" specs name\n"
-                 "Embree modes)")
+  app.add_option(
+         "--rsa", specs,
+         "an RSA spec (repeatable; replaces the default list: the reference RSAs in several\n"
+         "settings, and the Embree modes when the adapter is built; \"embree...\" specs name\n"
+         "Embree modes)")
       ->allow_extra_args(false);
   app.add_flag("--by-class", by_class, "under each RSA's total, a row per class of hard query");
   app.add_option("--examples", st.examples, "disagreements and ties shown per RSA")
@@ -76,8 +77,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"markdown", "text", "csv"}))
       ->capture_default_str();
   app.add_flag("--quiet", quiet, "no progress and no examples on standard error");
-  app.add_option("scene", scenes,
-                 "SPD scenes name[:size], a bare name at size 2 (default: the ten SPD scenes at size 2)")
+  app.add_option(
+         "scene", scenes,
+         "SPD scenes name[:size], a bare name at size 2 (default: the ten SPD scenes at size 2)")
       ->check([](const std::string& text) -> std::string {
         try {
           (void)scene_at_size_2(text);
@@ -89,7 +91,8 @@ int main(int argc, char** argv) {
   rayprobe::options::parse(app, argc, argv);
   if (specs.empty()) specs = default_rsas();
   if (scenes.empty())
-    for (const auto& e : rayprobe::scene::spd::catalogue()) scenes.push_back(std::string(e.name) + ":2");
+    for (const auto& e : rayprobe::scene::spd::catalogue())
+      scenes.push_back(std::string(e.name) + ":2");
 
   std::vector<tp::adversarial_report> reports;
   bool disagreed = false;

@@ -31,9 +31,9 @@ inline void print_help() {
 /// run over all of them takes about a minute: rayprobe_gbench's and rayprobe_gbench_costs'
 /// default scenes.
 inline const std::vector<std::string>& small_scenes() {
-  static const std::vector<std::string> names = {"balls:2",  "gears:2",    "jacks:2", "lattice:4",
-                                                 "mount:4",  "rings:3",    "sombrero:1",
-                                                 "teapot:6", "tetra:4",    "tree:6"};
+  static const std::vector<std::string> names = {"balls:2", "gears:2", "jacks:2",    "lattice:4",
+                                                 "mount:4", "rings:3", "sombrero:1", "teapot:6",
+                                                 "tetra:4", "tree:6"};
   return names;
 }
 

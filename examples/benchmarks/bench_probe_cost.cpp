@@ -68,9 +68,12 @@ result measure(const RSA& rsa, const std::vector<rsa::captured_query>& qs, int r
   auto time = [&](int which) {
     rayprobe::set_hooks_active(which == 2);
     const std::uint64_t t0 = thread_cpu_clock::now();
-    if (which == 0) sink += ask_all<RSA, no_counts>(rsa, qs);
-    else sink += ask_all<RSA, switched_counts>(rsa, qs);
-    const double s = static_cast<double>(thread_cpu_clock::now() - t0) * thread_cpu_clock::seconds_per_tick();
+    if (which == 0)
+      sink += ask_all<RSA, no_counts>(rsa, qs);
+    else
+      sink += ask_all<RSA, switched_counts>(rsa, qs);
+    const double s =
+        static_cast<double>(thread_cpu_clock::now() - t0) * thread_cpu_clock::seconds_per_tick();
     rayprobe::set_hooks_active(true);
     return s;
   };
@@ -98,11 +101,14 @@ int main(int argc, char** argv) {
       "The cost of the probe's run-time switch: the reference kd-tree's and BVH's traversals over\n"
       "an SPD scene's queries, compiled out (rayprobe::no_counts, what RAYPROBE_ENABLE=0 gives),\n"
       "switch off (a probe's timed run) and switch on (a counted run, for scale), each over the\n"
-      "queries of one run of the SPD testing procedure, timed in this thread's CPU time. The three\n"
-      "take turns, --rounds times, in rotating order; each figure is the median of its rounds, and\n"
+      "queries of one run of the SPD testing procedure, timed in this thread's CPU time. The "
+      "three\n"
+      "take turns, --rounds times, in rotating order; each figure is the median of its rounds, "
+      "and\n"
       "each ratio the median of the rounds' ratios to the compiled-out loop of the same round.\n",
       "bench_probe_cost");
-  std::vector<std::string> scene_specs = {"balls:4", "gears:4", "lattice:12", "teapot:12", "tetra:6"};
+  std::vector<std::string> scene_specs = {"balls:4", "gears:4", "lattice:12", "teapot:12",
+                                          "tetra:6"};
   int rounds = 7, resolution = 0;
   rayprobe::options::add_scenes(app, scene_specs, "SPD scenes name[:size], comma-separated")
       ->capture_default_str();
@@ -113,7 +119,9 @@ int main(int argc, char** argv) {
       app, resolution, "pixels across the image (0: the scene's view, 512 for the SPD)", 0, 4096);
   rayprobe::options::parse(app, argc, argv);
   try {
-    std::printf("| scene | RSA | queries | compiled out [ms] | switch off [ms] | off / out | switch on [ms] | on / out |\n");
+    std::printf(
+        "| scene | RSA | queries | compiled out [ms] | switch off [ms] | off / out | switch on "
+        "[ms] | on / out |\n");
     std::printf("|---|---|---:|---:|---:|---:|---:|---:|\n");
     std::vector<double> all_off;
     for (const scene::spd::sized_name& sc : options::sized_scenes(scene_specs)) {
@@ -129,17 +137,23 @@ int main(int argc, char** argv) {
         (void)tp::trace_spd(s, cap, st);
         result r;
         if (std::string(rsa_name) == "kdtree")
-          r = measure(dynamic_cast<const rsa::rsa_shooter<rsa::kdtree, no_counts>&>(*built.timed).rsa(), qs, rounds);
+          r = measure(
+              dynamic_cast<const rsa::rsa_shooter<rsa::kdtree, no_counts>&>(*built.timed).rsa(), qs,
+              rounds);
         else
-          r = measure(dynamic_cast<const rsa::rsa_shooter<rsa::bvh, no_counts>&>(*built.timed).rsa(), qs, rounds);
+          r = measure(
+              dynamic_cast<const rsa::rsa_shooter<rsa::bvh, no_counts>&>(*built.timed).rsa(), qs,
+              rounds);
         all_off.push_back(r.r_off);
-        std::printf("| %s | %s | %zu | %.2f | %.2f | %.4f | %.2f | %.4f |\n", sc.text().c_str(), rsa_name, qs.size(),
-                    r.out * 1e3, r.off * 1e3, r.r_off, r.on * 1e3, r.r_on);
+        std::printf("| %s | %s | %zu | %.2f | %.2f | %.4f | %.2f | %.4f |\n", sc.text().c_str(),
+                    rsa_name, qs.size(), r.out * 1e3, r.off * 1e3, r.r_off, r.on * 1e3, r.r_on);
         std::fflush(stdout);
       }
     }
-    std::printf("\nswitch off / compiled out, median over the rows: %.4f (%d rounds each, thread CPU time)\n",
-                median(all_off), rounds);
+    std::printf(
+        "\nswitch off / compiled out, median over the rows: %.4f (%d rounds each, thread CPU "
+        "time)\n",
+        median(all_off), rounds);
   } catch (const rayprobe::error& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 1;

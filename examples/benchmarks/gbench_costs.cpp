@@ -1,5 +1,5 @@
-// Micro-benchmarks of the performance model's costs (eq. 1 and 2, performance_model.hpp), measured directly to set
-// beside the ones fit_costs() estimates from runs:
+// Micro-benchmarks of the performance model's costs (eq. 1 and 2, performance_model.hpp), measured
+// directly to set beside the ones fit_costs() estimates from runs:
 //  * C_succ and C_fail: seconds per successful / failed intersection test of each primitive kind
 //    (sphere, cylinder, cone, polygon = a quad, triangle, patch = a smooth-shaded triangle), as
 //    the reference RSAs call them (prepared_scene::intersect, closest hit with normals), on 4096
@@ -66,20 +66,26 @@ scene::scene primitive_scene(const std::string& kind, rng& g) {
   for (int i = 0; i < 256; ++i) {
     const vec3 c(4.0 * (i % 8), 4.0 * ((i / 8) % 8), 4.0 * (i / 64));
     const double size = 0.5 + 0.5 * g.next();
-    const vec3 a = g.unit(), b0 = glm::normalize(glm::cross(a, std::fabs(a.x) < 0.9 ? vec3(1, 0, 0) : vec3(0, 1, 0)));
+    const vec3 a = g.unit(), b0 = glm::normalize(glm::cross(
+                                 a, std::fabs(a.x) < 0.9 ? vec3(1, 0, 0) : vec3(0, 1, 0)));
     const vec3 b1 = glm::cross(a, b0);
     scene::object o;
     if (kind == "sphere") {
       o.geometry = scene::sphere{c, size};
     } else if (kind == "cylinder" || kind == "cone") {
-      o.geometry = scene::cone{c - size * a, size * 0.6, c + size * a, kind == "cone" ? size * 0.15 : size * 0.6};
+      o.geometry = scene::cone{c - size * a, size * 0.6, c + size * a,
+                               kind == "cone" ? size * 0.15 : size * 0.6};
     } else if (kind == "polygon") {
-      o.geometry = scene::polygon{{c - size * b0 - size * b1, c + size * b0 - size * b1, c + size * b0 + size * b1,
-                                   c - size * b0 + size * b1}};
+      o.geometry = scene::polygon{{c - size * b0 - size * b1, c + size * b0 - size * b1,
+                                   c + size * b0 + size * b1, c - size * b0 + size * b1}};
     } else {
-      const std::vector<vec3> v{c - size * b0 - size * b1, c + size * b0 - size * b1, c + size * b1};
-      if (kind == "triangle") o.geometry = scene::polygon{v};
-      else o.geometry = scene::patch{v, {a, glm::normalize(a + 0.2 * b0), glm::normalize(a + 0.2 * b1)}};
+      const std::vector<vec3> v{c - size * b0 - size * b1, c + size * b0 - size * b1,
+                                c + size * b1};
+      if (kind == "triangle")
+        o.geometry = scene::polygon{v};
+      else
+        o.geometry =
+            scene::patch{v, {a, glm::normalize(a + 0.2 * b0), glm::normalize(a + 0.2 * b1)}};
     }
     s.objects.push_back(o);
   }
@@ -88,7 +94,8 @@ scene::scene primitive_scene(const std::string& kind, rng& g) {
 
 // 4096 (object, ray) pairs whose tests all succeed (hits) or all fail: rays from 3 sizes away
 // aimed at a point near the object's centre (succeed) or 2.5 sizes beside it (fail).
-pair_list primitive_pairs(const scene::scene& s, const scene::prepared_scene& p, bool succeed, rng& g) {
+pair_list primitive_pairs(const scene::scene& s, const scene::prepared_scene& p, bool succeed,
+                          rng& g) {
   pair_list out;
   for (std::uint64_t tries = 0; out.size() < 4096 && tries < 1000000; ++tries) {
     const auto id = static_cast<std::uint32_t>(tries % s.objects.size());
@@ -132,10 +139,12 @@ void bm_test(benchmark::State& state, const primitive_case* c) {
     benchmark::DoNotOptimize(sink);
   }
   const double s = (cpu_seconds() - t0);
-  const double tests = static_cast<double>(state.iterations()) * static_cast<double>(c->pairs.size());
+  const double tests =
+      static_cast<double>(state.iterations()) * static_cast<double>(c->pairs.size());
   state.counters[c->succeed ? "C_succ[ns]" : "C_fail[ns]"] =
       benchmark::Counter(s / tests * 1e9, benchmark::Counter::kAvgThreads);
-  if (sink != (c->succeed ? static_cast<std::uint64_t>(tests) : 0)) state.SkipWithError("a test changed its outcome");
+  if (sink != (c->succeed ? static_cast<std::uint64_t>(tests) : 0))
+    state.SkipWithError("a test changed its outcome");
 }
 
 // One RSA on one scene with a batch of random queries and its counted figures.
@@ -153,12 +162,14 @@ struct step_case {
   void prepare() {
     if (ready) return;
     built = rsa::build(rsa, prepared, s.get());
-    for (std::uint64_t i = 0; i < rays; ++i) batch.push_back(tp::random_ray(prepared->scene_bounds(), 1, i));
+    for (std::uint64_t i = 0; i < rays; ++i)
+      batch.push_back(tp::random_ray(prepared->scene_bounds(), 1, i));
     counts_since w;
     std::vector<std::pair<std::uint32_t, const scene::ray*>> succ, fail;
     const std::size_t n = prepared->size();
     for (std::uint32_t i = 0; i < batch.size(); ++i) {
-      const rsa::closest_hit h = built.counted->closest(batch[i], query_kind::other, query_key{0, i});
+      const rsa::closest_hit h =
+          built.counted->closest(batch[i], query_kind::other, query_key{0, i});
       if (h.found()) succ.emplace_back(h.id, &batch[i]);
       if (n > 1) {
         const auto other = static_cast<std::uint32_t>((i * 2654435761ull) % n);
@@ -218,7 +229,8 @@ void bm_step(benchmark::State& state, step_case* c) {
   state.counters["C_succ[ns]"] = C(c->c_succ * 1e9, C::kAvgThreads);
   state.counters["C_fail[ns]"] = C(c->c_fail * 1e9, C::kAvgThreads);
   state.counters["tests%"] = C(per_batch > 0 ? 100 * tests_time / per_batch : 0, C::kAvgThreads);
-  if (steps > 0) state.counters["C_TS[ns]"] = C((per_batch - tests_time) / steps * 1e9, C::kAvgThreads);
+  if (steps > 0)
+    state.counters["C_TS[ns]"] = C((per_batch - tests_time) / steps * 1e9, C::kAvgThreads);
 }
 
 }  // namespace
@@ -250,7 +262,8 @@ int main(int argc, char** argv) {
 
   std::vector<std::unique_ptr<primitive_case>> prims;
   std::vector<std::unique_ptr<step_case>> steps;
-  const std::vector<std::string> kinds{"sphere", "cylinder", "cone", "polygon", "triangle", "patch"};
+  const std::vector<std::string> kinds{"sphere",  "cylinder", "cone",
+                                       "polygon", "triangle", "patch"};
   try {
     rng g{12345};
     for (const auto& kind : kinds) {
@@ -259,7 +272,8 @@ int main(int argc, char** argv) {
       for (bool succeed : {true, false}) {
         auto c = std::make_unique<primitive_case>(primitive_case{kind, succeed, p, {}});
         c->pairs = primitive_pairs(s, *p, succeed, g);
-        auto* b = benchmark::RegisterBenchmark(("test/" + kind + (succeed ? "/succ" : "/fail")).c_str(), bm_test, c.get());
+        auto* b = benchmark::RegisterBenchmark(
+            ("test/" + kind + (succeed ? "/succ" : "/fail")).c_str(), bm_test, c.get());
         if (threads > 1) b->Threads(1)->Threads(static_cast<int>(threads));
         prims.push_back(std::move(c));
       }
@@ -274,7 +288,8 @@ int main(int argc, char** argv) {
         c->s = s;
         c->prepared = p;
         c->rays = static_cast<std::uint64_t>(rays);
-        auto* b = benchmark::RegisterBenchmark(("step/" + r + "/" + s->name).c_str(), bm_step, c.get());
+        auto* b =
+            benchmark::RegisterBenchmark(("step/" + r + "/" + s->name).c_str(), bm_step, c.get());
         if (threads > 1) b->Threads(1)->Threads(static_cast<int>(threads));
         steps.push_back(std::move(c));
       }
@@ -288,28 +303,34 @@ int main(int argc, char** argv) {
   benchmark::RunSpecifiedBenchmarks(&rep);
   benchmark::Shutdown();
 
-  auto find = [&](const std::string& name, const char* key, double& v) { return rep.find(name, key, v); };
+  auto find = [&](const std::string& name, const char* key, double& v) {
+    return rep.find(name, key, v);
+  };
   std::printf("\n| primitive | C_succ [ns] | C_fail [ns] |\n|---|---|---|\n");
   for (const auto& k : kinds) {
     double s = 0, f = 0;
-    const bool hs = find("test/" + k + "/succ", "C_succ[ns]", s), hf = find("test/" + k + "/fail", "C_fail[ns]", f);
+    const bool hs = find("test/" + k + "/succ", "C_succ[ns]", s),
+               hf = find("test/" + k + "/fail", "C_fail[ns]", f);
     char a[32] = "-", b[32] = "-";
     if (hs) std::snprintf(a, sizeof a, "%.2f", s);
     if (hf) std::snprintf(b, sizeof b, "%.2f", f);
     std::printf("| %s | %s | %s |\n", k.c_str(), a, b);
   }
-  std::printf("\n| RSA | scene | C_TS [ns] | N̄TS | N̄IT | C_succ [ns] | C_fail [ns] | tests %% | ns/query |\n"
-              "|---|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "\n| RSA | scene | C_TS [ns] | N̄TS | N̄IT | C_succ [ns] | C_fail [ns] | tests %% | ns/query "
+      "|\n"
+      "|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& c : steps) {
     const std::string n = "step/" + c->rsa + "/" + c->scene_name;
     double ts = 0, nts = 0, nit = 0, cs = 0, cf = 0, pct = 0, nq = 0;
     if (!find(n, "ns/query", nq)) continue;
     const bool has_ts = find(n, "C_TS[ns]", ts);
-    find(n, "NTS", nts), find(n, "NIT", nit), find(n, "C_succ[ns]", cs), find(n, "C_fail[ns]", cf), find(n, "tests%", pct);
+    find(n, "NTS", nts), find(n, "NIT", nit), find(n, "C_succ[ns]", cs), find(n, "C_fail[ns]", cf),
+        find(n, "tests%", pct);
     char t[32] = "-";
     if (has_ts) std::snprintf(t, sizeof t, "%.2f", ts);
-    std::printf("| %s | %s | %s | %.2f | %.2f | %.2f | %.2f | %.0f | %.1f |\n", c->rsa.c_str(), c->scene_name.c_str(), t,
-                nts, nit, cs, cf, pct, nq);
+    std::printf("| %s | %s | %s | %.2f | %.2f | %.2f | %.2f | %.0f | %.1f |\n", c->rsa.c_str(),
+                c->scene_name.c_str(), t, nts, nit, cs, cf, pct, nq);
   }
   return 0;
 }

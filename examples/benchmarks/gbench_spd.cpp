@@ -1,14 +1,14 @@
 // The SPD scenes × the reference RSAs as Google Benchmark benchmarks: one benchmark per cell runs
 // the SPD experiment (tp/experiment.hpp) and carries its row of the minimum test output as
-// counters and label (rayprobe/benchmark/benchmark.hpp). Small sizes by default so a run takes about a
-// minute; rayprobe_gbench_table turns its --benchmark_out file into the paper-style table.
+// counters and label (rayprobe/benchmark/benchmark.hpp). Small sizes by default so a run takes
+// about a minute; rayprobe_gbench_table turns its --benchmark_out file into the paper-style table.
 //
 //   rayprobe_gbench --benchmark_out=spd.json [--scenes=tetra:3,balls:2] [--rsa=grid:rule=woo,D=1]
 //                   [--rsa=kdtree] [--resolution=128] [--repeats=3] [--threads=1]
 //                   [--estimator=per-call] [Google Benchmark flags]
 
-#include <rayprobe/method/machine.hpp>
 #include <rayprobe/benchmark/benchmark.hpp>
+#include <rayprobe/method/machine.hpp>
 #include <rayprobe/scene/prepared.hpp>
 #include <rayprobe/scene/spd/spd.hpp>
 #include <rayprobe/tp/experiment.hpp>
@@ -83,15 +83,16 @@ int main(int argc, char** argv) {
   std::string estimator = "batch", tit = "per-call";
   st.tp.resolution = 256;
   st.repeats = 3;
-  options::add_scenes(app, scenes,
-                      "SPD scenes name:size, comma-separated (default: every scene at a small size)")
+  options::add_scenes(
+      app, scenes, "SPD scenes name:size, comma-separated (default: every scene at a small size)")
       ->default_str(CLI::detail::join(bench::small_scenes()));
   options::add_rsas(app, rsas,
                     "an RSA spec, e.g. grid:rule=woo,D=1 (repeatable; default grid:rule=woo,D=1,\n"
                     "kdtree and bvh); specs of one RSA are its settings in the matrix");
   options::add_resolution(app, st.tp.resolution, "pixels across the image (the SPD's is 512)");
   options::add_repeats(app, st.repeats, "timed runs and replays per cell", 1, 1000);
-  options::add_threads(app, st.tp.threads, "threads of the testing procedure (0: the hardware's count)")
+  options::add_threads(app, st.tp.threads,
+                       "threads of the testing procedure (0: the hardware's count)")
       ->capture_default_str();
   app.add_option("--estimator", estimator,
                  "TMIN_RSA estimator: per-call, sampled:K, batch, difference")
@@ -115,18 +116,23 @@ int main(int argc, char** argv) {
     gbench::rsa_entry* e = nullptr;
     for (auto& r : m.rsas)
       if (r.rsa == name) e = &r;
-    if (e) e->settings.push_back(setting);
-    else m.rsas.push_back({name, {setting}});
+    if (e)
+      e->settings.push_back(setting);
+    else
+      m.rsas.push_back({name, {setting}});
   }
 
   benchmark::AddCustomContext("testing procedure",
                               "SPD ray tracer: corner rays, depth 5, Whitted shading");
-  benchmark::AddCustomContext("resolution", std::to_string(st.tp.resolution) +
-                                                (st.tp.resolution == 512 ? "" : " (not the SPD's 512)"));
-  benchmark::AddCustomContext("threads", std::to_string(st.tp.threads == 0 ? std::thread::hardware_concurrency()
-                                                                           : st.tp.threads));
+  benchmark::AddCustomContext(
+      "resolution",
+      std::to_string(st.tp.resolution) + (st.tp.resolution == 512 ? "" : " (not the SPD's 512)"));
+  benchmark::AddCustomContext(
+      "threads",
+      std::to_string(st.tp.threads == 0 ? std::thread::hardware_concurrency() : st.tp.threads));
   benchmark::AddCustomContext("repeats", std::to_string(st.repeats) + " timed runs and " +
-                                             std::to_string(st.repeats) + " replays per cell (medians)");
+                                             std::to_string(st.repeats) +
+                                             " replays per cell (medians)");
   benchmark::AddCustomContext("TR, TB", "wall clock (steady_clock) around the run / the build");
   benchmark::AddCustomContext("TMIN_RSA", name(st.estimator));
   benchmark::AddCustomContext("T_IT (YRAT)", tp::t_it_estimator_text(st.t_it));

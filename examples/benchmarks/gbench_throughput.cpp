@@ -113,10 +113,13 @@ int main(int argc, char** argv) {
   std::vector<std::string> scene_specs, rsas;
   std::vector<int> threads = {1, 2};
   int runs = 3;
-  options::add_scenes(app, scene_specs,
-                      "SPD scenes name[:size], comma-separated (default: the ten at the paper's sizes)");
-  options::add_rsas(app, rsas, "an RSA spec (repeatable; default grid:rule=woo,D=1, kdtree and bvh)");
-  app.add_option("--threads", threads, "worker thread counts of the testing procedure, comma-separated")
+  options::add_scenes(
+      app, scene_specs,
+      "SPD scenes name[:size], comma-separated (default: the ten at the paper's sizes)");
+  options::add_rsas(app, rsas,
+                    "an RSA spec (repeatable; default grid:rule=woo,D=1, kdtree and bvh)");
+  app.add_option("--threads", threads,
+                 "worker thread counts of the testing procedure, comma-separated")
       ->delimiter(',')
       ->allow_extra_args(false)
       ->check(CLI::Range(1, 256))
@@ -175,14 +178,18 @@ int main(int argc, char** argv) {
         double q = 0;
         const bool ok = rep.find("trace/" + r + "/" + spec.text() + "/threads:" + std::to_string(t),
                                  "queries/s", q);
-        if (ok) std::printf(" %.3f |", q * 1e-6);
-        else std::printf(" - |");
+        if (ok)
+          std::printf(" %.3f |", q * 1e-6);
+        else
+          std::printf(" - |");
         if (t == threads.front()) first = q;
         last = q;
       }
       if (threads.size() > 1) {
-        if (first > 0 && last > 0) std::printf(" %.2f |", last / first);
-        else std::printf(" - |");
+        if (first > 0 && last > 0)
+          std::printf(" %.2f |", last / first);
+        else
+          std::printf(" - |");
       }
       std::printf("\n");
     }

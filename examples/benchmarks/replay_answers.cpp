@@ -4,7 +4,8 @@
 // what the replayed tests cost in vertices per test (a polygon's test costs with its vertices; a
 // sphere or cone counts 1). Where the replayed occluders differ in cost, TMIN_RSA — and so YAPP —
 // differs between RSAs although TAPP does not. With --occluder nearest, each occluded query records
-// the nearest object on its ray instead (as the experiments do): then the any-hit answers agree too.
+// the nearest object on its ray instead (as the experiments do): then the any-hit answers agree
+// too.
 //
 //   replay_answers [--rsa SPEC]... [--res N] [--occluder found|nearest] [scene[:size] ...]
 //
@@ -29,17 +30,20 @@
 
 namespace {
 
-// The recorded id of every query, in the order the procedure asked them, and whether it was any-hit.
+// The recorded id of every query, in the order the procedure asked them, and whether it was
+// any-hit.
 struct answers {
   std::vector<std::int32_t> id;
   std::vector<bool> any;
 };
 
-answers record(const rayprobe::scene::scene& s, std::shared_ptr<const rayprobe::scene::prepared_scene> p,
-               const std::string& spec, const rayprobe::tp::spd_settings& st, bool nearest) {
+answers record(const rayprobe::scene::scene& s,
+               std::shared_ptr<const rayprobe::scene::prepared_scene> p, const std::string& spec,
+               const rayprobe::tp::spd_settings& st, bool nearest) {
   const auto b = rayprobe::rsa::build(spec, p, &s);
   rayprobe::recording rec({s.name, 0, "replay_answers", 0}, rayprobe::tp::spd_units(s, st));
-  auto recorder = std::make_shared<rayprobe::rsa::recording_shooter>(b.timed, rec, nearest ? b.timed : nullptr);
+  auto recorder =
+      std::make_shared<rayprobe::rsa::recording_shooter>(b.timed, rec, nearest ? b.timed : nullptr);
   std::vector<rayprobe::rsa::captured_query> qs;
   const rayprobe::rsa::capturing_shooter cap(*recorder, qs);
   (void)rayprobe::tp::trace_spd(s, cap, st);
@@ -50,8 +54,10 @@ answers record(const rayprobe::scene::scene& s, std::shared_ptr<const rayprobe::
 }
 
 double vertices(const rayprobe::scene::shape& g) {
-  if (const auto* pg = std::get_if<rayprobe::scene::polygon>(&g)) return static_cast<double>(pg->vertices.size());
-  if (const auto* pp = std::get_if<rayprobe::scene::patch>(&g)) return static_cast<double>(pp->vertices.size());
+  if (const auto* pg = std::get_if<rayprobe::scene::polygon>(&g))
+    return static_cast<double>(pg->vertices.size());
+  if (const auto* pp = std::get_if<rayprobe::scene::patch>(&g))
+    return static_cast<double>(pp->vertices.size());
   return 1;
 }
 
@@ -59,11 +65,15 @@ double vertices(const rayprobe::scene::shape& g) {
 
 int main(int argc, char** argv) {
   CLI::App app(
-      "Where the ideal RSA's recordings of several RSAs differ, on SPD scenes under the SPD testing\n"
+      "Where the ideal RSA's recordings of several RSAs differ, on SPD scenes under the SPD "
+      "testing\n"
       "procedure: closest-hit answers (every correct RSA finds the same closest object, ties at\n"
-      "equal distance aside) and any-hit answers (any occluder is correct, so each RSA records its\n"
-      "own), and what the replayed tests cost in vertices per test (a polygon's test costs with its\n"
-      "vertices; a sphere or cone counts 1). Where the replayed occluders differ in cost, TMIN_RSA\n"
+      "equal distance aside) and any-hit answers (any occluder is correct, so each RSA records "
+      "its\n"
+      "own), and what the replayed tests cost in vertices per test (a polygon's test costs with "
+      "its\n"
+      "vertices; a sphere or cone counts 1). Where the replayed occluders differ in cost, "
+      "TMIN_RSA\n"
       "-- and so YAPP -- differs between RSAs although TAPP does not.\n",
       "replay_answers");
   std::vector<std::string> specs, scene_specs;
@@ -78,14 +88,16 @@ int main(int argc, char** argv) {
                  "object on its ray (as the experiments do; then the any-hit answers agree too)")
       ->check(CLI::IsMember({"found", "nearest"}))
       ->capture_default_str();
-  rayprobe::options::add_scene_arguments(app, scene_specs,
-                                         "SPD scenes name[:size] (default: the ten at the paper's sizes)");
+  rayprobe::options::add_scene_arguments(
+      app, scene_specs, "SPD scenes name[:size] (default: the ten at the paper's sizes)");
   rayprobe::options::parse(app, argc, argv);
   if (specs.empty()) specs = {"grid:rule=woo,D=1", "kdtree", "bvh"};
   if (specs.size() < 2) rayprobe::options::usage_error(app, "--rsa: give two or more RSAs");
   try {
-    std::printf("Recorded answers against %s's, SPD procedure at %dx%d, occluder %s; vertices per replayed test (closest / any-hit)\n",
-                specs[0].c_str(), res, res, occluder.c_str());
+    std::printf(
+        "Recorded answers against %s's, SPD procedure at %dx%d, occluder %s; vertices per replayed "
+        "test (closest / any-hit)\n",
+        specs[0].c_str(), res, res, occluder.c_str());
     for (const rayprobe::scene::spd::sized_name& n : rayprobe::options::sized_scenes(scene_specs)) {
       const rayprobe::scene::scene s = rayprobe::scene::spd::generate(n);
       const auto p = std::make_shared<const rayprobe::scene::prepared_scene>(s);
@@ -93,11 +105,13 @@ int main(int argc, char** argv) {
       st.resolution = res;
       st.make_image = false;
       std::vector<answers> all;
-      for (const std::string& spec : specs) all.push_back(record(s, p, spec, st, occluder == "nearest"));
+      for (const std::string& spec : specs)
+        all.push_back(record(s, p, spec, st, occluder == "nearest"));
       for (std::size_t k = 0; k < specs.size(); ++k) {
         const answers& a = all[k];
         const answers& ref = all[0];
-        if (a.id.size() != ref.id.size()) throw std::runtime_error("the RSAs issued different numbers of queries");
+        if (a.id.size() != ref.id.size())
+          throw std::runtime_error("the RSAs issued different numbers of queries");
         std::uint64_t hits[2] = {0, 0}, differ[2] = {0, 0};
         double verts[2] = {0, 0};
         for (std::size_t i = 0; i < a.id.size(); ++i) {
@@ -108,12 +122,13 @@ int main(int argc, char** argv) {
             verts[any] += vertices(s.objects[static_cast<std::size_t>(a.id[i])].geometry);
           }
         }
-        std::printf("%-12s %-52s closest: %8llu hits, %7llu differ; any-hit: %8llu occluded, %7llu differ; "
-                    "vertices %.2f / %.2f\n",
-                    s.name.c_str(), specs[k].c_str(), static_cast<unsigned long long>(hits[0]),
-                    static_cast<unsigned long long>(differ[0]), static_cast<unsigned long long>(hits[1]),
-                    static_cast<unsigned long long>(differ[1]), hits[0] ? verts[0] / hits[0] : 0.0,
-                    hits[1] ? verts[1] / hits[1] : 0.0);
+        std::printf(
+            "%-12s %-52s closest: %8llu hits, %7llu differ; any-hit: %8llu occluded, %7llu differ; "
+            "vertices %.2f / %.2f\n",
+            s.name.c_str(), specs[k].c_str(), static_cast<unsigned long long>(hits[0]),
+            static_cast<unsigned long long>(differ[0]), static_cast<unsigned long long>(hits[1]),
+            static_cast<unsigned long long>(differ[1]), hits[0] ? verts[0] / hits[0] : 0.0,
+            hits[1] ? verts[1] / hits[1] : 0.0);
       }
       std::fflush(stdout);
     }

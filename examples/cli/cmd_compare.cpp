@@ -1,5 +1,5 @@
-// `rayprobe compare A.json B.json`: the comparison of two RSAs by docs/method.md §7, scene by scene,
-// from the JSON files of two `rayprobe run --json` runs (or one file holding both RSAs).
+// `rayprobe compare A.json B.json`: the comparison of two RSAs by docs/method.md §7, scene by
+// scene, from the JSON files of two `rayprobe run --json` runs (or one file holding both RSAs).
 
 #include <iostream>
 #include <memory>
@@ -16,8 +16,9 @@
 namespace rayprobe::cli {
 
 namespace {
-std::vector<minimum_test_output> pick(const std::vector<minimum_test_output>& rows, const std::string& rsa,
-                                      const std::string& file, const std::string& opt) {
+std::vector<minimum_test_output> pick(const std::vector<minimum_test_output>& rows,
+                                      const std::string& rsa, const std::string& file,
+                                      const std::string& opt) {
   std::set<std::string> names;
   for (const auto& r : rows) names.insert(r.rsa);
   std::string chosen = rsa;
@@ -25,7 +26,8 @@ std::vector<minimum_test_output> pick(const std::vector<minimum_test_output>& ro
     if (names.size() != 1) {
       std::string list;
       for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
-      throw command_line_error(file + " holds " + std::to_string(names.size()) + " RSAs (" + list + "); choose one with " + opt);
+      throw command_line_error(file + " holds " + std::to_string(names.size()) + " RSAs (" + list +
+                               "); choose one with " + opt);
     }
     chosen = *names.begin();
   }
@@ -68,11 +70,13 @@ command add_compare(CLI::App& program) {
       "N̄EETS/N̄ETS), with the ratio A/B. A and B may be the same file holding both RSAs.");
   c->add_option("A.json", o->a_file, "rows of RSA A (rayprobe run --json)");
   c->add_option("B.json", o->b_file, "rows of RSA B");
-  c->add_option("--a", o->a_rsa, "the RSA of A.json to compare (needed when it holds several)")->type_name("RSA");
+  c->add_option("--a", o->a_rsa, "the RSA of A.json to compare (needed when it holds several)")
+      ->type_name("RSA");
   c->add_option("--b", o->b_rsa, "the RSA of B.json to compare")->type_name("RSA");
-  add_choice(*c, "-f,--format", o->format, [](const std::string& s) { return parse_output_format(s); },
-             {"text", "txt", "markdown", "md", "csv", "json", "latex", "tex"}, "FMT",
-             "text, markdown, csv, json or latex (default text)");
+  add_choice(
+      *c, "-f,--format", o->format, [](const std::string& s) { return parse_output_format(s); },
+      {"text", "txt", "markdown", "md", "csv", "json", "latex", "tex"}, "FMT",
+      "text, markdown, csv, json or latex (default text)");
   return {c, [o] { return run_compare(*o); }};
 }
 

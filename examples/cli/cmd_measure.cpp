@@ -1,8 +1,8 @@
 // `rayprobe measure [options] -- CMD ARGS…`: the experiment protocol over a renderer whose render
 // is a whole process. Each run of the protocol is one process of CMD with its phase in the
-// environment (include/rayprobe/method/process.hpp): the counted run (S, D, the recording), a checked
-// replay, a warm-up, then interleaved timed runs and replays. Every run is checked against the
-// counted one (queries by kind, output hash, what it counted), and the row is printed with the
+// environment (include/rayprobe/method/process.hpp): the counted run (S, D, the recording), a
+// checked replay, a warm-up, then interleaved timed runs and replays. Every run is checked against
+// the counted one (queries by kind, output hash, what it counted), and the row is printed with the
 // same tables and files as `rayprobe run`.
 
 #include <cerrno>
@@ -29,13 +29,13 @@
 #define RAYPROBE_CLI_HAVE_FORK 1
 #endif
 
-#include <rayprobe/probe/clock.hpp>
 #include <rayprobe/method/machine.hpp>
 #include <rayprobe/method/measure.hpp>
 #include <rayprobe/method/process.hpp>
 #include <rayprobe/method/protocol.hpp>
 #include <rayprobe/method/report.hpp>
 #include <rayprobe/method/settings.hpp>
+#include <rayprobe/probe/clock.hpp>
 #include <rayprobe/probe/timer.hpp>
 
 #include "atomic_output.hpp"
@@ -66,7 +66,8 @@ std::string tail_of(const std::string& path, std::size_t lines) {
   std::string l;
   while (std::getline(f, l)) all.push_back(l);
   std::string s;
-  for (std::size_t i = all.size() > lines ? all.size() - lines : 0; i < all.size(); ++i) s += "\n    | " + all[i];
+  for (std::size_t i = all.size() > lines ? all.size() - lines : 0; i < all.size(); ++i)
+    s += "\n    | " + all[i];
   return s;
 }
 
@@ -148,12 +149,15 @@ class work_dir {
       path_ = keep;
       std::error_code ec;
       std::filesystem::create_directories(path_, ec);
-      if (ec) RAYPROBE_THROW(io_error("rayprobe.measure", "cannot create " + path_ + ": " + ec.message()));
+      if (ec)
+        RAYPROBE_THROW(
+            io_error("rayprobe.measure", "cannot create " + path_ + ": " + ec.message()));
       return;
     }
 #if RAYPROBE_CLI_HAVE_FORK
     std::string t = (std::filesystem::temp_directory_path() / "rayprobe-measure-XXXXXX").string();
-    if (!mkdtemp(t.data())) RAYPROBE_THROW(io_error("rayprobe.measure", "cannot create a temporary directory " + t));
+    if (!mkdtemp(t.data()))
+      RAYPROBE_THROW(io_error("rayprobe.measure", "cannot create a temporary directory " + t));
     path_ = t;
 #endif
   }
@@ -201,7 +205,9 @@ class runner {
     const stopwatch<steady_clock> w;
 #if RAYPROBE_CLI_HAVE_FORK
     const pid_t pid = fork();
-    if (pid < 0) RAYPROBE_THROW(io_error("rayprobe.measure", std::string("cannot start a process: ") + std::strerror(errno)));
+    if (pid < 0)
+      RAYPROBE_THROW(io_error("rayprobe.measure",
+                              std::string("cannot start a process: ") + std::strerror(errno)));
     if (pid == 0) {
       setenv("RAYPROBE_PHASE", rayprobe::name(ph), 1);
       setenv("RAYPROBE_REPORT", report.c_str(), 1);
@@ -209,7 +215,8 @@ class runner {
       setenv("RAYPROBE_THREADS", std::to_string(threads).c_str(), 1);
       setenv("RAYPROBE_RUN", name.c_str(), 1);
 #if defined(__linux__)
-      if (cpu_ >= 0) {  // every process of the measurement on one CPU: the cores may differ in speed
+      if (cpu_ >=
+          0) {  // every process of the measurement on one CPU: the cores may differ in speed
         cpu_set_t set;
         CPU_ZERO(&set);
         CPU_SET(cpu_, &set);
@@ -226,7 +233,8 @@ class runner {
       for (const std::string& a : cmd_) argv.push_back(const_cast<char*>(a.c_str()));
       argv.push_back(nullptr);
       execvp(argv[0], argv.data());
-      std::fprintf(stderr, "rayprobe measure: cannot run %s: %s\n", cmd_[0].c_str(), std::strerror(errno));
+      std::fprintf(stderr, "rayprobe measure: cannot run %s: %s\n", cmd_[0].c_str(),
+                   std::strerror(errno));
       _exit(127);
     }
     int status = 0;
@@ -236,24 +244,31 @@ class runner {
     std::optional<run_report> r;
     if (std::filesystem::exists(report)) r = read_report(report, name);
     auto fail = [&](const std::string& what) -> run_report {
-      RAYPROBE_THROW(divergence_error("rayprobe.measure", name + " (" + shell_words(cmd_) + ", RAYPROBE_PHASE=" +
-                                                              rayprobe::name(ph) + "): " + what +
-                                                              (show_ ? std::string() : "; its output (" + log + "):" + tail_of(log, 12))));
+      RAYPROBE_THROW(divergence_error(
+          "rayprobe.measure",
+          name + " (" + shell_words(cmd_) + ", RAYPROBE_PHASE=" + rayprobe::name(ph) + "): " +
+              what + (show_ ? std::string() : "; its output (" + log + "):" + tail_of(log, 12))));
     };
     if (r && r->has("error")) return fail(r->kv["error"]);
-    if (WIFSIGNALED(status)) return fail(std::string("killed by signal ") + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")");
+    if (WIFSIGNALED(status))
+      return fail(std::string("killed by signal ") + std::to_string(WTERMSIG(status)) + " (" +
+                  strsignal(WTERMSIG(status)) + ")");
     if (WIFEXITED(status) && WEXITSTATUS(status) != 0)
       return fail("exited with status " + std::to_string(WEXITSTATUS(status)));
     if (!r)
-      return fail("wrote no report (RAYPROBE_REPORT): is it instrumented with rayprobe::process_run, with its probe "
-                  "at the query site, and does it reach finish()?");
+      return fail(
+          "wrote no report (RAYPROBE_REPORT): is it instrumented with rayprobe::process_run, with "
+          "its probe "
+          "at the query site, and does it reach finish()?");
     if (r->kv["phase"] != rayprobe::name(ph))
-      return fail("its report is of phase '" + r->kv["phase"] + "', not '" + rayprobe::name(ph) + "'");
+      return fail("its report is of phase '" + r->kv["phase"] + "', not '" + rayprobe::name(ph) +
+                  "'");
     return *r;
 #else
     (void)ph;
     (void)threads;
-    RAYPROBE_THROW(usage_error("rayprobe.measure", "measuring a renderer process needs a POSIX system (fork, exec)"));
+    RAYPROBE_THROW(usage_error("rayprobe.measure",
+                               "measuring a renderer process needs a POSIX system (fork, exec)"));
 #endif
   }
 
@@ -274,11 +289,14 @@ int cpu_of(const cpu_choice& c) {
 #if defined(__linux__)
   if (c.how == cpu_choice::kind::start) return sched_getcpu();
   cpu_set_t set;
-  if (c.number >= CPU_SETSIZE || sched_getaffinity(0, sizeof set, &set) != 0 || !CPU_ISSET(c.number, &set))
-    throw command_line_error("cannot run on CPU " + std::to_string(c.number) + " (not one of this process's)");
+  if (c.number >= CPU_SETSIZE || sched_getaffinity(0, sizeof set, &set) != 0 ||
+      !CPU_ISSET(c.number, &set))
+    throw command_line_error("cannot run on CPU " + std::to_string(c.number) +
+                             " (not one of this process's)");
   return c.number;
 #else
-  if (c.how != cpu_choice::kind::start) throw command_line_error("--cpu: this platform cannot pin processes");
+  if (c.how != cpu_choice::kind::start)
+    throw command_line_error("--cpu: this platform cannot pin processes");
   return -1;
 #endif
 }
@@ -301,7 +319,10 @@ struct measure_options {
 class process_measurement {
  public:
   process_measurement(const measure_options& o, runner& r)
-      : o_(o), r_(r), batch_(o.estimator == tmin_estimator::batch), retime_threads_(static_cast<unsigned>(o.threads)) {}
+      : o_(o),
+        r_(r),
+        batch_(o.estimator == tmin_estimator::batch),
+        retime_threads_(static_cast<unsigned>(o.threads)) {}
 
   /// The protocol's observations of the renderer, with what its counted run reported.
   observations observe_renderer() {
@@ -328,9 +349,12 @@ class process_measurement {
     ps.summary = o_.repeats.summary;
     ps.progress = [this](const char* phase, int i, int) {
       const std::string p = phase;
-      if (p == "warm-up") which_ = "warm-up timed run " + std::to_string(i + 1);
-      else if (p == "timed") which_ = "timed run " + std::to_string(i + 1);
-      else if (p == "replay") which_ = "replay " + std::to_string(i + 1);
+      if (p == "warm-up")
+        which_ = "warm-up timed run " + std::to_string(i + 1);
+      else if (p == "timed")
+        which_ = "timed run " + std::to_string(i + 1);
+      else if (p == "replay")
+        which_ = "replay " + std::to_string(i + 1);
     };
     observations ob = observe(e, ps);
     complete(ob);
@@ -340,18 +364,22 @@ class process_measurement {
  private:
   void against_counted(const run_report& x) const {
     if (!rayprobe::detail::same_invariants(x.invariants, counted_->invariants))
-      RAYPROBE_THROW(divergence_error("rayprobe.measure", x.name + " issued " + rayprobe::detail::invariants_text(x.invariants) +
-                                                              ", the counted run " +
-                                                              rayprobe::detail::invariants_text(counted_->invariants) +
-                                                              ": the renderer's queries differ between its processes"));
-    if (x.hash != counted_->hash) rayprobe::detail::different_output(x.name, x.hash, counted_->hash);
+      RAYPROBE_THROW(divergence_error(
+          "rayprobe.measure",
+          x.name + " issued " + rayprobe::detail::invariants_text(x.invariants) +
+              ", the counted run " + rayprobe::detail::invariants_text(counted_->invariants) +
+              ": the renderer's queries differ between its processes"));
+    if (x.hash != counted_->hash)
+      rayprobe::detail::different_output(x.name, x.hash, counted_->hash);
     rayprobe::detail::add_counts(x.counted);  // the protocol's windows see what the run counted
   }
 
-  // The counted run, then the checked replay: it must count nothing, and give what the estimator needs.
+  // The counted run, then the checked replay: it must count nothing, and give what the estimator
+  // needs.
   counts counted_run() {
     counted_ = r_.run("counted run", process_phase::count, 1);
-    if (retime_threads_ == 0) retime_threads_ = std::max<unsigned>(1, static_cast<unsigned>(counted_->whole("threads")));
+    if (retime_threads_ == 0)
+      retime_threads_ = std::max<unsigned>(1, static_cast<unsigned>(counted_->whole("threads")));
     rayprobe::detail::add_counts(counted_->counted);
     run_report checked = r_.run("checked replay", process_phase::replay, retime_threads_);
     counts none;
@@ -359,16 +387,18 @@ class process_measurement {
     against_counted(checked);
     const std::string c = rayprobe::detail::counted_in(none);
     if (!c.empty())
-      RAYPROBE_THROW(usage_error("rayprobe.measure", "the checked replay counted " + c +
-                                                         ": a replay must count nothing (a hook that ignores the "
-                                                         "run-time switch)"));
+      RAYPROBE_THROW(usage_error("rayprobe.measure",
+                                 "the checked replay counted " + c +
+                                     ": a replay must count nothing (a hook that ignores the "
+                                     "run-time switch)"));
     replayed_ = checked.whole("replayed");
     if (checked.has("c_fail")) c_fail_ = checked.number("c_fail");
     if (batch_ && !checked.has("tmin_batch"))
-      RAYPROBE_THROW(usage_error("rayprobe.measure",
-                                 "the checked replay reported no batch re-timing: the renderer's queries cannot be "
-                                 "tested again after its render (process_run::set_retimable(false)); use "
-                                 "--estimator per-call"));
+      RAYPROBE_THROW(usage_error(
+          "rayprobe.measure",
+          "the checked replay reported no batch re-timing: the renderer's queries cannot be "
+          "tested again after its render (process_run::set_retimable(false)); use "
+          "--estimator per-call"));
     return counted_->invariants;
   }
 
@@ -376,7 +406,9 @@ class process_measurement {
     const run_report t = r_.run(which_, process_phase::time, 1);
     against_counted(t);
     timed_times x;
-    if (!t.has("TR")) RAYPROBE_THROW(format_error("rayprobe.measure", which_ + "'s report has no TR (the render never ended?)"));
+    if (!t.has("TR"))
+      RAYPROBE_THROW(format_error("rayprobe.measure",
+                                  which_ + "'s report has no TR (the render never ended?)"));
     x.TR = t.number("TR");
     if (t.has("wall")) x.wall = t.number("wall");
     if (t.has("TB") && which_.rfind("warm-up", 0) != 0) TB_.push_back(t.number("TB"));
@@ -387,17 +419,22 @@ class process_measurement {
 
   replay_times replay_run() {
     replay_times x;
-    const run_report p = r_.run(which_, batch_ ? process_phase::replay : process_phase::replay_plain, retime_threads_);
+    const run_report p = r_.run(
+        which_, batch_ ? process_phase::replay : process_phase::replay_plain, retime_threads_);
     against_counted(p);
     x.TR_MIN = p.number("TR");
     x.invariants = p.invariants;
     if (batch_) {
-      if (!p.has("tmin_batch")) RAYPROBE_THROW(format_error("rayprobe.measure", which_ + "'s report has no batch re-timing"));
+      if (!p.has("tmin_batch"))
+        RAYPROBE_THROW(
+            format_error("rayprobe.measure", which_ + "'s report has no batch re-timing"));
       x.TMIN_RSA = p.number("tmin_batch");
     } else {
-      const run_report c = r_.run(which_ + " (per-call timers)", process_phase::replay_per_call, retime_threads_);
+      const run_report c =
+          r_.run(which_ + " (per-call timers)", process_phase::replay_per_call, retime_threads_);
       against_counted(c);
-      if (!c.has("tmin_per_call")) RAYPROBE_THROW(format_error("rayprobe.measure", c.name + "'s report has no per-call time"));
+      if (!c.has("tmin_per_call"))
+        RAYPROBE_THROW(format_error("rayprobe.measure", c.name + "'s report has no per-call time"));
       x.TMIN_RSA = c.number("tmin_per_call");
     }
     return x;
@@ -407,18 +444,22 @@ class process_measurement {
   void complete(observations& ob) {
     ob.census = counted_->cs;
     if (!ob.census) ob.census_reason = "the renderer's report gave no census of its data structure";
-    ob.scene = !o_.scene.empty() ? o_.scene : counted_->has("scene") ? counted_->kv["scene"] : "scene";
+    ob.scene = !o_.scene.empty()        ? o_.scene
+               : counted_->has("scene") ? counted_->kv["scene"]
+                                        : "scene";
     ob.rsa = !o_.rsa.empty() ? o_.rsa : counted_->has("rsa") ? counted_->kv["rsa"] : "rsa";
     ob.objects = counted_->whole("objects");
     ob.TB = TB_;
     if (TB_.empty()) ob.notes.push_back("TB not measured: the renderer reported no build time");
     if (o_.tit == t_it_estimator::cost_model && c_fail_ <= 0)
-      ob.T_IT_reason = "the T_IT cost model needs C_fail, which the renderer's checked replay did not measure (its "
-                       "queries cannot be tested again after the render)";
+      ob.T_IT_reason =
+          "the T_IT cost model needs C_fail, which the renderer's checked replay did not measure "
+          "(its "
+          "queries cannot be tested again after the render)";
     for (const auto& [k, v] : counted_->kv)
       if (k.rfind("event ", 0) == 0) ob.events[k.substr(6)] = std::stoull(v);
-    ob.notes.push_back("each run a process of its own; batch re-timing on " + std::to_string(retime_threads_) +
-                       " thread(s)");
+    ob.notes.push_back("each run a process of its own; batch re-timing on " +
+                       std::to_string(retime_threads_) + " thread(s)");
   }
 
   const measure_options& o_;
@@ -441,22 +482,31 @@ result_table measurement_table(const measure_options& o, int cpu, const minimum_
   t.settings = {
       {"testing procedure", o.tp.empty() ? cmd : o.tp},
       {"command", cmd},
-      {"repeats", std::to_string(repeats) + " timed runs and " + std::to_string(repeats) + " replays after " +
-                      std::to_string(o.repeats.warmup) + " of each discarded (warm-up), each a process of its own; " +
-                      (o.repeats.summary == repeat_summary::fastest ? "each time its fastest repeat"
-                                                                    : "each figure the median of its repeats")},
-      {"time base", "work: the renderer process's CPU time (all its threads) over its build (TB) and its render (TR, "
-                    "TR_MIN); the batch re-timing's CPU time summed over its threads; TR_wall (JSON, CSV) the timed "
-                    "runs' wall time"},
-      {"TMIN_RSA", o.estimator == tmin_estimator::batch
-                       ? "batch (each replay is checked: fingerprints compared and its tests kept, then re-timed in "
-                         "tight loops after its render, fastest of three passes; TR_MIN includes the check)"
-                       : "per-call (a replay of its own with a cycle-counter pair around each test, the pair's cost "
-                         "subtracted; TR_MIN from a plain replay)"},
-      {"T_IT (YRAT)", o.tit == t_it_estimator::cost_model
-                          ? "cost model: N_succ*C_succ + N_fail*C_fail (C_fail: the checked replay's "
-                            "queries against other objects)"
-                          : "not measured"},
+      {"repeats", std::to_string(repeats) + " timed runs and " + std::to_string(repeats) +
+                      " replays after " + std::to_string(o.repeats.warmup) +
+                      " of each discarded (warm-up), each a process of its own; " +
+                      (o.repeats.summary == repeat_summary::fastest
+                           ? "each time its fastest repeat"
+                           : "each figure the median of its repeats")},
+      {"time base",
+       "work: the renderer process's CPU time (all its threads) over its build (TB) and its render "
+       "(TR, "
+       "TR_MIN); the batch re-timing's CPU time summed over its threads; TR_wall (JSON, CSV) the "
+       "timed "
+       "runs' wall time"},
+      {"TMIN_RSA",
+       o.estimator == tmin_estimator::batch
+           ? "batch (each replay is checked: fingerprints compared and its tests kept, then "
+             "re-timed in "
+             "tight loops after its render, fastest of three passes; TR_MIN includes the check)"
+           : "per-call (a replay of its own with a cycle-counter pair around each test, the pair's "
+             "cost "
+             "subtracted; TR_MIN from a plain replay)"},
+      {"T_IT (YRAT)",
+       o.tit == t_it_estimator::cost_model
+           ? "cost model: N_succ*C_succ + N_fail*C_fail (C_fail: the checked replay's "
+             "queries against other objects)"
+           : "not measured"},
       {"CPU", cpu >= 0 ? "every run on CPU " + std::to_string(cpu) + " (cores may differ in speed)"
                        : "not pinned (the scheduler places every process)"},
       {"machine", rayprobe::machine_text()},
@@ -485,41 +535,60 @@ int run_measure(const measure_options& o) {
 
 command add_measure(CLI::App& program) {
   auto o = std::make_shared<measure_options>();
-  CLI::App* c = add_command(
-      program, "measure",
-      "measure a renderer process instrumented with the probe: rayprobe measure [options] -- CMD ARGS...",
-      "rayprobe measure [--repeats K] [--warmup W] [--estimator batch|per-call] [--tit-estimator cost-model|none]\n"
-      "                 [--summary median|fastest] [--max-cv CV] [--threads N] [--scene NAME] [--rsa NAME] [--tp TEXT]\n"
-      "                 [--json FILE] [--csv FILE] [--markdown FILE] [--latex FILE] [--format FMT] [--keep DIR]\n"
-      "                 [--cpu start|none|N] [--show-output] -- CMD ARGS...",
-      "Measures a renderer whose render is a whole process, instrumented with rayprobe's probe and\n"
-      "rayprobe::process_run (include/rayprobe/method/process.hpp): runs CMD once per run of the protocol, its\n"
-      "phase in the environment (RAYPROBE_PHASE and the rest) — the counted run (S, D, the recording),\n"
-      "a checked replay, W warm-up runs, then K timed runs (TR) interleaved with K replays of the ideal\n"
-      "RSA (TR_MIN, TMIN_RSA) — checks every run against the counted one (queries by kind, output hash,\n"
-      "nothing counted in a timed run or a replay), and prints the minimum test output as `rayprobe run`\n"
-      "does. A run that fails, diverges or writes no report stops the measurement with an error naming it.\n"
-      "The runs' reports, logs and recording go to a temporary directory, removed at the end (--keep DIR\n"
-      "keeps them). Times are the process's CPU time over the build and the render.");
+  CLI::App* c =
+      add_command(program, "measure",
+                  "measure a renderer process instrumented with the probe: rayprobe measure "
+                  "[options] -- CMD ARGS...",
+                  "rayprobe measure [--repeats K] [--warmup W] [--estimator batch|per-call] "
+                  "[--tit-estimator cost-model|none]\n"
+                  "                 [--summary median|fastest] [--max-cv CV] [--threads N] "
+                  "[--scene NAME] [--rsa NAME] [--tp TEXT]\n"
+                  "                 [--json FILE] [--csv FILE] [--markdown FILE] [--latex FILE] "
+                  "[--format FMT] [--keep DIR]\n"
+                  "                 [--cpu start|none|N] [--show-output] -- CMD ARGS...",
+                  "Measures a renderer whose render is a whole process, instrumented with "
+                  "rayprobe's probe and\n"
+                  "rayprobe::process_run (include/rayprobe/method/process.hpp): runs CMD once per "
+                  "run of the protocol, its\n"
+                  "phase in the environment (RAYPROBE_PHASE and the rest) — the counted run (S, D, "
+                  "the recording),\n"
+                  "a checked replay, W warm-up runs, then K timed runs (TR) interleaved with K "
+                  "replays of the ideal\n"
+                  "RSA (TR_MIN, TMIN_RSA) — checks every run against the counted one (queries by "
+                  "kind, output hash,\n"
+                  "nothing counted in a timed run or a replay), and prints the minimum test output "
+                  "as `rayprobe run`\n"
+                  "does. A run that fails, diverges or writes no report stops the measurement with "
+                  "an error naming it.\n"
+                  "The runs' reports, logs and recording go to a temporary directory, removed at "
+                  "the end (--keep DIR\n"
+                  "keeps them). Times are the process's CPU time over the build and the render.");
   add_repeat_options(*c, o->repeats);
   add_choice(*c, "-e,--estimator", o->estimator, parse_tmin_estimator, tmin_estimator_names(), "E",
-             "TMIN_RSA estimator: batch (default: each checked replay's tests re-timed in CPU time after its render) "
+             "TMIN_RSA estimator: batch (default: each checked replay's tests re-timed in CPU time "
+             "after its render) "
              "or per-call (a replay of its own with a cycle-counter pair around each test)");
   add_choice(*c, "--tit-estimator", o->tit, parse_t_it_estimator, {"cost-model", "none"}, "E",
-             "T_IT estimator: cost-model (default: N_succ*C_succ + N_fail*C_fail, C_fail from the checked replay) "
+             "T_IT estimator: cost-model (default: N_succ*C_succ + N_fail*C_fail, C_fail from the "
+             "checked replay) "
              "or none");
-  c->add_option("-j,--threads", o->threads,
-                "threads of the batch re-timing (default 0: as many as made queries in the counted run)")
+  c->add_option(
+       "-j,--threads", o->threads,
+       "threads of the batch re-timing (default 0: as many as made queries in the counted run)")
       ->type_name("N")
       ->check(CLI::Range(0, 1024));
-  c->add_option("--scene", o->scene, "the row's scene (default: the renderer's)")->type_name("NAME");
+  c->add_option("--scene", o->scene, "the row's scene (default: the renderer's)")
+      ->type_name("NAME");
   c->add_option("--rsa", o->rsa, "the row's RSA (default: the renderer's)")->type_name("NAME");
-  c->add_option("--tp", o->tp, "the testing procedure in the settings lines (default: the command)")->type_name("TEXT");
+  c->add_option("--tp", o->tp, "the testing procedure in the settings lines (default: the command)")
+      ->type_name("TEXT");
   add_output_options(*c, o->out, "the row");
   add_cpu_option(*c, o->cpu,
-                 "every run's process on CPU C (default start: the CPU this program starts on; none: wherever the "
+                 "every run's process on CPU C (default start: the CPU this program starts on; "
+                 "none: wherever the "
                  "scheduler puts it)");
-  c->add_option("--keep", o->keep, "keep the runs' reports, logs and the recording in DIR")->type_name("DIR");
+  c->add_option("--keep", o->keep, "keep the runs' reports, logs and the recording in DIR")
+      ->type_name("DIR");
   c->add_flag("--show-output", o->show_output,
               "the renderer's standard error on this one's (default: kept in the run's log)");
   c->add_option("CMD", o->cmd, "the renderer's command and its arguments, after '--'")

@@ -2,8 +2,8 @@
 // build, counted run with recording, timed runs and replays of the ideal RSA, repeated — printed
 // as paper-style tables (one per RSA: rows are scenes) and written as JSON/CSV/Markdown/LaTeX.
 
-#include <chrono>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -24,11 +24,11 @@
 
 #include <rayprobe/method/compare.hpp>
 #include <rayprobe/method/consistency.hpp>
-#include <rayprobe/method/text_table.hpp>
-#include <rayprobe/method/machine.hpp>
 #include <rayprobe/method/ideal_pool.hpp>
+#include <rayprobe/method/machine.hpp>
 #include <rayprobe/method/performance_model.hpp>
 #include <rayprobe/method/report.hpp>
+#include <rayprobe/method/text_table.hpp>
 #include <rayprobe/rsa/registry.hpp>
 #include <rayprobe/scene/prepared.hpp>
 #include <rayprobe/tp/experiment.hpp>
@@ -39,8 +39,8 @@
 
 #include "atomic_output.hpp"
 #include "commands.hpp"
-#include "rsa_build.hpp"
 #include "options.hpp"
+#include "rsa_build.hpp"
 #include "run_specs.hpp"
 
 namespace rayprobe::cli {
@@ -63,7 +63,6 @@ int pin_to_cpu(int cpu) {
   return -1;
 }
 
-
 std::string build_kind() {
 #ifdef NDEBUG
   return "optimised (NDEBUG)";
@@ -79,10 +78,13 @@ std::string file_stem(const std::string& scene_name) {
 }
 
 /// The invariants of every scene (identical for every RSA) as a small table.
-void print_invariants(const std::vector<std::pair<std::string, tp::ray_counts>>& rows, std::ostream& out) {
+void print_invariants(const std::vector<std::pair<std::string, tp::ray_counts>>& rows,
+                      std::ostream& out) {
   rayprobe::text_table g;
-  g.title = "Invariants of the testing procedure (issued/hit per query kind; identical for every RSA)";
-  g.header = {"scene", "primary", "eye hits", "reflected", "refracted", "tir", "shadow", "occluded"};
+  g.title =
+      "Invariants of the testing procedure (issued/hit per query kind; identical for every RSA)";
+  g.header = {"scene",     "primary", "eye hits", "reflected",
+              "refracted", "tir",     "shadow",   "occluded"};
   g.left = {true, false, false, false, false, false, false, false};
   for (const auto& [scene, c] : rows)
     g.rows.push_back({scene, std::to_string(c.issued_of(query_kind::primary)),
@@ -102,19 +104,25 @@ void print_fit(const cost_fit& f, std::ostream& out) {
   }
   char buf[256];
   if (f.model == "eq. 1")
-    std::snprintf(buf, sizeof buf, "Performance model (docs/method.md §3, eq. 1): C_IT = %.2f ns per test, C_TS = %.2f ns per step",
+    std::snprintf(buf, sizeof buf,
+                  "Performance model (docs/method.md §3, eq. 1): C_IT = %.2f ns per test, C_TS = "
+                  "%.2f ns per step",
                   f.C_IT * 1e9, f.C_TS * 1e9);
   else
     std::snprintf(buf, sizeof buf,
-                  "Performance model (docs/method.md §3, eq. 2; eq. 1 erred beyond the noise): C_succ = %.2f ns, "
+                  "Performance model (docs/method.md §3, eq. 2; eq. 1 erred beyond the noise): "
+                  "C_succ = %.2f ns, "
                   "C_fail = %.2f ns per test, C_TS = %.2f ns per step",
                   f.C_succ * 1e9, f.C_fail * 1e9, f.C_TS * 1e9);
   out << buf << "\n";
   std::size_t worst = 0;
   for (std::size_t i = 0; i < f.error.size(); ++i)
     if (std::fabs(f.error[i]) > std::fabs(f.error[worst])) worst = i;
-  std::snprintf(buf, sizeof buf, "  TR predicted within %.1f%% (largest on %s: %+.1f%%); run-to-run noise (median CV of TR) %.1f%%",
-                f.max_abs_error * 100, f.scenes[worst].c_str(), f.error[worst] * 100, f.noise * 100);
+  std::snprintf(buf, sizeof buf,
+                "  TR predicted within %.1f%% (largest on %s: %+.1f%%); run-to-run noise (median "
+                "CV of TR) %.1f%%",
+                f.max_abs_error * 100, f.scenes[worst].c_str(), f.error[worst] * 100,
+                f.noise * 100);
   out << buf << "\n";
 }
 
@@ -144,12 +152,14 @@ struct run_plan {
 run_plan check_options(const run_options& o) {
   run_plan p;
   if (o.clock == tp::run_clock::wall && o.threads != 1)
-    throw command_line_error("--clock wall times runs of one thread only (a parallel run's wall time and its tests' "
-                             "summed CPU time are two time bases): use --threads 1, or the thread-cpu clock");
+    throw command_line_error(
+        "--clock wall times runs of one thread only (a parallel run's wall time and its tests' "
+        "summed CPU time are two time bases): use --threads 1, or the thread-cpu clock");
   if (o.scenes.empty() || o.rsas.empty()) throw command_line_error("nothing to measure");
   if (!o.compare_pair.empty()) {
     const auto slash = o.compare_pair.find('/');
-    if (slash == std::string::npos) throw command_line_error("--compare takes A/B, two RSA specs of --rsa");
+    if (slash == std::string::npos)
+      throw command_line_error("--compare takes A/B, two RSA specs of --rsa");
     p.compare_a = o.compare_pair.substr(0, slash);
     p.compare_b = o.compare_pair.substr(slash + 1);
     for (const std::string& x : {p.compare_a, p.compare_b})
@@ -162,47 +172,60 @@ run_plan check_options(const run_options& o) {
   if (o.cpu.how == cpu_choice::kind::none) return p;
   const int want = o.cpu.how == cpu_choice::kind::number ? o.cpu.number : -1;
   if (o.threads != 1) {
-    if (want >= 0) throw command_line_error("--cpu N pins runs of one thread only: use --threads 1");
+    if (want >= 0)
+      throw command_line_error("--cpu N pins runs of one thread only: use --threads 1");
     return p;
   }
   const int got = pin_to_cpu(want);
   if (want >= 0 && got != want)
-    throw command_line_error("cannot run on CPU " + std::to_string(want) + " (not one of this process's)");
-  if (got >= 0) p.cpu_text = "every run on CPU " + std::to_string(got) + " (cores may differ in speed)";
+    throw command_line_error("cannot run on CPU " + std::to_string(want) +
+                             " (not one of this process's)");
+  if (got >= 0)
+    p.cpu_text = "every run on CPU " + std::to_string(got) + " (cores may differ in speed)";
   return p;
 }
 
 /// The settings lines of every table.
-std::vector<std::pair<std::string, std::string>> settings_lines(const run_options& o, const run_plan& p) {
+std::vector<std::pair<std::string, std::string>> settings_lines(const run_options& o,
+                                                                const run_plan& p) {
   const int k = o.repeats.repeats;
   std::vector<std::pair<std::string, std::string>> settings = {
-      {"testing procedure", "SPD ray tracer (docs/method.md §6): corner rays, depth 5, Whitted shading"},
-      {"threads", std::to_string(o.threads == 0 ? std::thread::hardware_concurrency() : static_cast<unsigned>(o.threads))},
+      {"testing procedure",
+       "SPD ray tracer (docs/method.md §6): corner rays, depth 5, Whitted shading"},
+      {"threads", std::to_string(o.threads == 0 ? std::thread::hardware_concurrency()
+                                                : static_cast<unsigned>(o.threads))},
       {"repeats", std::to_string(k) + " timed runs and " + std::to_string(k) + " replays after " +
                       std::to_string(o.repeats.warmup) + " of each discarded (warm-up); " +
                       (o.repeats.summary == repeat_summary::fastest
                            ? "each time its fastest repeat, TAPP and the ratios from those"
                            : "each figure the median of its repeats")},
       {"order", o.order == tp::run_order::turns
-                    ? "on each scene the RSAs take turns, one repeat each (a slow spell of the machine falls on all alike)"
+                    ? "on each scene the RSAs take turns, one repeat each (a slow spell of the "
+                      "machine falls on all alike)"
                     : "each RSA's experiment whole, one after another"},
-      {"time base", o.clock == tp::run_clock::wall
-                        ? "wall clock (steady_clock) around each run and the build, one thread"
-                        : "work: CPU time summed over the threads of each run (TR, TR_MIN, TMIN_RSA, T_IT), the "
-                          "process's CPU time over the build (TB); TR_wall (JSON, CSV) is the timed runs' wall time"},
+      {"time base",
+       o.clock == tp::run_clock::wall
+           ? "wall clock (steady_clock) around each run and the build, one thread"
+           : "work: CPU time summed over the threads of each run (TR, TR_MIN, TMIN_RSA, T_IT), the "
+             "process's CPU time over the build (TB); TR_wall (JSON, CSV) is the timed runs' wall "
+             "time"},
       {"TMIN_RSA", name(o.estimator) + " (docs/cli.md: the estimators)"},
       {"T_IT (YRAT)", tp::t_it_estimator_text(o.tit)},
       {"shadow replays", tp::occluder_text(o.nearest_occluder)},
-      {"ideal RSA", o.ideal == tp::ideal_mode::pooled
-                        ? "one per scene: every replay on the scene's ideal-RSA thread; where the RSAs' recordings are "
-                          "identical their replays are pooled (each repeat's TMIN_RSA and TAPP the median over the RSAs)"
-                        : "one per scene, every replay on its thread; each RSA's row from its own replays"},
+      {"ideal RSA",
+       o.ideal == tp::ideal_mode::pooled
+           ? "one per scene: every replay on the scene's ideal-RSA thread; where the RSAs' "
+             "recordings are "
+             "identical their replays are pooled (each repeat's TMIN_RSA and TAPP the median over "
+             "the RSAs)"
+           : "one per scene, every replay on its thread; each RSA's row from its own replays"},
       {"CPU", p.cpu_text},
       {"machine", rayprobe::machine_text()},
       {"compiler", rayprobe::compiler_text()},
       {"build", build_kind()},
   };
-  if (o.resolution) settings.push_back({"resolution", std::to_string(o.resolution) + " (not the SPD's 512)"});
+  if (o.resolution)
+    settings.push_back({"resolution", std::to_string(o.resolution) + " (not the SPD's 512)"});
   return settings;
 }
 
@@ -228,7 +251,9 @@ void create_directory(const std::string& dir, const char* what) {
   if (dir.empty()) return;
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  if (ec) throw io_error("rayprobe.run", std::string("cannot create the ") + what + " directory " + dir + ": " + ec.message());
+  if (ec)
+    throw io_error("rayprobe.run", std::string("cannot create the ") + what + " directory " + dir +
+                                       ": " + ec.message());
 }
 
 /// Every row, by RSA and all together, and what the scenes showed.
@@ -236,7 +261,8 @@ struct run_tables {
   std::map<std::string, result_table> by_rsa;  // key: the spec as given
   result_table all{"Minimum test output", {}, {}};
   std::vector<std::pair<std::string, tp::ray_counts>> invariants;
-  std::vector<std::string> same_recordings, other_recordings;  // scenes, by whether the RSAs' recordings agree
+  std::vector<std::string> same_recordings,
+      other_recordings;  // scenes, by whether the RSAs' recordings agree
 };
 
 /// One line per experiment on standard error, and the notes of its scene.
@@ -252,11 +278,13 @@ void report_scene(const tp::scene_result& r, std::size_t& done, std::size_t tota
                     x.recording_file.c_str(), x.result.load_seconds);
       rec_note = buf;
     }
-    std::fprintf(stderr, "%s[%zu/%zu] %s %s: %.1f s, %llu queries%s\n", tty ? "\r" : "", done, total,
-                 r.scene.c_str(), x.result.row.rsa.c_str(), x.seconds,
-                 static_cast<unsigned long long>(x.result.counted.counts.total()), rec_note.c_str());
+    std::fprintf(stderr, "%s[%zu/%zu] %s %s: %.1f s, %llu queries%s\n", tty ? "\r" : "", done,
+                 total, r.scene.c_str(), x.result.row.rsa.c_str(), x.seconds,
+                 static_cast<unsigned long long>(x.result.counted.counts.total()),
+                 rec_note.c_str());
   }
-  for (const std::string& n : r.notes) std::fprintf(stderr, "  note: %s %s\n", r.scene.c_str(), n.c_str());
+  for (const std::string& n : r.notes)
+    std::fprintf(stderr, "  note: %s %s\n", r.scene.c_str(), n.c_str());
 }
 
 /// Runs every scene's experiments into the tables.
@@ -274,11 +302,14 @@ void run_scenes(const run_options& o, run_tables& t) {
       };
     st.progress = [&](std::size_t j, const char* phase, int i, int n) {
       if (tty)
-        std::fprintf(stderr, "\r[%zu/%zu] %s %s: %s %d/%d        ", done + j + 1, total, s.name.c_str(),
-                     o.rsas[j].c_str(), phase, i + 1, n);
+        std::fprintf(stderr, "\r[%zu/%zu] %s %s: %s %d/%d        ", done + j + 1, total,
+                     s.name.c_str(), o.rsas[j].c_str(), phase, i + 1, n);
     };
     tp::scene_result r = tp::run_scene_experiments(
-        s, prepared, o.rsas, [&](const std::string& spec) { return build_rsa(spec, s, prepared, st.experiment.tp.threads); },
+        s, prepared, o.rsas,
+        [&](const std::string& spec) {
+          return build_rsa(spec, s, prepared, st.experiment.tp.threads);
+        },
         st);
     report_scene(r, done, total, tty);
     if (!o.image_dir.empty() && !r.rsas.empty())
@@ -310,8 +341,10 @@ void print_tables(const run_options& o, const run_plan& p, run_tables& t) {
   if (compared) {
     std::cout << "\nIdeal RSA: the RSAs' recordings are identical on " << same << " of " << compared
               << (o.ideal == tp::ideal_mode::pooled
-                      ? " scenes (their replays make the same tests: pooled into one TMIN_RSA and TAPP per scene)"
-                      : " scenes (their replays make the same tests, so their YAPPs differ only by the machine's noise)");
+                      ? " scenes (their replays make the same tests: pooled into one TMIN_RSA and "
+                        "TAPP per scene)"
+                      : " scenes (their replays make the same tests, so their YAPPs differ only by "
+                        "the machine's noise)");
     if (!t.other_recordings.empty()) {
       std::cout << "; they differ on";
       for (const std::string& n : t.other_recordings) std::cout << " " << n;
@@ -337,7 +370,8 @@ int run_run(const run_options& o) {
   create_directory(o.image_dir, "image");
   const auto t0 = std::chrono::steady_clock::now();
   run_scenes(o, t);
-  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   print_tables(o, p, t);
   std::printf("\n%zu experiments in %.1f s\n", o.scenes.size() * o.rsas.size(), elapsed);
   write_outputs(o.out, [&](std::ostream& out, output_format f) {
@@ -364,55 +398,76 @@ std::string rsa_names() {
 command add_run(CLI::App& program) {
   auto o = std::make_shared<run_options>();
   CLI::App* c = add_command(
-      program, "run", "measure RSAs on scenes: the minimum test output (13 figures) per scene and RSA",
-      "rayprobe run [--scenes LIST] [--rsa LIST] [--threads N] [--repeats K] [--warmup W] [--resolution R]\n"
-      "             [--estimator E] [--tit-estimator E] [--occluder nearest|found] [--summary median|fastest]\n"
-      "             [--order turns|sequence] [--ideal pooled|own] [--cpu start|none|N] [--json FILE] [--csv FILE]\n"
-      "             [--markdown FILE] [--latex FILE] [--clock wall|thread-cpu] [--image DIR] [--recordings DIR]\n"
+      program, "run",
+      "measure RSAs on scenes: the minimum test output (13 figures) per scene and RSA",
+      "rayprobe run [--scenes LIST] [--rsa LIST] [--threads N] [--repeats K] [--warmup W] "
+      "[--resolution R]\n"
+      "             [--estimator E] [--tit-estimator E] [--occluder nearest|found] [--summary "
+      "median|fastest]\n"
+      "             [--order turns|sequence] [--ideal pooled|own] [--cpu start|none|N] [--json "
+      "FILE] [--csv FILE]\n"
+      "             [--markdown FILE] [--latex FILE] [--clock wall|thread-cpu] [--image DIR] "
+      "[--recordings DIR]\n"
       "             [--compare A/B] [--format text|markdown|csv|json|latex]",
       "Measures RSAs on scenes by the method of Havran & Purgathofer: for each scene and RSA, the\n"
       "build (TB), a counted run that records the ideal RSA, then K timed runs (TR) interleaved\n"
       "with K replays of the ideal RSA (TR_MIN, TMIN_RSA). Prints one table per RSA with the 13\n"
       "figures of the minimum test output (rows are scenes, an Average row), the invariants of\n"
       "the testing procedure, and a check that YAPP agrees between RSAs per scene.\n"
-      "\nScenes: SPD names with a size (tetra:6), a name alone (its paper size), or NFF/glTF files.\n"
-      "RSAs: " + rsa_names() + "; with settings: grid:rule=woo,D=1 kdtree:ci=1,ct=1.\n"
-      "Estimators of TMIN_RSA: batch (default: the replayed tests re-timed in CPU time), per-call,\n"
-      "sampled:K, difference (docs/estimators.md compares them). Estimators of T_IT (YRAT): per-call\n"
-      "(default: the RSA's own tests timed by cycle-counter timers in a run of their own) or\n"
-      "cost-model (N_succ*C_succ + N_fail*C_fail from the replay's times).");
+      "\nScenes: SPD names with a size (tetra:6), a name alone (its paper size), or NFF/glTF "
+      "files.\n"
+      "RSAs: " +
+          rsa_names() +
+          "; with settings: grid:rule=woo,D=1 kdtree:ci=1,ct=1.\n"
+          "Estimators of TMIN_RSA: batch (default: the replayed tests re-timed in CPU time), "
+          "per-call,\n"
+          "sampled:K, difference (docs/estimators.md compares them). Estimators of T_IT (YRAT): "
+          "per-call\n"
+          "(default: the RSA's own tests timed by cycle-counter timers in a run of their own) or\n"
+          "cost-model (N_succ*C_succ + N_fail*C_fail from the replay's times).");
   add_parsed(*c, "--scenes", o->scenes, parse_scene_list, "LIST",
              "comma-separated scenes (default: the ten SPD scenes at paper size)");
-  add_parsed(*c, "--rsa", o->rsas, parse_rsa_list, "LIST", "comma-separated RSA specs (default: grid,kdtree,bvh)");
-  c->add_option("-j,--threads", o->threads, "threads of every run (default 1, as the method's reference runs; 0: all cores)")
+  add_parsed(*c, "--rsa", o->rsas, parse_rsa_list, "LIST",
+             "comma-separated RSA specs (default: grid,kdtree,bvh)");
+  c->add_option("-j,--threads", o->threads,
+                "threads of every run (default 1, as the method's reference runs; 0: all cores)")
       ->type_name("N")
       ->check(CLI::Range(0, 256));
   add_repeat_options(*c, o->repeats);
-  c->add_option("-r,--resolution", o->resolution, "image side in pixels (default: the scene's, 512 for SPD)")
+  c->add_option("-r,--resolution", o->resolution,
+                "image side in pixels (default: the scene's, 512 for SPD)")
       ->type_name("R")
       ->check(CLI::Range(0, 16384));
   add_parsed(*c, "-e,--estimator", o->estimator, tp::parse_spd_tmin_estimator, "E",
              "TMIN_RSA estimator: batch (default), per-call, sampled:K or difference");
   add_choice(*c, "--tit-estimator", o->tit, parse_t_it_estimator, {"per-call", "cost-model"}, "E",
              "T_IT estimator: per-call (default) or cost-model");
-  add_choice(*c, "--occluder", o->nearest_occluder, [](const std::string& s) { return s == "nearest"; },
-             {"nearest", "found"}, "O",
-             "shadow replays test the nearest object on the ray (default: the same for every RSA) or the occluder "
-             "the RSA found");
+  add_choice(
+      *c, "--occluder", o->nearest_occluder, [](const std::string& s) { return s == "nearest"; },
+      {"nearest", "found"}, "O",
+      "shadow replays test the nearest object on the ray (default: the same for every RSA) or the "
+      "occluder "
+      "the RSA found");
   add_choice(*c, "--order", o->order, tp::parse_run_order, tp::run_order_names(), "O",
-             "on each scene the RSAs' repeats take turns (default: a slow spell of the machine falls on all alike) "
+             "on each scene the RSAs' repeats take turns (default: a slow spell of the machine "
+             "falls on all alike) "
              "or each RSA's experiment runs whole, one after another");
-  add_choice(*c, "--ideal", o->ideal, tp::parse_ideal_mode, tp::ideal_mode_names(), "I",
-             "pooled (default: where the RSAs' recordings of a scene are identical, their replays are repeats of "
-             "one ideal RSA, pooled into the scene's TMIN_RSA and TAPP) or own (each RSA's own replays)");
-  add_cpu_option(*c, o->cpu,
-                 "with --threads 1, every run on CPU C (default start: the CPU the program starts on; none: "
-                 "wherever the scheduler moves it)");
+  add_choice(
+      *c, "--ideal", o->ideal, tp::parse_ideal_mode, tp::ideal_mode_names(), "I",
+      "pooled (default: where the RSAs' recordings of a scene are identical, their replays are "
+      "repeats of "
+      "one ideal RSA, pooled into the scene's TMIN_RSA and TAPP) or own (each RSA's own replays)");
+  add_cpu_option(
+      *c, o->cpu,
+      "with --threads 1, every run on CPU C (default start: the CPU the program starts on; none: "
+      "wherever the scheduler moves it)");
   add_choice(*c, "--clock", o->clock, tp::parse_run_clock, tp::run_clock_names(), "C",
-             "the time base: thread-cpu (default: every time is CPU time summed over the run's threads, whatever "
+             "the time base: thread-cpu (default: every time is CPU time summed over the run's "
+             "threads, whatever "
              "their number) or wall (one thread only)");
   add_output_options(*c, o->out, "every row");
-  c->add_option("--image", o->image_dir, "write each scene's image (from the first RSA's counted run) into DIR")
+  c->add_option("--image", o->image_dir,
+                "write each scene's image (from the first RSA's counted run) into DIR")
       ->type_name("DIR");
   c->add_option("--recordings", o->recordings,
                 "keep each recording in DIR/<scene>_<rsa>.rprec and stream the replays from it")

@@ -65,23 +65,25 @@ struct scene_options {
   std::string name, output, format, info;
   int size = 0;
   bool timed = false;
-  CLI::Option *name_opt = nullptr, *size_opt = nullptr, *output_opt = nullptr, *format_opt = nullptr,
-              *info_opt = nullptr;
+  CLI::Option *name_opt = nullptr, *size_opt = nullptr, *output_opt = nullptr,
+              *format_opt = nullptr, *info_opt = nullptr;
 };
 
 int write_spd_scene(const scene_options& o) {
-  if (o.output.empty()) throw command_line_error("missing -o FILE (the output file; '-' for standard output)");
-  const std::string format = !o.format.empty()                                          ? o.format
+  if (o.output.empty())
+    throw command_line_error("missing -o FILE (the output file; '-' for standard output)");
+  const std::string format = !o.format.empty()                                            ? o.format
                              : ends_with(o.output, ".pov") || ends_with(o.output, ".inc") ? "pov"
                                                                                           : "nff";
   const scene::spd::entry* entry = scene::spd::find(o.name);
-  if (!entry) throw command_line_error("unknown scene '" + o.name + "'; valid scenes: " + scene_names());
+  if (!entry)
+    throw command_line_error("unknown scene '" + o.name + "'; valid scenes: " + scene_names());
   const int factor = o.size_opt->count() ? o.size : entry->paper_size;
   const auto t0 = std::chrono::steady_clock::now();
   const scene::scene s = scene::spd::generate(o.name, factor);
   if (o.timed)
-    report_time("generated " + o.name + ":" + std::to_string(factor) + ", " + std::to_string(s.objects.size()) +
-                    " objects,",
+    report_time("generated " + o.name + ":" + std::to_string(factor) + ", " +
+                    std::to_string(s.objects.size()) + " objects,",
                 seconds_since(t0));
   const auto t1 = std::chrono::steady_clock::now();
   atomic_output out(o.output);
@@ -97,17 +99,20 @@ int write_spd_scene(const scene_options& o) {
 
 int run_scene(const scene_options& o) {
   if (o.info_opt->count()) {
-    if (o.name_opt->count() || o.output_opt->count() || o.size_opt->count() || o.format_opt->count())
+    if (o.name_opt->count() || o.output_opt->count() || o.size_opt->count() ||
+        o.format_opt->count())
       throw command_line_error("--info takes only the file to describe");
     const std::string kind = scene_file_format(o.info);
     const auto t0 = std::chrono::steady_clock::now();
     const scene::scene s = load_scene_file(o.info);
     if (o.timed)
-      report_time("loaded " + o.info + ", " + std::to_string(s.objects.size()) + " objects,", seconds_since(t0));
+      report_time("loaded " + o.info + ", " + std::to_string(s.objects.size()) + " objects,",
+                  seconds_since(t0));
     describe_scene(s, kind, std::cout);
     return 0;
   }
-  if (!o.name_opt->count()) throw command_line_error("missing scene NAME (one of " + scene_names() + ")");
+  if (!o.name_opt->count())
+    throw command_line_error("missing scene NAME (one of " + scene_names() + ")");
   return write_spd_scene(o);
 }
 
@@ -127,13 +132,18 @@ command add_scene(CLI::App& program) {
       "\nscenes: " +
           scene_names());
   o->name_opt = c->add_option("NAME", o->name, "SPD scene: " + scene_names());
-  o->size_opt = c->add_option("-s,--size", o->size, "size factor (a whole number >= 1)")->type_name("S");
-  o->output_opt = c->add_option("-o,--output", o->output, "output file, '-' for standard output")->type_name("FILE");
-  o->format_opt = c->add_option("-f,--format", o->format, "nff or pov (default: from the output file's extension)")
+  o->size_opt =
+      c->add_option("-s,--size", o->size, "size factor (a whole number >= 1)")->type_name("S");
+  o->output_opt = c->add_option("-o,--output", o->output, "output file, '-' for standard output")
+                      ->type_name("FILE");
+  o->format_opt = c->add_option("-f,--format", o->format,
+                                "nff or pov (default: from the output file's extension)")
                       ->type_name("FMT")
                       ->check(CLI::IsMember({"nff", "pov"}));
-  o->info_opt = c->add_option("-i,--info", o->info, "describe an NFF or glTF scene file instead")->type_name("FILE");
-  c->add_flag("-t,--time", o->timed, "print generation, write or load time and peak memory (stderr)");
+  o->info_opt = c->add_option("-i,--info", o->info, "describe an NFF or glTF scene file instead")
+                    ->type_name("FILE");
+  c->add_flag("-t,--time", o->timed,
+              "print generation, write or load time and peak memory (stderr)");
   return {c, [o] { return run_scene(*o); }};
 }
 

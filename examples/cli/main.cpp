@@ -40,7 +40,8 @@ int usage_mistake(const CLI::App& program, const CLI::App* command, const std::s
 int run(int argc, char** argv) {
   CLI::App program("rayprobe", "rayprobe");
   program.formatter(std::make_shared<help_formatter>(
-      program_synopsis, "rayprobe measures ray shooting algorithms by the method of Havran & Purgathofer (2003)."));
+      program_synopsis,
+      "rayprobe measures ray shooting algorithms by the method of Havran & Purgathofer (2003)."));
   program.option_defaults()->group("options");
   program.set_help_flag("-h,--help", "show this help and exit");
   const std::vector<command> commands = {add_scene(program), add_run(program), add_measure(program),

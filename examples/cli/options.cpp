@@ -27,7 +27,8 @@ std::string help_formatter::make_usage(const CLI::App*, std::string) const {
   return os.str();
 }
 
-std::string help_formatter::make_help(const CLI::App* app, std::string name, CLI::AppFormatMode mode) const {
+std::string help_formatter::make_help(const CLI::App* app, std::string name,
+                                      CLI::AppFormatMode mode) const {
   if (mode == CLI::AppFormatMode::Sub) return CLI::Formatter::make_help(app, name, mode);
   std::ostringstream out;
   out << make_usage(app, name) << '\n' << description_ << '\n';
@@ -51,7 +52,8 @@ std::string help_formatter::make_option(const CLI::Option* opt, bool is_position
   }
   std::string row = "  " + left;
   const std::size_t w = get_column_width();
-  row += left.size() < w - 2 ? std::string(w - 2 - left.size(), ' ') : "\n  " + std::string(w - 2, ' ');
+  row += left.size() < w - 2 ? std::string(w - 2 - left.size(), ' ')
+                             : "\n  " + std::string(w - 2, ' ');
   return row + opt->get_description() + '\n';
 }
 
@@ -91,23 +93,26 @@ cpu_choice parse_cpu_choice(const std::string& text) {
   int v = -1;
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
   if (text.empty() || ec != std::errc() || end != text.data() + text.size() || v < 0 || v > 4095)
-    RAYPROBE_THROW(usage_error("rayprobe.cli", "must be start, none or a CPU number, not '" + text + "'"));
+    RAYPROBE_THROW(
+        usage_error("rayprobe.cli", "must be start, none or a CPU number, not '" + text + "'"));
   c.how = cpu_choice::kind::number;
   c.number = v;
   return c;
 }
 
 void add_repeat_options(CLI::App& app, repeat_options& o) {
-  app.add_option("-k,--repeats", o.repeats,
-                 "timed runs and replays per experiment (default " + std::to_string(o.repeats) + ")")
+  app.add_option(
+         "-k,--repeats", o.repeats,
+         "timed runs and replays per experiment (default " + std::to_string(o.repeats) + ")")
       ->type_name("K")
       ->check(CLI::Range(1, 1000));
   app.add_option("--warmup", o.warmup,
-                 "timed runs and replays before the repeats, discarded (default " + std::to_string(o.warmup) +
-                     ": the first runs' one-off costs)")
+                 "timed runs and replays before the repeats, discarded (default " +
+                     std::to_string(o.warmup) + ": the first runs' one-off costs)")
       ->type_name("W")
       ->check(CLI::Range(0, 100));
-  app.add_option("--max-cv", o.max_cv, "flag time figures whose spread over repeats exceeds CV (default 0.05)")
+  app.add_option("--max-cv", o.max_cv,
+                 "flag time figures whose spread over repeats exceeds CV (default 0.05)")
       ->type_name("CV")
       ->check(positive);
   add_choice(app, "--summary", o.summary, parse_repeat_summary, repeat_summary_names(), "S",
@@ -119,9 +124,10 @@ void add_output_options(CLI::App& app, output_options& o, const std::string& row
   app.add_option("--csv", o.csv, "write " + rows + " as CSV")->type_name("FILE");
   app.add_option("--markdown", o.markdown, "write the tables as Markdown")->type_name("FILE");
   app.add_option("--latex", o.latex, "write the tables as LaTeX")->type_name("FILE");
-  add_choice(app, "-f,--format", o.format, [](const std::string& s) { return parse_output_format(s); },
-             {"text", "txt", "markdown", "md", "csv", "json", "latex", "tex"}, "FMT",
-             "format of the tables on standard output: text (default), markdown, csv, json or latex");
+  add_choice(
+      app, "-f,--format", o.format, [](const std::string& s) { return parse_output_format(s); },
+      {"text", "txt", "markdown", "md", "csv", "json", "latex", "tex"}, "FMT",
+      "format of the tables on standard output: text (default), markdown, csv, json or latex");
 }
 
 void add_cpu_option(CLI::App& app, cpu_choice& c, const std::string& help) {

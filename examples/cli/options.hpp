@@ -34,7 +34,8 @@ class help_formatter : public CLI::Formatter {
   /// (the command's one-line summary, its CLI11 description, is what the list of commands shows).
   help_formatter(std::string synopsis, std::string description);
   std::string make_usage(const CLI::App* app, std::string name) const override;
-  std::string make_help(const CLI::App* app, std::string name, CLI::AppFormatMode mode) const override;
+  std::string make_help(const CLI::App* app, std::string name,
+                        CLI::AppFormatMode mode) const override;
   std::string make_option(const CLI::Option* opt, bool is_positional) const override;
 
  private:
@@ -52,15 +53,18 @@ std::string usage_of(const CLI::App& command);
 /// mistake, reported as the option's error), after the text is checked to be one of `choices`
 /// (CLI::IsMember), where given. `metavar` is shown in the help.
 template <class T, class Parse>
-CLI::Option* add_parsed(CLI::App& app, const std::string& names, T& out, Parse parse, const std::string& metavar,
-                        const std::string& help, const std::vector<std::string>& choices = {}) {
-  CLI::Option* opt = app.add_option_function<std::string>(names, [](const std::string&) {}, help);
+CLI::Option* add_parsed(CLI::App& app, const std::string& names, T& out, Parse parse,
+                        const std::string& metavar, const std::string& help,
+                        const std::vector<std::string>& choices = {}) {
+  CLI::Option* opt = app.add_option_function<std::string>(
+      names, [](const std::string&) {}, help);
   if (!choices.empty()) opt->check(CLI::IsMember(choices));
   opt->each([&out, parse](const std::string& text) {
     try {
       out = parse(text);
     } catch (const rayprobe::error& e) {
-      throw CLI::ValidationError(e.message(), CLI::ExitCodes::ValidationError);  // CLI11 adds the option's name
+      throw CLI::ValidationError(e.message(),
+                                 CLI::ExitCodes::ValidationError);  // CLI11 adds the option's name
     }
   });
   opt->type_name(metavar);
@@ -78,7 +82,8 @@ CLI::Option* add_choice(CLI::App& app, const std::string& names, T& out, Parse p
 /// A real number > 0.
 extern const CLI::Validator positive;
 
-/// The CPU every run goes on (--cpu): the one the program starts on, none (not pinned), or a number.
+/// The CPU every run goes on (--cpu): the one the program starts on, none (not pinned), or a
+/// number.
 struct cpu_choice {
   enum class kind { start, none, number } how = kind::start;
   int number = -1;
@@ -108,7 +113,8 @@ void add_output_options(CLI::App& app, output_options& o, const std::string& row
 /// --cpu C with the help text `help`.
 void add_cpu_option(CLI::App& app, cpu_choice& c, const std::string& help);
 
-/// Writes the tables of `o` that are asked for (files), each rendered by `render_to(stream, format)`.
+/// Writes the tables of `o` that are asked for (files), each rendered by `render_to(stream,
+/// format)`.
 void write_outputs(const output_options& o,
                    const std::function<void(std::ostream&, output_format)>& render_to);
 

@@ -10,13 +10,14 @@
 namespace rayprobe::cli {
 
 tp::rsa_under_test build_rsa(const std::string& spec, const scene::scene& s,
-                             const std::shared_ptr<const scene::prepared_scene>& prepared, unsigned threads) {
+                             const std::shared_ptr<const scene::prepared_scene>& prepared,
+                             unsigned threads) {
   tp::rsa_under_test u;
 #if RAYPROBE_HAVE_EMBREE
   const std::string name = rsa::settings(spec).name();
   if (name.rfind("embree", 0) == 0) {
-    const embree::built b =
-        embree::build(spec, s, prepared, threads ? "threads=" + std::to_string(threads) : std::string());
+    const embree::built b = embree::build(
+        spec, s, prepared, threads ? "threads=" + std::to_string(threads) : std::string());
     u.built = b.rsa;
     u.census = b.census;
     if (!b.census) u.census_reason = b.census_reason;

@@ -16,7 +16,8 @@ namespace rayprobe::cli {
 /// Builds the RSA named by `spec` with what it can observe; `threads` is the TP's thread count
 /// (Embree's device gets as many build threads; 0: its default).
 tp::rsa_under_test build_rsa(const std::string& spec, const scene::scene& s,
-                             const std::shared_ptr<const scene::prepared_scene>& prepared, unsigned threads);
+                             const std::shared_ptr<const scene::prepared_scene>& prepared,
+                             unsigned threads);
 
 /// The names build_rsa() knows, for help texts.
 std::vector<std::string> known_rsas();

@@ -38,7 +38,8 @@ std::string paper_scene_list() {
 std::vector<scene_spec> parse_scene_list(const std::string& list) {
   std::vector<scene_spec> out;
   for (const std::string& item : split(list, ',')) {
-    if (item.empty()) RAYPROBE_THROW(usage_error("rayprobe.run", "empty item in the scene list '" + list + "'"));
+    if (item.empty())
+      RAYPROBE_THROW(usage_error("rayprobe.run", "empty item in the scene list '" + list + "'"));
     if (looks_like_file(item)) {
       out.push_back({item, true, {}});
       continue;
@@ -58,10 +59,14 @@ scene::scene load_scene_spec(const scene_spec& s) {
 std::vector<std::string> parse_rsa_list(const std::string& list) {
   std::vector<std::string> out;
   for (const std::string& item : split(list, ',')) {
-    if (item.empty()) RAYPROBE_THROW(usage_error("rayprobe.run", "empty item in the RSA list '" + list + "'"));
-    const bool continuation = item.find(':') == std::string::npos && item.find('=') != std::string::npos;
+    if (item.empty())
+      RAYPROBE_THROW(usage_error("rayprobe.run", "empty item in the RSA list '" + list + "'"));
+    const bool continuation =
+        item.find(':') == std::string::npos && item.find('=') != std::string::npos;
     if (continuation) {
-      if (out.empty()) RAYPROBE_THROW(usage_error("rayprobe.run", "the RSA list '" + list + "' starts with a setting '" + item + "'"));
+      if (out.empty())
+        RAYPROBE_THROW(usage_error(
+            "rayprobe.run", "the RSA list '" + list + "' starts with a setting '" + item + "'"));
       out.back() += "," + item;
     } else {
       out.push_back(item);

@@ -24,8 +24,8 @@ inline std::string usage_line(const CLI::App& app) {
 /// Prints a usage error of `app` on standard error — the program, the message (which names the
 /// option), the usage line — and exits with usage_status.
 [[noreturn]] inline void usage_error(const CLI::App& app, const std::string& message) {
-  std::fprintf(stderr, "%s: %s\n%sRun with --help for more information.\n",
-               app.get_name().c_str(), message.c_str(), usage_line(app).c_str());
+  std::fprintf(stderr, "%s: %s\n%sRun with --help for more information.\n", app.get_name().c_str(),
+               message.c_str(), usage_line(app).c_str());
   std::exit(usage_status);
 }
 

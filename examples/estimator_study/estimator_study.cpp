@@ -74,9 +74,12 @@ double cv(const std::vector<double>& v) {
 std::string json_string(const std::string& s) {
   std::string o = "\"";
   for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\', o += c;
-    else if (static_cast<unsigned char>(c) < 0x20) o += ' ';
-    else o += c;
+    if (c == '"' || c == '\\')
+      o += '\\', o += c;
+    else if (static_cast<unsigned char>(c) < 0x20)
+      o += ' ';
+    else
+      o += c;
   }
   return o + "\"";
 }
@@ -106,8 +109,10 @@ std::string plain(double v, int digits = 1) {
 std::string flags_of(const rayprobe::minimum_test_output& r) {
   std::string s;
   auto add = [&](const char* name, const figure& f) {
-    if (!f.has_value()) s += std::string(s.empty() ? "" : "; ") + name + " undef (" + f.reason() + ")";
-    else if (f.flagged()) s += std::string(s.empty() ? "" : "; ") + name + " ! (" + f.flag() + ")";
+    if (!f.has_value())
+      s += std::string(s.empty() ? "" : "; ") + name + " undef (" + f.reason() + ")";
+    else if (f.flagged())
+      s += std::string(s.empty() ? "" : "; ") + name + " ! (" + f.flag() + ")";
   };
   add("TMIN_RSA", r.TMIN_RSA);
   add("TAPP", r.TAPP);
@@ -120,8 +125,10 @@ std::string flags_of(const rayprobe::minimum_test_output& r) {
 std::string short_flags(const rayprobe::minimum_test_output& r) {
   std::string s;
   auto add = [&](const char* name, const figure& f) {
-    if (!f.has_value()) s += std::string(s.empty() ? "" : ", ") + name + " undef";
-    else if (f.flagged()) s += std::string(s.empty() ? "" : ", ") + name + " !";
+    if (!f.has_value())
+      s += std::string(s.empty() ? "" : ", ") + name + " undef";
+    else if (f.flagged())
+      s += std::string(s.empty() ? "" : ", ") + name + " !";
   };
   add("TMIN_RSA", r.TMIN_RSA);
   add("TAPP", r.TAPP);
@@ -146,23 +153,29 @@ int main(int argc, char** argv) {
   std::string json_path, md_path;
   rayprobe::options::add_repeats(app, repeats, "repeats of each estimate", 2, 100);
   app.add_flag("--quick", quick, "the regimes with a tenth of the queries");
-  app.add_option("--json", json_path, "also write the results as JSON (for scripts/charts.py --study)")
+  app.add_option("--json", json_path,
+                 "also write the results as JSON (for scripts/charts.py --study)")
       ->type_name("FILE");
   app.add_option("--markdown", md_path, "also write the table as Markdown")->type_name("FILE");
   rayprobe::options::parse(app, argc, argv);
 
-  const std::vector<std::string> estimators{"per-call", "sampled:4", "sampled:16", "sampled:64", "batch",
-                                            "difference", "per-call:fenced", "batch:cpu", "difference:cpu"};
+  const std::vector<std::string> estimators{"per-call",        "sampled:4", "sampled:16",
+                                            "sampled:64",      "batch",     "difference",
+                                            "per-call:fenced", "batch:cpu", "difference:cpu"};
   const double spt = rayprobe::cycle_clock::seconds_per_tick();
   const double pair = rayprobe::study::pair_overhead_ticks() * spt;
   const double iter = rayprobe::study::calibrate(1000, 20000) / 1000;
   std::ostringstream js, md;
-  js << "{\n  \"title\": \"estimator study\",\n  \"clock\": " << json_string(rayprobe::cycle_clock::name())
-     << ",\n  \"timer_pair_seconds\": " << json_number(pair) << ",\n  \"spin_iteration_seconds\": "
-     << json_number(iter) << ",\n  \"repeats\": " << repeats << ",\n  \"regimes\": [\n";
-  md << "| regime | estimator | overhead % | TMIN_RSA error % | spread % | T_IT error % | YRUN (true) | "
+  js << "{\n  \"title\": \"estimator study\",\n  \"clock\": "
+     << json_string(rayprobe::cycle_clock::name())
+     << ",\n  \"timer_pair_seconds\": " << json_number(pair)
+     << ",\n  \"spin_iteration_seconds\": " << json_number(iter) << ",\n  \"repeats\": " << repeats
+     << ",\n  \"regimes\": [\n";
+  md << "| regime | estimator | overhead % | TMIN_RSA error % | spread % | T_IT error % | YRUN "
+        "(true) | "
         "flags and undefined figures |\n|---|---|---:|---:|---:|---:|---|---|\n";
-  std::fprintf(stderr, "estimator_study: timer read pair %.1f ns, spin iteration %.3f ns, %d repeats\n",
+  std::fprintf(stderr,
+               "estimator_study: timer read pair %.1f ns, spin iteration %.3f ns, %d repeats\n",
                pair * 1e9, iter * 1e9, repeats);
   const auto rs = regimes(quick);
   for (std::size_t ri = 0; ri < rs.size(); ++ri) {
@@ -172,42 +185,58 @@ int main(int argc, char** argv) {
        << ", \"queries\": " << w.queries << ", \"hit_rate\": " << json_number(w.hit_rate)
        << ", \"app_iterations\": " << w.app << ", \"test_iterations\": " << w.test
        << ", \"fail_iterations\": " << w.fail << ", \"noise\": " << (w.noise ? "true" : "false")
-       << ",\n     \"truth\": {\"TMIN_RSA\": " << json_number(t.TMIN_RSA) << ", \"T_IT\": " << json_number(t.T_IT)
-       << ", \"C_succ\": " << json_number(t.c_succ) << ", \"C_fail\": " << json_number(t.c_fail)
-       << ", \"hits\": " << t.hits << "},\n     \"estimators\": [\n";
-    std::fprintf(stderr, "[%zu/%zu] %s: C_succ %.2f ns, TMIN_RSA %.3g s\n", ri + 1, rs.size(), w.name.c_str(),
-                 t.c_succ * 1e9, t.TMIN_RSA);
+       << ",\n     \"truth\": {\"TMIN_RSA\": " << json_number(t.TMIN_RSA)
+       << ", \"T_IT\": " << json_number(t.T_IT) << ", \"C_succ\": " << json_number(t.c_succ)
+       << ", \"C_fail\": " << json_number(t.c_fail) << ", \"hits\": " << t.hits
+       << "},\n     \"estimators\": [\n";
+    std::fprintf(stderr, "[%zu/%zu] %s: C_succ %.2f ns, TMIN_RSA %.3g s\n", ri + 1, rs.size(),
+                 w.name.c_str(), t.c_succ * 1e9, t.TMIN_RSA);
     for (std::size_t ei = 0; ei < estimators.size(); ++ei) {
       const auto res = rayprobe::study::run(w, estimators[ei], repeats);
       const auto& r = res.row;
       const double bare = median(res.costs.bare);
       std::vector<double> extra_rel;
-      for (std::size_t k = 0; k < res.costs.extra.size(); ++k) extra_rel.push_back(res.costs.extra[k] / res.costs.bare[k]);
+      for (std::size_t k = 0; k < res.costs.extra.size(); ++k)
+        extra_rel.push_back(res.costs.extra[k] / res.costs.bare[k]);
       const double overhead = 100 * median(extra_rel);
       const double tmin = r.TMIN_RSA.value();
       const double err = t.TMIN_RSA > 0 ? 100 * (tmin - t.TMIN_RSA) / t.TMIN_RSA : std::nan("");
-      const double spread = r.TMIN_RSA.has_spread() ? 100 * r.TMIN_RSA.spread_of().cv : std::nan("");
+      const double spread =
+          r.TMIN_RSA.has_spread() ? 100 * r.TMIN_RSA.spread_of().cv : std::nan("");
       const double tit = median(res.costs.T_IT);
-      const double tit_err = t.T_IT > 0 && std::isfinite(tit) ? 100 * (tit - t.T_IT) / t.T_IT : std::nan("");
+      const double tit_err =
+          t.T_IT > 0 && std::isfinite(tit) ? 100 * (tit - t.T_IT) / t.T_IT : std::nan("");
       const double tapp_true = bare - t.TMIN_RSA;
-      const double yrun_true = t.TMIN_RSA > 0 ? (median(res.costs.TR) - tapp_true) / t.TMIN_RSA : std::nan("");
+      const double yrun_true =
+          t.TMIN_RSA > 0 ? (median(res.costs.TR) - tapp_true) / t.TMIN_RSA : std::nan("");
       const double yrun = r.YRUN.value();
-      const double yrun_err = std::isfinite(yrun) && std::isfinite(yrun_true) ? 100 * (yrun - yrun_true) / yrun_true
-                                                                           : std::nan("");
-      js << "       {\"estimator\": " << json_string(estimators[ei]) << ", \"overhead_pct\": " << json_number(overhead)
-         << ", \"TMIN_RSA\": " << json_number(tmin) << ", \"TMIN_RSA_error_pct\": " << json_number(err)
-         << ", \"TMIN_RSA_spread_pct\": " << json_number(spread) << ", \"T_IT\": " << json_number(tit)
-         << ", \"T_IT_error_pct\": " << json_number(tit_err) << ", \"T_IT_spread_pct\": " << json_number(100 * cv(res.costs.T_IT))
-         << ", \"TAPP\": " << json_number(r.TAPP.value()) << ", \"TAPP_true\": " << json_number(tapp_true)
-         << ", \"YRUN\": " << json_number(yrun) << ", \"YRUN_true\": " << json_number(yrun_true)
-         << ", \"YRUN_error_pct\": " << json_number(yrun_err) << ", \"bare_seconds\": " << json_number(bare)
-         << ", \"flags\": " << json_string(flags_of(r)) << "}" << (ei + 1 < estimators.size() ? "," : "") << "\n";
+      const double yrun_err = std::isfinite(yrun) && std::isfinite(yrun_true)
+                                  ? 100 * (yrun - yrun_true) / yrun_true
+                                  : std::nan("");
+      js << "       {\"estimator\": " << json_string(estimators[ei])
+         << ", \"overhead_pct\": " << json_number(overhead)
+         << ", \"TMIN_RSA\": " << json_number(tmin)
+         << ", \"TMIN_RSA_error_pct\": " << json_number(err)
+         << ", \"TMIN_RSA_spread_pct\": " << json_number(spread)
+         << ", \"T_IT\": " << json_number(tit) << ", \"T_IT_error_pct\": " << json_number(tit_err)
+         << ", \"T_IT_spread_pct\": " << json_number(100 * cv(res.costs.T_IT))
+         << ", \"TAPP\": " << json_number(r.TAPP.value())
+         << ", \"TAPP_true\": " << json_number(tapp_true) << ", \"YRUN\": " << json_number(yrun)
+         << ", \"YRUN_true\": " << json_number(yrun_true)
+         << ", \"YRUN_error_pct\": " << json_number(yrun_err)
+         << ", \"bare_seconds\": " << json_number(bare)
+         << ", \"flags\": " << json_string(flags_of(r)) << "}"
+         << (ei + 1 < estimators.size() ? "," : "") << "\n";
       md << "| " << w.name << " | " << estimators[ei] << " | " << plain(overhead) << " | "
-         << (std::isfinite(err) ? pct(err) : "undef (TMIN_RSA " + plain(tmin * 1e6, 2) + " µs, truth 0)") << " | "
-         << plain(spread) << " | " << pct(tit_err) << " | " << (std::isfinite(yrun) ? plain(yrun, 2) : "undef")
-         << " (" << plain(yrun_true, 2) << ") | " << short_flags(r) << " |\n";
-      std::fprintf(stderr, "  %-11s overhead %7.1f%%  TMIN_RSA error %s%%  spread %s%%  T_IT error %s%%\n",
-                   estimators[ei].c_str(), overhead, pct(err).c_str(), plain(spread).c_str(), pct(tit_err).c_str());
+         << (std::isfinite(err) ? pct(err)
+                                : "undef (TMIN_RSA " + plain(tmin * 1e6, 2) + " µs, truth 0)")
+         << " | " << plain(spread) << " | " << pct(tit_err) << " | "
+         << (std::isfinite(yrun) ? plain(yrun, 2) : "undef") << " (" << plain(yrun_true, 2)
+         << ") | " << short_flags(r) << " |\n";
+      std::fprintf(stderr,
+                   "  %-11s overhead %7.1f%%  TMIN_RSA error %s%%  spread %s%%  T_IT error %s%%\n",
+                   estimators[ei].c_str(), overhead, pct(err).c_str(), plain(spread).c_str(),
+                   pct(tit_err).c_str());
     }
     js << "     ]}" << (ri + 1 < rs.size() ? "," : "") << "\n";
   }

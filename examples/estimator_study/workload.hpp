@@ -24,13 +24,13 @@
 #include <thread>
 #include <vector>
 
+#include <rayprobe/method/protocol.hpp>
 #include <rayprobe/probe/clock.hpp>
 #include <rayprobe/probe/counters.hpp>
-#include <rayprobe/method/protocol.hpp>
 #include <rayprobe/probe/recording.hpp>
+#include <rayprobe/probe/timer.hpp>
 #include <rayprobe/rsa/ideal.hpp>
 #include <rayprobe/scene/prepared.hpp>
-#include <rayprobe/probe/timer.hpp>
 
 #if defined(__linux__)
 #include <pthread.h>
@@ -66,9 +66,9 @@ struct workload {
   std::uint32_t test = 40;         ///< a successful test (C_succ)
   std::uint32_t fail = 20;         ///< a failing test (C_fail)
   std::uint32_t failing = 3;       ///< failing tests per query of the synthetic RSA
-  std::uint32_t steps = 30;        ///< traversal work per query of the synthetic RSA (one step each)
-  std::uint32_t objects = 4096;    ///< N
-  bool noise = false;              ///< a competing busy thread on the same core
+  std::uint32_t steps = 30;      ///< traversal work per query of the synthetic RSA (one step each)
+  std::uint32_t objects = 4096;  ///< N
+  bool noise = false;            ///< a competing busy thread on the same core
   /// Threads of every run: the queries are cut into this many work units, one thread each.
   unsigned threads = 1;
   /// Every run timed in CPU time summed over its threads (the toolkit's default time base)
@@ -109,7 +109,9 @@ inline std::uint64_t mix(std::uint64_t z) {
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
   return z ^ (z >> 31);
 }
-inline std::uint32_t query_fp(std::uint32_t i) { return rayprobe::fingerprint().add_int(i).value(); }
+inline std::uint32_t query_fp(std::uint32_t i) {
+  return rayprobe::fingerprint().add_int(i).value();
+}
 /// Where results go so the work that made them is not optimised away.
 inline volatile std::uint64_t sink = 0;
 }  // namespace detail
@@ -120,7 +122,8 @@ inline bool hits(const workload& w, std::uint32_t i) {
 }
 /// The object query i hits.
 inline std::uint32_t object_of(const workload& w, std::uint32_t i) {
-  return static_cast<std::uint32_t>(detail::mix(i ^ 0x5bd1e995u) % std::max<std::uint32_t>(1, w.objects));
+  return static_cast<std::uint32_t>(detail::mix(i ^ 0x5bd1e995u) %
+                                    std::max<std::uint32_t>(1, w.objects));
 }
 
 /// One query of the synthetic RSA: traversal, the failing tests, and the successful test if it
@@ -161,11 +164,11 @@ struct truth {
   double c_succ = 0, c_fail = 0;  ///< seconds per successful / failing test
   std::uint64_t hits = 0;         ///< queries that hit (tests of the ideal RSA)
   std::uint64_t n_succ = 0, n_fail = 0;
-  double TMIN_RSA = 0;  ///< hits · c_succ
-  double T_IT = 0;      ///< n_succ · c_succ + n_fail · c_fail
+  double TMIN_RSA = 0;            ///< hits · c_succ
+  double T_IT = 0;                ///< n_succ · c_succ + n_fail · c_fail
   double c_app = 0, c_steps = 0;  ///< seconds of one query's application work and traversal
-  double TAPP = 0;      ///< queries · c_app
-  double RSA = 0;       ///< TR − TAPP: queries · c_steps + T_IT
+  double TAPP = 0;                ///< queries · c_app
+  double RSA = 0;                 ///< TR − TAPP: queries · c_steps + T_IT
   double YAPP() const { return TAPP / TMIN_RSA; }
   double YRUN() const { return RSA / TMIN_RSA; }
   double YRAT() const { return T_IT / RSA; }
@@ -223,10 +226,11 @@ inline double fenced_pair_overhead_ticks() {
 
 /// What one replay run gives.
 struct replay_run {
-  double seconds = 0;        ///< wall time of the run
-  double cpu_seconds = 0;    ///< CPU time of the run summed over its threads, batch re-timing included
-  double tmin = 0;           ///< TMIN_RSA by the estimator (0 for none and skip)
-  double retime_seconds = 0; ///< wall time of the batch re-timing (batch only)
+  double seconds = 0;  ///< wall time of the run
+  double cpu_seconds =
+      0;            ///< CPU time of the run summed over its threads, batch re-timing included
+  double tmin = 0;  ///< TMIN_RSA by the estimator (0 for none and skip)
+  double retime_seconds = 0;        ///< wall time of the batch re-timing (batch only)
   std::vector<std::uint32_t> kept;  ///< the replayed tests' objects (batch only)
   std::uint64_t sink = 0;
 };
@@ -240,43 +244,52 @@ inline replay_run replay(const workload& w, const recording& rec, const rsa::rep
   replay_run out;
   replayer rp(rec);
   const double ovh = fenced ? fenced_pair_overhead_ticks()
-                     : (how.how == kind::per_call || how.how == kind::sampled) ? pair_overhead_ticks() : 0;
+                     : (how.how == kind::per_call || how.how == kind::sampled)
+                         ? pair_overhead_ticks()
+                         : 0;
   const unsigned n = std::max(1u, w.threads);
-  std::vector<sampling_timer<cycle_clock>> samplers(n, sampling_timer<cycle_clock>(how.how == kind::sampled ? how.every : 1));
+  std::vector<sampling_timer<cycle_clock>> samplers(
+      n, sampling_timer<cycle_clock>(how.how == kind::sampled ? how.every : 1));
   std::vector<std::vector<std::uint32_t>> kept(n);
   std::vector<std::uint64_t> xs(n, 12345);
   std::atomic<std::uint64_t> calls{0};
   const counts base = rayprobe::totals();
   stopwatch<steady_clock> wall;
   out.cpu_seconds = over_units(w, [&](unsigned u, std::uint32_t first, std::uint32_t last) {
-  rayprobe::detail::thread_block& block = rayprobe::detail::this_thread_block();
-  sampling_timer<cycle_clock>& sampler = samplers[u];
-  std::uint64_t x = xs[u];
-  for (std::uint32_t i = first; i < last; ++i) {
-    x = spin(w.app, x);
-    const query_key key{u, i - first};
-    const std::int32_t id = check ? rp.next(key, detail::query_fp(i)) : rp.next_unchecked(key);
-    if (id < 0) continue;
-    switch (how.how) {
-      case kind::none: x = spin(w.test, x); break;
-      case kind::skip: x += static_cast<std::uint64_t>(id); break;  // the recorded answer
-      case kind::per_call: {
-        calls.fetch_add(1, std::memory_order_relaxed);
-        const std::uint64_t t0 = fenced ? fenced_cycles() : cycle_clock::now();
-        x = spin(w.test, x);
-        const std::uint64_t t1 = fenced ? fenced_cycles() : cycle_clock::now();
-        block.add(counter::test_ticks, t1 - t0);
-        block.add(counter::timed_tests, 1);
-        break;
+    rayprobe::detail::thread_block& block = rayprobe::detail::this_thread_block();
+    sampling_timer<cycle_clock>& sampler = samplers[u];
+    std::uint64_t x = xs[u];
+    for (std::uint32_t i = first; i < last; ++i) {
+      x = spin(w.app, x);
+      const query_key key{u, i - first};
+      const std::int32_t id = check ? rp.next(key, detail::query_fp(i)) : rp.next_unchecked(key);
+      if (id < 0) continue;
+      switch (how.how) {
+        case kind::none:
+          x = spin(w.test, x);
+          break;
+        case kind::skip:
+          x += static_cast<std::uint64_t>(id);
+          break;  // the recorded answer
+        case kind::per_call: {
+          calls.fetch_add(1, std::memory_order_relaxed);
+          const std::uint64_t t0 = fenced ? fenced_cycles() : cycle_clock::now();
+          x = spin(w.test, x);
+          const std::uint64_t t1 = fenced ? fenced_cycles() : cycle_clock::now();
+          block.add(counter::test_ticks, t1 - t0);
+          block.add(counter::timed_tests, 1);
+          break;
+        }
+        case kind::sampled:
+          x = sampler([&] { return spin(w.test, x); });
+          break;
+        case kind::batch:
+          kept[u].push_back(static_cast<std::uint32_t>(id));
+          x = spin(w.test, x);
+          break;
       }
-      case kind::sampled: x = sampler([&] { return spin(w.test, x); }); break;
-      case kind::batch:
-        kept[u].push_back(static_cast<std::uint32_t>(id));
-        x = spin(w.test, x);
-        break;
     }
-  }
-  xs[u] = x;
+    xs[u] = x;
   });
   std::uint64_t x = 0;
   for (std::uint64_t v : xs) x ^= v;
@@ -294,7 +307,8 @@ inline replay_run replay(const workload& w, const recording& rec, const rsa::rep
   } else if (how.how == kind::sampled) {
     for (const auto& sampler : samplers) {
       const time_estimate e = sampler.estimate();
-      out.tmin += e.sampled ? std::max(0.0, e.seconds - static_cast<double>(e.calls) * ovh * spt) : 0.0;
+      out.tmin +=
+          e.sampled ? std::max(0.0, e.seconds - static_cast<double>(e.calls) * ovh * spt) : 0.0;
     }
   } else if (how.how == kind::batch) {  // the fastest of three passes over the kept tests
     // batch:cpu repeats the batch inside a pass until 1 ms of CPU time has passed, so the CPU
@@ -413,13 +427,16 @@ struct study_result {
 /// the thread's CPU time instead of wall time) and "batch:cpu" (the re-timing and C_fail in the
 /// thread's CPU time, in passes of at least 1 ms). "batch" is the wall-clock re-timing of
 /// rsa/ideal.hpp as the study first measured it.
-inline study_result run(const workload& w, const std::string& estimator, int repeats, double max_cv = 0.05) {
+inline study_result run(const workload& w, const std::string& estimator, int repeats,
+                        double max_cv = 0.05) {
   const bool cpu = estimator == "difference:cpu" || w.cpu_base;
   const bool batch_cpu = estimator == "batch:cpu";
   const bool difference = estimator == "difference" || cpu;
   const bool fenced = estimator == "per-call:fenced";
-  const rsa::replay_timing timing =
-      rsa::replay_timing::parse(difference ? "skip" : fenced ? "per-call" : batch_cpu ? "batch" : estimator);
+  const rsa::replay_timing timing = rsa::replay_timing::parse(difference  ? "skip"
+                                                              : fenced    ? "per-call"
+                                                              : batch_cpu ? "batch"
+                                                                          : estimator);
   recording rec({w.name, 0, "synthetic", 0}, std::max(1u, w.threads));
   study_result out;
   experiment e;
@@ -445,7 +462,8 @@ inline study_result run(const workload& w, const std::string& estimator, int rep
         bool hit = false;
         x = rsa_query(w, i, x, c, hit);
         rayprobe::commit(query_kind::primary, hit, c);
-        rec.append({u, i - first}, record{hit ? static_cast<std::int32_t>(object_of(w, i)) : no_id, detail::query_fp(i)});
+        rec.append({u, i - first}, record{hit ? static_cast<std::int32_t>(object_of(w, i)) : no_id,
+                                          detail::query_fp(i)});
         h += hit;
       }
       hits += h;
@@ -483,7 +501,9 @@ inline study_result run(const workload& w, const std::string& estimator, int rep
     const replay_run bare = replay(w, rec, {});
     const replay_run est = replay(w, rec, timing, false, fenced, batch_cpu);
     t.TR_MIN = cpu ? bare.cpu_seconds : bare.seconds;
-    t.TMIN_RSA = !difference ? est.tmin : cpu ? bare.cpu_seconds - est.cpu_seconds : bare.seconds - est.seconds;
+    t.TMIN_RSA = !difference ? est.tmin
+                 : cpu       ? bare.cpu_seconds - est.cpu_seconds
+                             : bare.seconds - est.seconds;
     out.costs.bare.push_back(bare.cpu_seconds);
     out.costs.extra.push_back(difference ? est.cpu_seconds : est.cpu_seconds - bare.cpu_seconds);
     sink += bare.sink + est.sink;
@@ -493,9 +513,11 @@ inline study_result run(const workload& w, const std::string& estimator, int rep
   };
   e.t_it_model = [&](const counts& c, double tmin) {
     if (replayed == 0 || tmin <= 0) return -1.0;
-    if (c_fail < 0) c_fail = failing_test_seconds(w, c[counter::tests] - c[counter::successes], cpu || batch_cpu);
-    const double m = static_cast<double>(c[counter::successes]) * (tmin / static_cast<double>(replayed)) +
-                     static_cast<double>(c[counter::tests] - c[counter::successes]) * c_fail;
+    if (c_fail < 0)
+      c_fail = failing_test_seconds(w, c[counter::tests] - c[counter::successes], cpu || batch_cpu);
+    const double m =
+        static_cast<double>(c[counter::successes]) * (tmin / static_cast<double>(replayed)) +
+        static_cast<double>(c[counter::tests] - c[counter::successes]) * c_fail;
     out.costs.T_IT.push_back(m);
     return m;
   };
@@ -506,7 +528,8 @@ inline study_result run(const workload& w, const std::string& estimator, int rep
   if (w.noise) busy = std::make_unique<competitor>();
   out.row = run_experiment(e, p);
   for (auto* v : {&out.costs.bare, &out.costs.extra, &out.costs.TR})  // the repeats' only
-    v->erase(v->begin(), v->begin() + std::min<std::ptrdiff_t>(p.warmup, static_cast<std::ptrdiff_t>(v->size())));
+    v->erase(v->begin(), v->begin() + std::min<std::ptrdiff_t>(
+                                          p.warmup, static_cast<std::ptrdiff_t>(v->size())));
   detail::sink = sink;
   return out;
 }

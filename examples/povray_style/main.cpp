@@ -5,17 +5,18 @@
 //
 // Run alone, it makes a counted run of its own and prints its S and D figures (the counts).
 //
-//   rayprobe_povray_style --scene NAME[:SIZE] [--res N] [--bm 0|1] [--light-shift D] [--image out.ppm]
+//   rayprobe_povray_style --scene NAME[:SIZE] [--res N] [--bm 0|1] [--light-shift D] [--image
+//   out.ppm]
 //                         [--format text|markdown|csv|json|latex]
 #include <iostream>
 #include <string>
 
-#include "povray_style.hpp"
-#include "rayprobe/probe/hash.hpp"
-#include "rayprobe/povray/povray.hpp"
-#include "rayprobe/method/report.hpp"
-#include "rayprobe/scene/spd/spd.hpp"
 #include "common/spd_options.hpp"
+#include "povray_style.hpp"
+#include "rayprobe/method/report.hpp"
+#include "rayprobe/povray/povray.hpp"
+#include "rayprobe/probe/hash.hpp"
+#include "rayprobe/scene/spd/spd.hpp"
 
 namespace {
 
@@ -40,7 +41,8 @@ int main(int argc, char** argv) {
   app.add_option("--scene", scene_arg, "the SPD scene, name[:size]")
       ->required()
       ->check(rayprobe::options::sized_scene_name());
-  rayprobe::options::add_resolution(app, opt.width, "pixels across and down the image", 1, 8192, "--res");
+  rayprobe::options::add_resolution(app, opt.width, "pixels across and down the image", 1, 8192,
+                                    "--res");
   app.add_option("--bm", bounding, "POV-Ray's bounding method: 0 none, 1 bounding boxes")
       ->check(CLI::IsMember({0, 1}))
       ->capture_default_str();
@@ -53,15 +55,17 @@ int main(int argc, char** argv) {
   opt.height = opt.width;
   opt.method = static_cast<povray_style::Bounding>(bounding);
   try {
-    const rayprobe::scene::spd::sized_name named = rayprobe::scene::spd::parse_sized_name(scene_arg);
+    const rayprobe::scene::spd::sized_name named =
+        rayprobe::scene::spd::parse_sized_name(scene_arg);
     scene_arg = named.text();  // "name:size", the size given or the paper's
     auto sc = rayprobe::scene::spd::generate(named);
     // A scene option: the first light moved by (D, D/2, 0) (other shadow rays, the same objects).
     if (light_shift != 0 && !sc.lights.empty())
       sc.lights[0].position += rayprobe::scene::vec3(light_shift, light_shift / 2, 0.0);
     auto& session = rayprobe::povray::session::instance();
-    session.configure(scene_arg, "povray_style " + std::to_string(opt.width) + "x" + std::to_string(opt.height),
-                      "povray_style");
+    session.configure(
+        scene_arg, "povray_style " + std::to_string(opt.width) + "x" + std::to_string(opt.height),
+        "povray_style");
     if (session.run().active()) {  // a run of `rayprobe measure`: the build opens the phase
       povray_style::Scene scene(sc, opt);
       povray_style::Tracer tracer(scene);
@@ -85,12 +89,15 @@ int main(int argc, char** argv) {
     o.counted = window.elapsed();
     o.census = session.census_of();
     for (auto k : rayprobe::all_query_kinds)
-      if (o.counted.issued(k) != run.invariants.issued(k) || o.counted.hits(k) != run.invariants.hits(k))
-        throw rayprobe::divergence_error("povray_style", std::string("the hooks counted other ") + rayprobe::name(k) +
+      if (o.counted.issued(k) != run.invariants.issued(k) ||
+          o.counted.hits(k) != run.invariants.hits(k))
+        throw rayprobe::divergence_error("povray_style", std::string("the hooks counted other ") +
+                                                             rayprobe::name(k) +
                                                              " queries than the probe");
     rayprobe::result_table t;
     t.title = scene_arg + " (counted run)";
-    t.settings = {{"testing procedure", "povray_style " + std::to_string(opt.width) + "x" + std::to_string(opt.height)}};
+    t.settings = {{"testing procedure",
+                   "povray_style " + std::to_string(opt.width) + "x" + std::to_string(opt.height)}};
     t.rows.push_back(rayprobe::compute(o));
     rayprobe::render(std::cout, t, fmt);
     if (!image.empty()) rayprobe::tp::write_ppm(img, image);

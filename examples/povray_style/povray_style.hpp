@@ -119,7 +119,8 @@ inline std::unique_ptr<BBoxNode> leaf(const Object* o) {
 
 /// Splits objects [b, e) along the longest axis of their centres at the median, into up to
 /// `bunching` groups, recursively.
-inline std::unique_ptr<BBoxNode> build(std::vector<const Object*>& v, std::size_t b, std::size_t e) {
+inline std::unique_ptr<BBoxNode> build(std::vector<const Object*>& v, std::size_t b,
+                                       std::size_t e) {
   if (e - b == 1) return leaf(v[b]);
   auto n = std::make_unique<BBoxNode>();
   for (std::size_t i = b; i < e; ++i) n->box.extend(v[i]->box());
@@ -134,12 +135,13 @@ inline std::unique_ptr<BBoxNode> build(std::vector<const Object*>& v, std::size_
     const vec3 ext = c.extent();
     const int axis = ext.x >= ext.y && ext.x >= ext.z ? 0 : (ext.y >= ext.z ? 1 : 2);
     const std::size_t mid = lo + (hi - lo) / 2;
-    std::nth_element(v.begin() + static_cast<std::ptrdiff_t>(lo), v.begin() + static_cast<std::ptrdiff_t>(mid),
-                     v.begin() + static_cast<std::ptrdiff_t>(hi), [axis](const Object* a, const Object* o) {
-                       const double ca = a->box().lo[axis] + a->box().hi[axis];
-                       const double co = o->box().lo[axis] + o->box().hi[axis];
-                       return ca < co || (ca == co && a->index < o->index);
-                     });
+    std::nth_element(
+        v.begin() + static_cast<std::ptrdiff_t>(lo), v.begin() + static_cast<std::ptrdiff_t>(mid),
+        v.begin() + static_cast<std::ptrdiff_t>(hi), [axis](const Object* a, const Object* o) {
+          const double ca = a->box().lo[axis] + a->box().hi[axis];
+          const double co = o->box().lo[axis] + o->box().hi[axis];
+          return ca < co || (ca == co && a->index < o->index);
+        });
     return mid;
   };
   const std::size_t m = split(b, e);
@@ -157,7 +159,7 @@ enum class Bounding : int { none = 0, bbox = 1 };
 /// Options of a render.
 struct Options {
   int width = 64, height = 64;
-  int max_trace_level = 5;          ///< POV-Ray's max_trace_level
+  int max_trace_level = 5;  ///< POV-Ray's max_trace_level
   Bounding method = Bounding::bbox;
   std::size_t bounding_threshold = 3;  ///< POV-Ray's +MB: fewer objects, no hierarchy
   bool shadow_cache = true;
@@ -227,7 +229,8 @@ class Scene {
       std::vector<const Object*> v(objects_.begin(), objects_.end());
       root_ = detail::build(v, 0, v.size());
       RAYPROBE_POV_CENSUS(rayprobe::census_of_tree(
-          static_cast<const BBoxNode*>(root_.get()), [](const BBoxNode* n) { return n->Entries() == 0; },
+          static_cast<const BBoxNode*>(root_.get()),
+          [](const BBoxNode* n) { return n->Entries() == 0; },
           [](const BBoxNode* n, auto push) {
             for (const auto& c : n->children) push(static_cast<const BBoxNode*>(c.get()));
           },
@@ -252,7 +255,10 @@ class Scene {
       const auto [depth, node] = queue.top();
       queue.pop();
       if (depth > best.Depth) break;
-      if (node->Entries()) RAYPROBE_POV_STEP_GENERIC(); else RAYPROBE_POV_STEP_LEAF(1);
+      if (node->Entries())
+        RAYPROBE_POV_STEP_GENERIC();
+      else
+        RAYPROBE_POV_STEP_LEAF(1);
       if (node->Entries()) {
         for (const auto& c : node->children) enqueue(c.get());
       } else {

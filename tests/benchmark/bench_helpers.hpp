@@ -15,7 +15,9 @@ namespace bench_test {
 class keeping_reporter : public benchmark::BenchmarkReporter {
  public:
   bool ReportContext(const Context&) override { return true; }
-  void ReportRuns(const std::vector<Run>& runs) override { kept.insert(kept.end(), runs.begin(), runs.end()); }
+  void ReportRuns(const std::vector<Run>& runs) override {
+    kept.insert(kept.end(), runs.begin(), runs.end());
+  }
   std::vector<Run> kept;
 };
 
@@ -37,7 +39,8 @@ inline std::string run_json(const std::string& filter) {
 }
 
 /// A row with every kind of figure: values, spreads, estimators, flags, undefined and n/o.
-inline rayprobe::minimum_test_output synthetic_row(const std::string& scene, const std::string& rsa, double tr) {
+inline rayprobe::minimum_test_output synthetic_row(const std::string& scene, const std::string& rsa,
+                                                   double tr) {
   using rayprobe::figure;
   rayprobe::minimum_test_output r;
   r.scene = scene;

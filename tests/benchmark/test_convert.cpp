@@ -68,13 +68,14 @@ TEST_CASE("a benchmark JSON converts back to the same rows, figure by figure") {
   std::vector<minimum_test_output> made;
   gbench::registration reg;
   reg.family = "json_test";
-  gbench::register_matrix({{"s1:1", "s2:2"}, {{"grid", {"D=1"}}, {"bvh", {""}}}},
-                          [&](const gbench::cell& c) {
-                            made.push_back(bench_test::synthetic_row(c.scene, c.spec(), 0.02 + 0.01 * made.size()));
-                            if (made.size() == 2) made.back().NG = figure::undefined("a reason with 100% and\nnewline");
-                            return made.back();
-                          },
-                          reg);
+  gbench::register_matrix(
+      {{"s1:1", "s2:2"}, {{"grid", {"D=1"}}, {"bvh", {""}}}},
+      [&](const gbench::cell& c) {
+        made.push_back(bench_test::synthetic_row(c.scene, c.spec(), 0.02 + 0.01 * made.size()));
+        if (made.size() == 2) made.back().NG = figure::undefined("a reason with 100% and\nnewline");
+        return made.back();
+      },
+      reg);
   const std::string text = bench_test::run_json("^json_test/");
   const gbench::conversion c = gbench::from_benchmark_json(text, "in-memory.json");
   REQUIRE(c.table.rows.size() == made.size());
@@ -93,14 +94,16 @@ TEST_CASE("repetitions merge: counts must agree, times become medians with their
   int call = 0;
   gbench::registration reg;
   reg.family = "rep_test";
-  for (auto* b : gbench::register_matrix({{"r:1"}, {{"bvh", {""}}}},
-                                         [&](const gbench::cell&) {
-                                           ++call;
-                                           return bench_test::synthetic_row("r:1", "bvh", 0.01 * call);
-                                         },
-                                         reg))
+  for (auto* b : gbench::register_matrix(
+           {{"r:1"}, {{"bvh", {""}}}},
+           [&](const gbench::cell&) {
+             ++call;
+             return bench_test::synthetic_row("r:1", "bvh", 0.01 * call);
+           },
+           reg))
     b->Repetitions(3);
-  const gbench::conversion c = gbench::from_benchmark_json(bench_test::run_json("^rep_test/"), "reps.json");
+  const gbench::conversion c =
+      gbench::from_benchmark_json(bench_test::run_json("^rep_test/"), "reps.json");
   REQUIRE(c.table.rows.size() == 1);  // aggregates (mean, median, stddev, cv) are left out
   const minimum_test_output& r = c.table.rows[0];
   CHECK(r.TR.value() == Approx(0.02));  // median of the three repetitions' TR
@@ -115,16 +118,19 @@ TEST_CASE("repetitions merge: counts must agree, times become medians with their
 
   int n = 0;
   reg.family = "nondet_test";
-  for (auto* b : gbench::register_matrix({{"r:1"}, {{"bvh", {""}}}},
-                                         [&](const gbench::cell&) {
-                                           auto row = bench_test::synthetic_row("r:1", "bvh", 0.01);
-                                           row.NRAYS = figure::of(5000 + n++);
-                                           return row;
-                                         },
-                                         reg))
+  for (auto* b : gbench::register_matrix(
+           {{"r:1"}, {{"bvh", {""}}}},
+           [&](const gbench::cell&) {
+             auto row = bench_test::synthetic_row("r:1", "bvh", 0.01);
+             row.NRAYS = figure::of(5000 + n++);
+             return row;
+           },
+           reg))
     b->Repetitions(2);
   const std::string e = error_of(bench_test::run_json("^nondet_test/"));
-  CHECK(e.find("NRAYS differs between repetitions (5000 and 5001): the runs are not deterministic") != std::string::npos);
+  CHECK(
+      e.find("NRAYS differs between repetitions (5000 and 5001): the runs are not deterministic") !=
+      std::string::npos);
 }
 
 TEST_CASE("the committed rayprobe_gbench JSON converts to the figures its counters hold") {
@@ -140,7 +146,8 @@ TEST_CASE("the committed rayprobe_gbench JSON converts to the figures its counte
   for (const auto& r : c.table.rows) {
     REQUIRE(r.invariants);
     CHECK(r.NRAYS.value() == static_cast<double>(r.invariants->queries()));
-    CHECK(r.rSI.value() == Approx(static_cast<double>(r.invariants->hits()) / r.invariants->queries()));
+    CHECK(r.rSI.value() ==
+          Approx(static_cast<double>(r.invariants->hits()) / r.invariants->queries()));
   }
   const std::string text = render(c.table, output_format::text);
   CHECK(text.find("YRUN") != std::string::npos);
@@ -155,7 +162,8 @@ TEST_CASE("the committed rayprobe_gbench JSON converts to the figures its counte
     if (b.value("run_type", "") != "iteration") continue;
     REQUIRE(i < c.table.rows.size());
     const minimum_test_output& r = c.table.rows[i++];
-    CHECK(b.at("label").get<std::string>().find("scene " + r.scene + " | rsa " + r.rsa) != std::string::npos);
+    CHECK(b.at("label").get<std::string>().find("scene " + r.scene + " | rsa " + r.rsa) !=
+          std::string::npos);
     for (const auto& col : columns()) {
       CAPTURE(r.scene, r.rsa, col.key);
       const figure& f = r.*(col.member);
@@ -177,35 +185,48 @@ TEST_CASE("the committed rayprobe_gbench JSON converts to the figures its counte
 }
 
 TEST_CASE("malformed benchmark JSON gives a clear error with the place") {
-  // Malformed JSON: the file, the line and column of the byte the reader stopped at, nlohmann's reason.
+  // Malformed JSON: the file, the line and column of the byte the reader stopped at, nlohmann's
+  // reason.
   CHECK(error_of("{\"benchmarks\": [") ==
-        "[rayprobe.benchmark] x.json:1:17: malformed JSON: syntax error while parsing value - unexpected end of input; "
+        "[rayprobe.benchmark] x.json:1:17: malformed JSON: syntax error while parsing value - "
+        "unexpected end of input; "
         "expected '[', '{', or a literal");
   CHECK(error_of("{\n  \"benchmarks\": [1 2]\n}") ==
-        "[rayprobe.benchmark] x.json:2:20: malformed JSON: syntax error while parsing array - unexpected number "
+        "[rayprobe.benchmark] x.json:2:20: malformed JSON: syntax error while parsing array - "
+        "unexpected number "
         "literal; expected ']'");
-  CHECK(error_of("[1]").find("expected a Google Benchmark JSON object, found an array") != std::string::npos);
-  CHECK(error_of("{\"context\": {}}").find("expected a member \"benchmarks\"") != std::string::npos);
-  CHECK(error_of("{\"benchmarks\": {}}").find("\"benchmarks\" must be an array, found an object") != std::string::npos);
-  CHECK(error_of("{\"benchmarks\": [{\"name\": \"other\", \"real_time\": 1}]}").find("no benchmark of a rayprobe matrix") !=
+  CHECK(error_of("[1]").find("expected a Google Benchmark JSON object, found an array") !=
         std::string::npos);
-  CHECK(error_of("{\"benchmarks\": [3]}") ==
-        "[rayprobe.benchmark] x.json: benchmarks[0]: a benchmark must be an object, found a number");
-  CHECK(error_of("{\"benchmarks\": [] } x").find("x.json:1:21: malformed JSON: ") != std::string::npos);
+  CHECK(error_of("{\"context\": {}}").find("expected a member \"benchmarks\"") !=
+        std::string::npos);
+  CHECK(error_of("{\"benchmarks\": {}}").find("\"benchmarks\" must be an array, found an object") !=
+        std::string::npos);
+  CHECK(error_of("{\"benchmarks\": [{\"name\": \"other\", \"real_time\": 1}]}")
+            .find("no benchmark of a rayprobe matrix") != std::string::npos);
+  CHECK(
+      error_of("{\"benchmarks\": [3]}") ==
+      "[rayprobe.benchmark] x.json: benchmarks[0]: a benchmark must be an object, found a number");
+  CHECK(error_of("{\"benchmarks\": [] } x").find("x.json:1:21: malformed JSON: ") !=
+        std::string::npos);
   CHECK(error_of("{\"benchmarks\": [] } x").find("expected end of input") != std::string::npos);
   CHECK(error_of("{\"a\": \"\\q\"}").find("x.json:1:9: malformed JSON: ") != std::string::npos);
-  CHECK(error_of("{\"a\": \"\\q\"}").find("forbidden character after backslash") != std::string::npos);
+  CHECK(error_of("{\"a\": \"\\q\"}").find("forbidden character after backslash") !=
+        std::string::npos);
   CHECK(error_of("{\"a\": 01}").find("x.json:1:8: malformed JSON: ") != std::string::npos);
-  CHECK(error_of(std::string(500, '[')) == "[rayprobe.benchmark] x.json:1:201: arrays and objects nesting deeper than 200 levels");
-  CHECK(error_of("{\"benchmarks\": [1e999]}") == "[rayprobe.benchmark] x.json: malformed JSON: number overflow parsing '1e999'");
+  CHECK(error_of(std::string(500, '[')) ==
+        "[rayprobe.benchmark] x.json:1:201: arrays and objects nesting deeper than 200 levels");
+  CHECK(error_of("{\"benchmarks\": [1e999]}") ==
+        "[rayprobe.benchmark] x.json: malformed JSON: number overflow parsing '1e999'");
   // A place after Google Benchmark's non-finite words is a place in the file as written.
-  CHECK(error_of("[NaN, -Infinity, 1 2]").find("x.json:1:20: malformed JSON: ") != std::string::npos);
+  CHECK(error_of("[NaN, -Infinity, 1 2]").find("x.json:1:20: malformed JSON: ") !=
+        std::string::npos);
 
   // A matrix benchmark whose counters do not hold its figures.
   gbench::registration reg;
   reg.family = "bad_test";
-  gbench::register_matrix({{"b:1"}, {{"bvh", {""}}}},
-                          [](const gbench::cell&) { return bench_test::synthetic_row("b:1", "bvh", 0.01); }, reg);
+  gbench::register_matrix(
+      {{"b:1"}, {{"bvh", {""}}}},
+      [](const gbench::cell&) { return bench_test::synthetic_row("b:1", "bvh", 0.01); }, reg);
   const std::string good = bench_test::run_json("^bad_test/");
   REQUIRE(gbench::from_benchmark_json(good).table.rows.size() == 1);
   auto edit = [&](const std::string& from, const std::string& to) {
@@ -214,24 +235,33 @@ TEST_CASE("malformed benchmark JSON gives a clear error with the place") {
     REQUIRE(p != std::string::npos);
     return s.replace(p, from.size(), to);
   };
-  CHECK(error_of(edit("\"NTS\":", "\"NTSx\":")).find("benchmark 'bad_test/b:1/bvh/iterations:1/manual_time': figure NTS has "
-                                                    "neither a counter nor a reason in the label") != std::string::npos);
-  CHECK(error_of(edit("\"NTS\": ", "\"NTS\": \"7\", \"x\": ")).find("counter NTS must be a finite number") != std::string::npos);
-  CHECK(error_of(edit("\"NTS\": ", "\"NTS\": NaN, \"x\": ")).find("counter NTS must be a finite number") != std::string::npos);
-  CHECK(error_of(edit("| scene b:1", "| colour b:1")).find("unknown label item 'colour b:1'") != std::string::npos);
-  CHECK(error_of(edit("| est TB wall", "| est TBX wall")).find("names no figure") != std::string::npos);
+  CHECK(error_of(edit("\"NTS\":", "\"NTSx\":"))
+            .find("benchmark 'bad_test/b:1/bvh/iterations:1/manual_time': figure NTS has "
+                  "neither a counter nor a reason in the label") != std::string::npos);
+  CHECK(error_of(edit("\"NTS\": ", "\"NTS\": \"7\", \"x\": "))
+            .find("counter NTS must be a finite number") != std::string::npos);
+  CHECK(error_of(edit("\"NTS\": ", "\"NTS\": NaN, \"x\": "))
+            .find("counter NTS must be a finite number") != std::string::npos);
+  CHECK(error_of(edit("| scene b:1", "| colour b:1")).find("unknown label item 'colour b:1'") !=
+        std::string::npos);
+  CHECK(error_of(edit("| est TB wall", "| est TBX wall")).find("names no figure") !=
+        std::string::npos);
   CHECK(error_of(edit("rsa bvh", "rsa bvh%zz")).find("bad '%' escape") != std::string::npos);
-  CHECK(error_of(edit("tests=9000", "tests=9x")).find("expected a count after 'tests='") != std::string::npos);
+  CHECK(error_of(edit("tests=9000", "tests=9x")).find("expected a count after 'tests='") !=
+        std::string::npos);
   const std::string located = error_of(edit("\"NTS\":", "\"NTSx\":"));
-  CHECK(located.rfind("[rayprobe.benchmark] x.json: benchmark 'bad_test/", 0) == 0);  // the file and the benchmark
+  CHECK(located.rfind("[rayprobe.benchmark] x.json: benchmark 'bad_test/", 0) ==
+        0);  // the file and the benchmark
 
-  CHECK_THROWS_AS(gbench::read_benchmark_json(std::string(RAYPROBE_TEST_OUT) + "/no-such-file.json"), io_error);
+  CHECK_THROWS_AS(
+      gbench::read_benchmark_json(std::string(RAYPROBE_TEST_OUT) + "/no-such-file.json"), io_error);
 }
 
-TEST_CASE("the JSON reader reads strings, escapes and Google Benchmark's non-finite words as null") {
+TEST_CASE(
+    "the JSON reader reads strings, escapes and Google Benchmark's non-finite words as null") {
   const auto v = detail::parse_json(
-      R"({"s": "a\"b\\c\u00e9\ud83d\ude00\n NaN", "n": [NaN, -Infinity, 1.5e3, -0, true, null, Infinity, -NaN]})", "",
-      "rayprobe.test");
+      R"({"s": "a\"b\\c\u00e9\ud83d\ude00\n NaN", "n": [NaN, -Infinity, 1.5e3, -0, true, null, Infinity, -NaN]})",
+      "", "rayprobe.test");
   REQUIRE(v.is_object());
   CHECK(v.at("s") == "a\"b\\c\xc3\xa9\xf0\x9f\x98\x80\n NaN");  // a word inside a string stays
   const auto& n = v.at("n");
@@ -253,13 +283,15 @@ TEST_CASE("the JSON reader reads strings, escapes and Google Benchmark's non-fin
 TEST_CASE("a failed cell is listed with its message, and the other cells still convert") {
   gbench::registration reg;
   reg.family = "fail_json_test";
-  gbench::register_matrix({{"f:1"}, {{"bvh", {""}}, {"grid", {""}}}},
-                          [](const gbench::cell& c) {
-                            if (c.rsa == "grid") RAYPROBE_THROW(divergence_error("rayprobe.test", "replay 1 diverged"));
-                            return bench_test::synthetic_row(c.scene, c.spec(), 0.01);
-                          },
-                          reg);
-  const gbench::conversion c = gbench::from_benchmark_json(bench_test::run_json("^fail_json_test/"));
+  gbench::register_matrix(
+      {{"f:1"}, {{"bvh", {""}}, {"grid", {""}}}},
+      [](const gbench::cell& c) {
+        if (c.rsa == "grid") RAYPROBE_THROW(divergence_error("rayprobe.test", "replay 1 diverged"));
+        return bench_test::synthetic_row(c.scene, c.spec(), 0.01);
+      },
+      reg);
+  const gbench::conversion c =
+      gbench::from_benchmark_json(bench_test::run_json("^fail_json_test/"));
   REQUIRE(c.table.rows.size() == 1);
   CHECK(c.table.rows[0].rsa == "bvh");
   REQUIRE(c.failed.size() == 1);

@@ -24,7 +24,8 @@ std::set<std::string> expected_counters(const minimum_test_output& r) {
   return s;
 }
 
-void check_counters(const benchmark::BenchmarkReporter::Run& run, const minimum_test_output& r, const std::string& spec) {
+void check_counters(const benchmark::BenchmarkReporter::Run& run, const minimum_test_output& r,
+                    const std::string& spec) {
   std::set<std::string> names;
   for (const auto& [k, v] : run.counters) names.insert(k);
   CHECK(names == expected_counters(r));
@@ -35,11 +36,14 @@ void check_counters(const benchmark::BenchmarkReporter::Run& run, const minimum_
     const auto& counter = run.counters.at(c.key);
     CHECK(counter.value == f.value());  // exact: one iteration, nothing averaged away
     const bool count = c.format == figure_format::count;
-    CHECK(counter.flags == (count ? benchmark::Counter::kDefaults : benchmark::Counter::kAvgIterations));
+    CHECK(counter.flags ==
+          (count ? benchmark::Counter::kDefaults : benchmark::Counter::kAvgIterations));
   }
   CHECK(run.iterations == 1);
   CHECK(run.report_label == gbench::label(r, spec));
-  CHECK(run.report_label.rfind("rayprobe 1 | scene " + r.scene + " | rsa " + r.rsa + " | spec " + spec + " | ", 0) == 0);
+  CHECK(run.report_label.rfind(
+            "rayprobe 1 | scene " + r.scene + " | rsa " + r.rsa + " | spec " + spec + " | ", 0) ==
+        0);
 }
 
 }  // namespace
@@ -59,7 +63,8 @@ TEST_CASE("a matrix registers one benchmark per scene x RSA x setting cell") {
   const auto benches = gbench::register_matrix(
       m,
       [&](const gbench::cell& c) {
-        minimum_test_output r = bench_test::synthetic_row(c.scene, c.spec(), 0.01 + 0.001 * static_cast<double>(made.size()));
+        minimum_test_output r = bench_test::synthetic_row(
+            c.scene, c.spec(), 0.01 + 0.001 * static_cast<double>(made.size()));
         made[gbench::benchmark_name(reg, c)] = r;
         return r;
       },
@@ -77,8 +82,9 @@ TEST_CASE("a matrix registers one benchmark per scene x RSA x setting cell") {
     // The time column is TR (manual time, one iteration).
     CHECK(run.GetAdjustedRealTime() == Approx(made.at(base).TR.value() * 1e3));  // milliseconds
   }
-  CHECK(names == std::set<std::string>{"reg_test/alpha:1/grid:D=1", "reg_test/alpha:1/grid:D=2", "reg_test/alpha:1/bvh",
-                                       "reg_test/beta:2/grid:D=1", "reg_test/beta:2/grid:D=2", "reg_test/beta:2/bvh"});
+  CHECK(names == std::set<std::string>{"reg_test/alpha:1/grid:D=1", "reg_test/alpha:1/grid:D=2",
+                                       "reg_test/alpha:1/bvh", "reg_test/beta:2/grid:D=1",
+                                       "reg_test/beta:2/grid:D=2", "reg_test/beta:2/bvh"});
 }
 
 TEST_CASE("a cell whose row function throws is a failed benchmark with the message") {
@@ -86,7 +92,11 @@ TEST_CASE("a cell whose row function throws is a failed benchmark with the messa
   gbench::registration reg;
   reg.family = "throw_test";
   gbench::register_matrix(
-      m, [](const gbench::cell&) -> minimum_test_output { throw usage_error("rayprobe.test", "no such scene"); }, reg);
+      m,
+      [](const gbench::cell&) -> minimum_test_output {
+        throw usage_error("rayprobe.test", "no such scene");
+      },
+      reg);
   const auto runs = bench_test::run("^throw_test/");
   REQUIRE(runs.size() == 1);
   CHECK(runs[0].error_occurred);
@@ -138,7 +148,8 @@ TEST_CASE("experiments run through the protocol, and counters are the protocol's
   REQUIRE(runs.size() == 1);
   const minimum_test_output want = run_experiment(make({"delta:1", "mine", "a=1"}), p);
   check_counters(runs[0], want, "mine:a=1");
-  CHECK(runs[0].counters.at("YRUN").value == Approx((0.010 - 0.002) / 0.001));  // paired with the replay
+  CHECK(runs[0].counters.at("YRUN").value ==
+        Approx((0.010 - 0.002) / 0.001));  // paired with the replay
   CHECK(runs[0].counters.at("YAPP").value == Approx(2.0));
   CHECK(runs[0].counters.at("YRAT").value == Approx(0.004 / 0.008));
   CHECK(runs[0].counters.at("rITM").value == Approx(30.0 / 6.0));
@@ -156,21 +167,22 @@ TEST_CASE("an SPD cell's counters equal the row of its experiment") {
   int calls = 0;
   gbench::registration reg;
   reg.family = "spd_test";
-  gbench::register_matrix({{"tetra:1"}, {{"bvh", {"leaf=2"}}, {"grid", {"rule=woo,D=1"}}}},
-                          [&](const gbench::cell& c) {
-                            ++calls;
-                            row = tp::run_spd_experiment(s, p, c.spec(), st).row;
-                            return row;
-                          },
-                          reg);
+  gbench::register_matrix(
+      {{"tetra:1"}, {{"bvh", {"leaf=2"}}, {"grid", {"rule=woo,D=1"}}}},
+      [&](const gbench::cell& c) {
+        ++calls;
+        row = tp::run_spd_experiment(s, p, c.spec(), st).row;
+        return row;
+      },
+      reg);
   const auto runs = bench_test::run("^spd_test/tetra:1/bvh");
   REQUIRE(runs.size() == 1);
   CHECK(calls == 1);
   CHECK(runs[0].run_name.function_name == "spd_test/tetra:1/bvh:leaf=2");
   check_counters(runs[0], row, "bvh:leaf=2");
   CHECK(row.rsa != "bvh:leaf=2");  // the built RSA names every setting; the spec is as registered
-  for (const char* k : {"N", "NG", "NE", "NEE", "NER", "rITM", "NTS", "NETS", "NEETS", "TB", "TR", "NRAYS", "rSI",
-                        "TMIN_RSA", "TAPP"})
+  for (const char* k : {"N", "NG", "NE", "NEE", "NER", "rITM", "NTS", "NETS", "NEETS", "TB", "TR",
+                        "NRAYS", "rSI", "TMIN_RSA", "TAPP"})
     CHECK(runs[0].counters.count(k) == 1);
   CHECK(runs[0].counters.at("NRAYS").value == static_cast<double>(row.invariants->queries()));
 }

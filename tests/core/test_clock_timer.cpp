@@ -98,7 +98,12 @@ TEST_CASE("sampling timer: every call timed gives the exact total") {
   for (int i = 0; i < 100; ++i) {
     const std::uint64_t cost = 10 + (i * 37) % 91;
     truth += cost;
-    const int r = st([&](int x) { fake_clock::t += cost; return x + 1; }, i);
+    const int r = st(
+        [&](int x) {
+          fake_clock::t += cost;
+          return x + 1;
+        },
+        i);
     REQUIRE(r == i + 1);
   }
   const auto e = st.estimate();

@@ -153,8 +153,10 @@ TEST_CASE("test_timing_counts times the tests after a leaf, half the leaves with
     // was preempted inside it (this machine is shared).
     CHECK(((t.paired == paired) || (t.timed == timed)));
     CHECK((t.timed - timed) + (t.paired - paired) + (t.dropped - dropped) == 3);
-    if (t.paired != paired) ++paired_leaves;
-    else if (t.timed != timed) ++single_leaves;
+    if (t.paired != paired)
+      ++paired_leaves;
+    else if (t.timed != timed)
+      ++single_leaves;
   }
   CHECK(t.timed + t.paired + t.dropped == 64 * 3);
   CHECK(t.dropped < 16);

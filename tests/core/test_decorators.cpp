@@ -78,8 +78,10 @@ struct Bvh {
       return;
     }
     const int axis = (hi.x - lo.x > hi.y - lo.y) ? ((hi.x - lo.x > hi.z - lo.z) ? 0 : 2)
-                                                  : ((hi.y - lo.y > hi.z - lo.z) ? 1 : 2);
-    auto key = [&](std::uint32_t i) { return axis == 0 ? s[i].c.x : axis == 1 ? s[i].c.y : s[i].c.z; };
+                                                 : ((hi.y - lo.y > hi.z - lo.z) ? 1 : 2);
+    auto key = [&](std::uint32_t i) {
+      return axis == 0 ? s[i].c.x : axis == 1 ? s[i].c.y : s[i].c.z;
+    };
     const std::uint32_t m = (b + e) / 2;
     std::nth_element(prims.begin() + b, prims.begin() + m, prims.begin() + e,
                      [&](std::uint32_t p, std::uint32_t q) { return key(p) < key(q); });
@@ -134,7 +136,8 @@ scene make_scene(bool empty_leaf) {
   scene s;
   std::mt19937 rng(7);
   std::uniform_real_distribution<float> u(-10, 10);
-  for (int i = 0; i < 300; ++i) s.spheres.push_back({{u(rng), u(rng), u(rng)}, 0.3f + 0.5f * std::fabs(u(rng)) / 10});
+  for (int i = 0; i < 300; ++i)
+    s.spheres.push_back({{u(rng), u(rng), u(rng)}, 0.3f + 0.5f * std::fabs(u(rng)) / 10});
   s.bvh.build(s.spheres, empty_leaf);
   return s;
 }
@@ -143,7 +146,8 @@ std::vector<foreign::Ray> make_rays(int n) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<float> u(-1, 1);
   std::vector<foreign::Ray> rays;
-  for (int i = 0; i < n; ++i) rays.push_back({{0, 0, -20}, {u(rng) * 0.5f, u(rng) * 0.5f, 1}, 0, 1e30f});
+  for (int i = 0; i < n; ++i)
+    rays.push_back({{0, 0, -20}, {u(rng) * 0.5f, u(rng) * 0.5f, 1}, 0, 1e30f});
   return rays;
 }
 
@@ -159,8 +163,9 @@ TEST_CASE("decorators instrument a foreign BVH without editing its traversal") {
   const auto rays = make_rays(2000);
 
   // The user's own callables, as they were before instrumentation.
-  auto test = rayprobe::count_tests(
-      [&](std::uint32_t prim, const foreign::Ray& r) { return foreign::hit_sphere(s.spheres[prim], r); });
+  auto test = rayprobe::count_tests([&](std::uint32_t prim, const foreign::Ray& r) {
+    return foreign::hit_sphere(s.spheres[prim], r);
+  });
   auto leaf = rayprobe::count_leaves(
       [&](std::uint32_t b, std::uint32_t e, foreign::Ray& r) {
         for (std::uint32_t i = b; i < e; ++i)
@@ -169,12 +174,11 @@ TEST_CASE("decorators instrument a foreign BVH without editing its traversal") {
       },
       [](std::uint32_t b, std::uint32_t e, const foreign::Ray&) { return e - b; });
   auto inner = rayprobe::count_inner([](const foreign::Node&) {});
-  auto closest = rayprobe::count_queries(
-      [&](foreign::Ray r) -> std::optional<float> {
-        const float far = r.tmax;
-        s.bvh.intersect(r, leaf, inner);
-        return r.tmax < far ? std::optional<float>(r.tmax) : std::nullopt;
-      });
+  auto closest = rayprobe::count_queries([&](foreign::Ray r) -> std::optional<float> {
+    const float far = r.tmax;
+    s.bvh.intersect(r, leaf, inner);
+    return r.tmax < far ? std::optional<float>(r.tmax) : std::nullopt;
+  });
 
   rayprobe::counts_since window;
   std::uint64_t found = 0;
@@ -220,31 +224,32 @@ TEST_CASE("decorators instrument a foreign BVH without editing its traversal") {
   CHECK(c[rayprobe::counter::empty_steps] == m.empty);
   CHECK(c[rayprobe::counter::tests] == m.tests);
   CHECK(c[rayprobe::counter::successes] == m.ok);
-  CHECK(m.empty > 0);         // the empty leaf is visited by rays that enter the root
-  CHECK(m.hits > 100);        // the scene is hit often enough to matter
-  CHECK(m.tests > m.hits);    // and the BVH is not ideal
+  CHECK(m.empty > 0);       // the empty leaf is visited by rays that enter the root
+  CHECK(m.hits > 100);      // the scene is hit often enough to matter
+  CHECK(m.tests > m.hits);  // and the BVH is not ideal
 }
 
 TEST_CASE("any-hit queries, custom predicates and timed decorators") {
   const scene s = make_scene(false);
   const auto rays = make_rays(500);
-  auto test = rayprobe::time_tests(
-      [&](std::uint32_t prim, const foreign::Ray& r) { return foreign::hit_sphere(s.spheres[prim], r); });
-  auto occluded = rayprobe::time_queries(
-      [&](foreign::Ray r) {
-        bool hit = false;
-        s.bvh.intersect(
-            r,
-            [&](std::uint32_t b, std::uint32_t e, foreign::Ray& rr) {
-              for (std::uint32_t i = b; i < e; ++i)
-                if (test(s.bvh.prims[i], rr)) return hit = true;
-              return false;
-            },
-            [](const foreign::Node&) {});
-        return hit;
-      });
+  auto test = rayprobe::time_tests([&](std::uint32_t prim, const foreign::Ray& r) {
+    return foreign::hit_sphere(s.spheres[prim], r);
+  });
+  auto occluded = rayprobe::time_queries([&](foreign::Ray r) {
+    bool hit = false;
+    s.bvh.intersect(
+        r,
+        [&](std::uint32_t b, std::uint32_t e, foreign::Ray& rr) {
+          for (std::uint32_t i = b; i < e; ++i)
+            if (test(s.bvh.prims[i], rr)) return hit = true;
+          return false;
+        },
+        [](const foreign::Node&) {});
+    return hit;
+  });
   // A result type that is not contextually bool: a predicate says what a hit is.
-  auto distance = rayprobe::count_queries([](float t) { return t; }, [](float t) { return t >= 0; });
+  auto distance =
+      rayprobe::count_queries([](float t) { return t; }, [](float t) { return t >= 0; });
 
   rayprobe::counts_since window;
   std::uint64_t blocked = 0;
@@ -260,7 +265,8 @@ TEST_CASE("any-hit queries, custom predicates and timed decorators") {
   CHECK(c[rayprobe::counter::query_ticks] > 0);
   CHECK(c[rayprobe::counter::timed_tests] == c[rayprobe::counter::tests]);
   CHECK(c[rayprobe::counter::test_ticks] > 0);
-  CHECK(c[rayprobe::counter::test_ticks] < c[rayprobe::counter::query_ticks]);  // tests are inside queries
+  CHECK(c[rayprobe::counter::test_ticks] <
+        c[rayprobe::counter::query_ticks]);  // tests are inside queries
 }
 
 TEST_CASE("a decorated callable returns references and values unchanged") {

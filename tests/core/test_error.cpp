@@ -4,7 +4,8 @@
 TEST_CASE("errors carry an id, a position and a message") {
   const rayprobe::parse_error e("rayprobe.nff", "expected 3 numbers after 'from', found 2",
                                 rayprobe::location{"scene.nff", 12, 7});
-  CHECK(std::string(e.what()) == "[rayprobe.nff] scene.nff:12:7: expected 3 numbers after 'from', found 2");
+  CHECK(std::string(e.what()) ==
+        "[rayprobe.nff] scene.nff:12:7: expected 3 numbers after 'from', found 2");
   CHECK(e.id() == "rayprobe.nff");
   CHECK(e.where().line == 12);
   CHECK(e.message() == "expected 3 numbers after 'from', found 2");
@@ -16,9 +17,11 @@ TEST_CASE("errors carry an id, a position and a message") {
 }
 
 TEST_CASE("RAYPROBE_THROW throws the given type") {
-  CHECK_THROWS_AS(RAYPROBE_THROW(rayprobe::io_error("rayprobe.io", "cannot open x")), rayprobe::io_error);
+  CHECK_THROWS_AS(RAYPROBE_THROW(rayprobe::io_error("rayprobe.io", "cannot open x")),
+                  rayprobe::io_error);
   try {
-    RAYPROBE_THROW(rayprobe::divergence_error("rayprobe.replay", "query 5: expected ray hash 1, found 2"));
+    RAYPROBE_THROW(
+        rayprobe::divergence_error("rayprobe.replay", "query 5: expected ray hash 1, found 2"));
   } catch (const rayprobe::error& e) {
     CHECK(e.id() == "rayprobe.replay");
   }

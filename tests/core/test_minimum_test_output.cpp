@@ -44,7 +44,8 @@ rayprobe::observations hand_made() {
   o.TMIN_estimator = "replay-difference";
   o.T_IT_estimator = "per-call";
   o.events["tir"] = 12;
-  o.notes.push_back("made by hand, not measured");  // a note: a footnote in the tables, a column in CSV
+  o.notes.push_back(
+      "made by hand, not measured");  // a note: a footnote in the tables, a column in CSV
   return o;
 }
 
@@ -118,10 +119,12 @@ TEST_CASE("undefined and not observable are values, never 0 or inf") {
     CHECK(r.YRUN.reason().find("no query hits") != std::string::npos);
     CHECK(std::isnan(r.YRUN.value()));
     CHECK(r.rSI.value() == 0);
-    const std::string text = rayprobe::render(rayprobe::result_table{"t", {}, {r}}, output_format::text);
+    const std::string text =
+        rayprobe::render(rayprobe::result_table{"t", {}, {r}}, output_format::text);
     CHECK(text.find("undef") != std::string::npos);
     CHECK(text.find("inf") == std::string::npos);
-    const std::string json = rayprobe::render(rayprobe::result_table{"t", {}, {r}}, output_format::json);
+    const std::string json =
+        rayprobe::render(rayprobe::result_table{"t", {}, {r}}, output_format::json);
     CHECK(json.find("\"rITM\": null") != std::string::npos);
     CHECK(json.find("\"rITM_status\": \"undefined\"") != std::string::npos);
   }
@@ -140,10 +143,12 @@ TEST_CASE("undefined and not observable are values, never 0 or inf") {
     CHECK(r.rITM.state() == figure_state::not_observable);
     CHECK(r.YRAT.state() == figure_state::not_observable);
     CHECK(r.YRUN.value() == Approx(31));  // still measured through record/replay
-    const std::string md = rayprobe::render(rayprobe::result_table{"t", {}, {r}}, output_format::markdown);
+    const std::string md =
+        rayprobe::render(rayprobe::result_table{"t", {}, {r}}, output_format::markdown);
     CHECK(md.find("n/o") != std::string::npos);
     CHECK(md.find("Embree's BVH is a black box") != std::string::npos);
-    const std::string csv = rayprobe::render(rayprobe::result_table{"t", {}, {r}}, output_format::csv);
+    const std::string csv =
+        rayprobe::render(rayprobe::result_table{"t", {}, {r}}, output_format::csv);
     CHECK(csv.find("not_observable") != std::string::npos);
   }
   SECTION("no queries at all") {
@@ -179,7 +184,8 @@ TEST_CASE("repeats give spreads, paired Y figures, and flags when too uncertain"
   CHECK(r.TR.flagged());
   CHECK(r.TR.flag().find("too uncertain to rank") != std::string::npos);
   CHECK(r.YRUN.flagged());
-  const std::string text = rayprobe::render(rayprobe::result_table{"t", {}, {r}}, output_format::text);
+  const std::string text =
+      rayprobe::render(rayprobe::result_table{"t", {}, {r}}, output_format::text);
   CHECK(text.find("20.0!") != std::string::npos);
   CHECK(text.find("! hand:1 / kdtree TR: spread CV 30.0%") != std::string::npos);
 
@@ -193,12 +199,14 @@ TEST_CASE("repeats give spreads, paired Y figures, and flags when too uncertain"
   CHECK(r.YRAT.flagged());
 }
 
-TEST_CASE("the fastest repeat summarises each time, and TAPP and the ratios come from the fastest times") {
+TEST_CASE(
+    "the fastest repeat summarises each time, and TAPP and the ratios come from the fastest "
+    "times") {
   auto o = hand_made();
-  o.TR = {21.0, 20.0, 26.0};    // fastest 20
-  o.TR_MIN = {5.5, 7.0, 5.0};   // fastest 5
-  o.TMIN_RSA = {0.6, 0.5, 0.9}; // fastest 0.5
-  o.T_IT = {8.0, 7.75, 9.0};    // fastest 7.75
+  o.TR = {21.0, 20.0, 26.0};     // fastest 20
+  o.TR_MIN = {5.5, 7.0, 5.0};    // fastest 5
+  o.TMIN_RSA = {0.6, 0.5, 0.9};  // fastest 0.5
+  o.T_IT = {8.0, 7.75, 9.0};     // fastest 7.75
   const auto med = rayprobe::compute(o);
   o.summary = rayprobe::repeat_summary::fastest;
   const auto fast = rayprobe::compute(o);
@@ -228,7 +236,8 @@ TEST_CASE("the fastest repeat summarises each time, and TAPP and the ratios come
     CHECK((fast.*m).flagged() == (med.*m).flagged());
   }
   // The JSON carries the samples.
-  const std::string json = rayprobe::render(rayprobe::result_table{"t", {}, {fast}}, output_format::json);
+  const std::string json =
+      rayprobe::render(rayprobe::result_table{"t", {}, {fast}}, output_format::json);
   CHECK(json.find("\"samples\"") != std::string::npos);
 }
 
@@ -245,9 +254,10 @@ TEST_CASE("every renderer's output for the hand-made table (golden files)") {
   third.counted[rayprobe::hit_counter(query_kind::primary)] = 0;
   third.counted[rayprobe::hit_counter(query_kind::shadow)] = 0;
   third.TMIN_RSA = {0.0};
-  rayprobe::result_table t{"Minimum test output (hand-made)",
-                           {{"TP", "hand-made"}, {"machine", "none"}},
-                           {rayprobe::compute(hand_made()), rayprobe::compute(second), rayprobe::compute(third)}};
+  rayprobe::result_table t{
+      "Minimum test output (hand-made)",
+      {{"TP", "hand-made"}, {"machine", "none"}},
+      {rayprobe::compute(hand_made()), rayprobe::compute(second), rayprobe::compute(third)}};
   check_golden("hand_made.txt", rayprobe::render(t, output_format::text));
   check_golden("hand_made.md", rayprobe::render(t, output_format::markdown));
   check_golden("hand_made.csv", rayprobe::render(t, output_format::csv));
@@ -307,16 +317,19 @@ TEST_CASE("output format names") {
   CHECK(rayprobe::parse_output_format("md") == output_format::markdown);
   CHECK(rayprobe::parse_output_format("latex") == output_format::latex);
   CHECK_THROWS_WITH(rayprobe::parse_output_format("xml"),
-                    "[rayprobe.report] unknown output format 'xml' (expected text, markdown, csv, json or latex)");
+                    "[rayprobe.report] unknown output format 'xml' (expected text, markdown, csv, "
+                    "json or latex)");
 }
 
-TEST_CASE("YAPP of RSAs on one scene: agreement, disagreement beyond the repeats' spread, and a run too noisy to check") {
+TEST_CASE(
+    "YAPP of RSAs on one scene: agreement, disagreement beyond the repeats' spread, and a run too "
+    "noisy to check") {
   using rayprobe::figure;
   using rayprobe::yapp_disagreement;
   const figure a = figure::of_samples({2.00, 2.02, 2.04});
-  const figure close = figure::of_samples({2.05, 2.07, 2.09});   // median 2.5% above a's
-  const figure apart = figure::of_samples({2.30, 2.32, 2.35});   // 14.9% above, ranges disjoint
-  const figure noisy = figure::of_samples({1.90, 2.40, 2.60});   // 18.8% above, range overlaps a's
+  const figure close = figure::of_samples({2.05, 2.07, 2.09});  // median 2.5% above a's
+  const figure apart = figure::of_samples({2.30, 2.32, 2.35});  // 14.9% above, ranges disjoint
+  const figure noisy = figure::of_samples({1.90, 2.40, 2.60});  // 18.8% above, range overlaps a's
   CHECK(yapp_disagreement({&a, &close}).empty());
   CHECK(yapp_disagreement({&a}).empty());
   const std::string beyond = yapp_disagreement({&a, &close, &apart});
@@ -331,23 +344,28 @@ TEST_CASE("YAPP of RSAs on one scene: agreement, disagreement beyond the repeats
   CHECK(yapp_disagreement({&none, &a}).empty());
   const std::string strict = yapp_disagreement({&a, &close}, 0.01);
   CHECK(strict.find("differs by 2.5%") != std::string::npos);
-  CHECK(strict.find("beyond the spread of the repeats (a difference between the RSAs' replays, or the machine's speed drifting") !=
-        std::string::npos);
+  CHECK(strict.find("beyond the spread of the repeats (a difference between the RSAs' replays, or "
+                    "the machine's speed drifting") != std::string::npos);
   CHECK(strict.find("(target: within 1%)") != std::string::npos);
   // Identical recordings leave only the machine beyond the spreads; differing ones name themselves.
   using rayprobe::replays_known;
   const std::string same = yapp_disagreement({&a, &apart}, 0.05, replays_known::same);
-  CHECK(same.find("beyond the spread of the repeats: the machine's speed drifted between their experiments") != std::string::npos);
-  CHECK(same.find("their recordings are identical, so every replay makes the same tests") != std::string::npos);
+  CHECK(same.find("beyond the spread of the repeats: the machine's speed drifted between their "
+                  "experiments") != std::string::npos);
+  CHECK(same.find("their recordings are identical, so every replay makes the same tests") !=
+        std::string::npos);
   CHECK(same.find("a difference between the RSAs' replays") == std::string::npos);
   const std::string noisy_same = yapp_disagreement({&noisy, &a}, 0.05, replays_known::same);
   CHECK(noisy_same.find("too noisy to check; their recordings are identical") != std::string::npos);
   const std::string differ = yapp_disagreement({&a, &apart}, 0.05, replays_known::differ);
-  CHECK(differ.find("their recordings differ, so their replays test other objects") != std::string::npos);
+  CHECK(differ.find("their recordings differ, so their replays test other objects") !=
+        std::string::npos);
   CHECK(yapp_disagreement({&a, &close}, 0.05, replays_known::same).empty());
 }
 
-TEST_CASE("pool_ideal: each repeat's TMIN_RSA and TAPP become the median over the RSAs' identical replays") {
+TEST_CASE(
+    "pool_ideal: each repeat's TMIN_RSA and TAPP become the median over the RSAs' identical "
+    "replays") {
   rayprobe::observations a, b, c;
   a.TR_MIN = {10, 11};
   a.TMIN_RSA = {1, 2};
@@ -356,7 +374,8 @@ TEST_CASE("pool_ideal: each repeat's TMIN_RSA and TAPP become the median over th
   c.TR_MIN = {30, 12};
   c.TMIN_RSA = {4, 1};
   rayprobe::pool_ideal({&a, &b, &c});
-  // repeat 0: TMIN_RSA median(1, 2, 4) = 2, TAPP median(9, 10, 26) = 10; repeat 1: 2 and median(9, 11, 11) = 11
+  // repeat 0: TMIN_RSA median(1, 2, 4) = 2, TAPP median(9, 10, 26) = 10; repeat 1: 2 and median(9,
+  // 11, 11) = 11
   for (const auto* o : {&a, &b, &c}) {
     CHECK(o->TMIN_RSA == std::vector<double>{2, 2});
     CHECK(o->TR_MIN == std::vector<double>{12, 13});

@@ -26,7 +26,8 @@ rayprobe::minimum_test_output row(const char* scene, double nit, double s, doubl
 
 TEST_CASE("eq. 1 recovers the costs when tests cost the same whether they succeed or not") {
   std::vector<rayprobe::minimum_test_output> rows{
-      row("a", 3, 0.2, 20, 1e6, 30e-9, 30e-9, 5e-9, 1.0), row("b", 8, 0.1, 12, 2e6, 30e-9, 30e-9, 5e-9, 2.0),
+      row("a", 3, 0.2, 20, 1e6, 30e-9, 30e-9, 5e-9, 1.0),
+      row("b", 8, 0.1, 12, 2e6, 30e-9, 30e-9, 5e-9, 2.0),
       row("c", 2, 0.5, 40, 5e5, 30e-9, 30e-9, 5e-9, 0.5)};
   const auto f = rayprobe::fit_costs(rows);
   REQUIRE(f.valid());
@@ -39,8 +40,10 @@ TEST_CASE("eq. 1 recovers the costs when tests cost the same whether they succee
 
 TEST_CASE("eq. 2 is used only where eq. 1 explains the times worse than the noise") {
   std::vector<rayprobe::minimum_test_output> rows{
-      row("a", 3, 0.1, 20, 1e6, 80e-9, 10e-9, 5e-9, 1.0), row("b", 8, 0.6, 12, 2e6, 80e-9, 10e-9, 5e-9, 2.0),
-      row("c", 2, 0.9, 40, 5e5, 80e-9, 10e-9, 5e-9, 0.5), row("d", 5, 0.3, 25, 1e6, 80e-9, 10e-9, 5e-9, 1.0)};
+      row("a", 3, 0.1, 20, 1e6, 80e-9, 10e-9, 5e-9, 1.0),
+      row("b", 8, 0.6, 12, 2e6, 80e-9, 10e-9, 5e-9, 2.0),
+      row("c", 2, 0.9, 40, 5e5, 80e-9, 10e-9, 5e-9, 0.5),
+      row("d", 5, 0.3, 25, 1e6, 80e-9, 10e-9, 5e-9, 1.0)};
   const auto f = rayprobe::fit_costs(rows);
   REQUIRE(f.valid());
   CHECK(f.model == "eq. 2");
@@ -61,8 +64,9 @@ TEST_CASE("no fit from too few or incomplete rows") {
 
 TEST_CASE("a fit with a negative cost is refused") {
   // TR falls as tests rise: no non-negative costs explain it
-  std::vector<rayprobe::minimum_test_output> rows{row("a", 1, 0.2, 10, 1e6, 30e-9, 30e-9, 5e-9, 1.0),
-                                                  row("b", 9, 0.2, 10, 1e6, 30e-9, 30e-9, 5e-9, 1.0)};
+  std::vector<rayprobe::minimum_test_output> rows{
+      row("a", 1, 0.2, 10, 1e6, 30e-9, 30e-9, 5e-9, 1.0),
+      row("b", 9, 0.2, 10, 1e6, 30e-9, 30e-9, 5e-9, 1.0)};
   rows[1].TR = rayprobe::figure::of(rows[0].TR.value() * 0.5);
   const auto f = rayprobe::fit_costs(rows);
   CHECK_FALSE(f.valid());

@@ -1,6 +1,6 @@
 #include <catch2/catch.hpp>
-#include <rayprobe/probe/hooks.hpp>
 #include <rayprobe/method/measure.hpp>
+#include <rayprobe/probe/hooks.hpp>
 #include <rayprobe/probe/probe.hpp>
 
 #include <atomic>
@@ -63,8 +63,8 @@ using toy_probe = decltype(make_toy_probe());
 
 // One render: `n` queries at x = 0.1, 0.35, 0.6, ... (about half inside an interval), in `units`
 // rows, on `threads` threads (each takes every threads-th row). Returns a hash of the answers.
-std::uint64_t render(toy_probe& p, toy_world& w, int n, std::uint32_t units = 1, unsigned threads = 1,
-                     double shift = 0) {
+std::uint64_t render(toy_probe& p, toy_world& w, int n, std::uint32_t units = 1,
+                     unsigned threads = 1, double shift = 0) {
   std::vector<std::uint64_t> row_hash(units, 0);
   auto work = [&](unsigned t) {
     for (std::uint32_t u = t; u < units; u += threads) {
@@ -72,9 +72,11 @@ std::uint64_t render(toy_probe& p, toy_world& w, int n, std::uint32_t units = 1,
       std::uint64_t h = 1469598103934665603ull;
       for (int i = static_cast<int>(u); i < n; i += static_cast<int>(units)) {
         toy_hit hit;
-        const bool found = p.shoot(rayprobe::query_kind::primary, toy_query{0.1 + 0.25 * i + shift}, hit,
-                                   [&](const toy_query& q, toy_hit& out) { return w.closest(q, out); });
-        h = (h ^ (found ? static_cast<std::uint64_t>(hit.object - w.spans.data()) + 1 : 0)) * 1099511628211ull;
+        const bool found =
+            p.shoot(rayprobe::query_kind::primary, toy_query{0.1 + 0.25 * i + shift}, hit,
+                    [&](const toy_query& q, toy_hit& out) { return w.closest(q, out); });
+        h = (h ^ (found ? static_cast<std::uint64_t>(hit.object - w.spans.data()) + 1 : 0)) *
+            1099511628211ull;
       }
       row_hash[u] = h;
     }
@@ -91,7 +93,9 @@ std::uint64_t render(toy_probe& p, toy_world& w, int n, std::uint32_t units = 1,
 
 }  // namespace
 
-TEST_CASE("the probe counts and records in a counted run, counts nothing in a timed run, and replays one test a hit") {
+TEST_CASE(
+    "the probe counts and records in a counted run, counts nothing in a timed run, and replays one "
+    "test a hit") {
   toy_world w(40);
   auto p = make_toy_probe();
   const rayprobe::counts_since counted_window;
@@ -119,14 +123,15 @@ TEST_CASE("the probe counts and records in a counted run, counts nothing in a ti
   CHECK(t.invariants == c.invariants);
   CHECK(w.rsa_calls.load() == 2 * calls);
 
-  for (auto kind : {rayprobe::replay_kind::checked, rayprobe::replay_kind::plain, rayprobe::replay_kind::per_call}) {
+  for (auto kind : {rayprobe::replay_kind::checked, rayprobe::replay_kind::plain,
+                    rayprobe::replay_kind::per_call}) {
     const rayprobe::counts_since replay_window;
     p.begin_replay(kind);
     CHECK(render(p, w, 200) == h0);  // the same answers
     const rayprobe::probe_run r = p.end();
     CHECK(replay_window.elapsed() == rayprobe::counts{});
     CHECK(r.invariants == c.invariants);
-    CHECK(r.replayed == hits);  // one test a hit, none for a miss
+    CHECK(r.replayed == hits);               // one test a hit, none for a miss
     CHECK(w.rsa_calls.load() == 2 * calls);  // the RSA is never called
   }
   CHECK(p.kept_tests() == hits);  // the checked replay's tests, kept for the batch estimator
@@ -142,7 +147,8 @@ TEST_CASE("the probe counts and records in a counted run, counts nothing in a ti
   CHECK(tit[rayprobe::counter::tests] == 0);
   CHECK(tit.queries() == 0);
   CHECK(tit[rayprobe::counter::timed_tests] + tit[rayprobe::counter::paired_tests] > 0);
-  CHECK(rayprobe::test_time_seconds(tit, static_cast<double>(counted[rayprobe::counter::tests])) > 0);
+  CHECK(rayprobe::test_time_seconds(tit, static_cast<double>(counted[rayprobe::counter::tests])) >
+        0);
   CHECK(rayprobe::hooks_active());  // end() leaves the hooks on
 }
 
@@ -178,15 +184,18 @@ TEST_CASE("an integral object handle is the recorded id itself") {
   auto p = rayprobe::make_probe<double, id_hit>(
       [](const id_hit& h) { return h.id; },
       [&](int id, const double& x, id_hit& h) {
-        const bool ok = x >= spans[static_cast<std::size_t>(id)].lo && x <= spans[static_cast<std::size_t>(id)].hi;
+        const bool ok = x >= spans[static_cast<std::size_t>(id)].lo &&
+                        x <= spans[static_cast<std::size_t>(id)].hi;
         if (ok) h.id = id;
         return ok;
       },
       [](const double& x) { return rayprobe::fingerprint_of(x); });
   auto scan = [&](const double& x, id_hit& h) {
     for (int i = 2; i >= 0; --i) {  // the last one first: ids must not follow first-met order
-      RAYPROBE_TEST(x >= spans[static_cast<std::size_t>(i)].lo && x <= spans[static_cast<std::size_t>(i)].hi);
-      if (x >= spans[static_cast<std::size_t>(i)].lo && x <= spans[static_cast<std::size_t>(i)].hi) {
+      RAYPROBE_TEST(x >= spans[static_cast<std::size_t>(i)].lo &&
+                    x <= spans[static_cast<std::size_t>(i)].hi);
+      if (x >= spans[static_cast<std::size_t>(i)].lo &&
+          x <= spans[static_cast<std::size_t>(i)].hi) {
         h.id = i;
         return true;
       }
@@ -226,7 +235,8 @@ TEST_CASE("counts and recordings are the same on one and on two threads", "[thre
   CHECK(t2 == 2);
 }
 
-TEST_CASE("measure runs the protocol over a renderer and gives its row, the same counts every time", "[threads]") {
+TEST_CASE("measure runs the protocol over a renderer and gives its row, the same counts every time",
+          "[threads]") {
   toy_world w(40);
   auto p = make_toy_probe(4);
   int builds = 0, renders = 0;
@@ -246,16 +256,18 @@ TEST_CASE("measure runs the protocol over a renderer and gives its row, the same
   s.progress = [&](const char* phase, int, int) { phases.push_back(phase); };
   const rayprobe::minimum_test_output a = rayprobe::measure(p, r, s);
   CHECK(builds == 1);
-  CHECK(renders == 2 + 2 + 3 * 3);  // counted, checked replay; warm-up timed + replay; 3 repeats of timed, replay, T_IT
-  CHECK(phases == std::vector<std::string>{"build", "counted", "warm-up", "timed", "replay", "timed", "replay",
-                                           "timed", "replay"});
+  CHECK(renders == 2 + 2 + 3 * 3);  // counted, checked replay; warm-up timed + replay; 3 repeats of
+                                    // timed, replay, T_IT
+  CHECK(phases == std::vector<std::string>{"build", "counted", "warm-up", "timed", "replay",
+                                           "timed", "replay", "timed", "replay"});
   CHECK(a.NRAYS.value() == 2000);
   CHECK(a.rSI.value() == Approx(0.04));  // 80 of 2000 points lie in an interval
   CHECK(a.NE.value() == 10);
   CHECK(a.YRUN.value() > 1);  // the scan makes many tests a query; the ideal RSA one
   CHECK(a.TR.value() > 0);
   REQUIRE(a.YRAT.has_value());  // T_IT by the hooks' per-call timers
-  CHECK(a.YRAT.value() >= 0);  // the toy's tests cost less than a counter read: at the timers' limit
+  CHECK(a.YRAT.value() >=
+        0);  // the toy's tests cost less than a counter read: at the timers' limit
   CHECK(a.YRAT.estimator() == "per-call");
   const rayprobe::minimum_test_output b = rayprobe::measure(p, r, s);
   CHECK(a.NRAYS.value() == b.NRAYS.value());
@@ -275,7 +287,8 @@ TEST_CASE("measure refuses a render that is not deterministic, naming the run") 
   };
   rayprobe::measure_settings s;
   s.repeats = 2;
-  CHECK_THROWS_WITH(rayprobe::measure(p, r, s), Catch::Contains("unit 0, query 0: recorded fingerprint"));
+  CHECK_THROWS_WITH(rayprobe::measure(p, r, s),
+                    Catch::Contains("unit 0, query 0: recorded fingerprint"));
   CHECK(p.phase() == rayprobe::probe_phase::off);
   CHECK(rayprobe::hooks_active());
 
@@ -284,8 +297,9 @@ TEST_CASE("measure refuses a render that is not deterministic, naming the run") 
     (void)render(p, w, 100);
     return std::uint64_t(++m == 3 ? 7 : 0);  // the warm-up timed run's output differs
   };
-  CHECK_THROWS_WITH(rayprobe::measure(p, r, s),
-                    Catch::Contains("timed run 1's output hash 0000000000000007 differs from the counted run's"));
+  CHECK_THROWS_WITH(
+      rayprobe::measure(p, r, s),
+      Catch::Contains("timed run 1's output hash 0000000000000007 differs from the counted run's"));
 }
 
 TEST_CASE("measure refuses a counted run without counts, and a timed run that counts") {
@@ -295,11 +309,12 @@ TEST_CASE("measure refuses a counted run without counts, and a timed run that co
   r.render = [&] {  // an RSA with no hooks: what a hooks-off copy of the traversal looks like
     for (int i = 0; i < 10; ++i) {
       toy_hit h;
-      (void)p.shoot(rayprobe::query_kind::primary, toy_query{0.1 * i}, h, [&](const toy_query& q, toy_hit& out) {
-        for (const span& sp : w.spans)
-          if (toy_world::test(sp, q, out)) return true;
-        return false;
-      });
+      (void)p.shoot(rayprobe::query_kind::primary, toy_query{0.1 * i}, h,
+                    [&](const toy_query& q, toy_hit& out) {
+                      for (const span& sp : w.spans)
+                        if (toy_world::test(sp, q, out)) return true;
+                      return false;
+                    });
     }
     return std::uint64_t{0};
   };
@@ -316,5 +331,6 @@ TEST_CASE("measure refuses a counted run without counts, and a timed run that co
     }
     return h;
   };
-  CHECK_THROWS_WITH(rayprobe::measure(p, r), Catch::Contains("warm-up timed run 1 counted 1 tests, 1 queries"));
+  CHECK_THROWS_WITH(rayprobe::measure(p, r),
+                    Catch::Contains("warm-up timed run 1 counted 1 tests, 1 queries"));
 }

@@ -9,8 +9,8 @@
 #include <sstream>
 #include <string>
 
-#include <rayprobe/probe/hooks.hpp>
 #include <rayprobe/method/process.hpp>
+#include <rayprobe/probe/hooks.hpp>
 
 namespace {
 
@@ -24,26 +24,28 @@ struct hit {
 /// A toy renderer: 100 queries, query i hits object i % 7 unless i % 3 == 0; `shift` changes the
 /// queries (a divergent run).
 auto make() {
-  return rayprobe::make_probe<query, hit>([](const hit& h) { return h.id; },
-                                          [](int id, const query& q, hit& h) {
-                                            if (id != q.i % 7) return false;
-                                            h.id = id;
-                                            return true;
-                                          },
-                                          [](const query& q) { return rayprobe::fingerprint_of(q.i); });
+  return rayprobe::make_probe<query, hit>(
+      [](const hit& h) { return h.id; },
+      [](int id, const query& q, hit& h) {
+        if (id != q.i % 7) return false;
+        h.id = id;
+        return true;
+      },
+      [](const query& q) { return rayprobe::fingerprint_of(q.i); });
 }
 template <class Probe>
 std::uint64_t render(Probe& p, int shift = 0) {
   std::uint64_t h = 0;
   for (int i = 0; i < 100; ++i) {
     hit x;
-    const bool found = p.shoot(rayprobe::query_kind::primary, query{i + shift}, x, [](const query& q, hit& r) {
-      RAYPROBE_STEP_GENERIC();
-      RAYPROBE_TEST(q.i % 3 != 0);
-      if (q.i % 3 == 0) return false;
-      r.id = q.i % 7;
-      return true;
-    });
+    const bool found =
+        p.shoot(rayprobe::query_kind::primary, query{i + shift}, x, [](const query& q, hit& r) {
+          RAYPROBE_STEP_GENERIC();
+          RAYPROBE_TEST(q.i % 3 != 0);
+          if (q.i % 3 == 0) return false;
+          r.id = q.i % 7;
+          return true;
+        });
     h = h * 31 + (found ? static_cast<std::uint64_t>(x.id) + 1 : 0);
   }
   return h;
@@ -57,11 +59,13 @@ std::map<std::string, std::string> read(const std::string& path) {
   std::string line;
   while (std::getline(f, line)) {
     const auto sp = line.find(' ');
-    if (sp == std::string::npos) kv[line] = "";
+    if (sp == std::string::npos)
+      kv[line] = "";
     else if (line.rfind("count ", 0) == 0 || line.rfind("query ", 0) == 0) {
       const auto sp2 = line.find(' ', sp + 1);
       kv[line.substr(0, sp2)] = line.substr(sp2 + 1);
-    } else kv[line.substr(0, sp)] = line.substr(sp + 1);
+    } else
+      kv[line.substr(0, sp)] = line.substr(sp + 1);
   }
   return kv;
 }
@@ -86,20 +90,25 @@ TEST_CASE("process: the phase from the environment, a wrong one named", "[proces
   ::unsetenv("RAYPROBE_PHASE");
   CHECK(rayprobe::process_settings_from_env().phase == rayprobe::process_phase::none);
   ::setenv("RAYPROBE_PHASE", "counted", 1);
-  CHECK_THROWS_WITH(rayprobe::process_settings_from_env(), Catch::Contains("RAYPROBE_PHASE is 'counted'"));
+  CHECK_THROWS_WITH(rayprobe::process_settings_from_env(),
+                    Catch::Contains("RAYPROBE_PHASE is 'counted'"));
   ::setenv("RAYPROBE_PHASE", "replay", 1);
   ::unsetenv("RAYPROBE_REPORT");
-  CHECK_THROWS_WITH(rayprobe::process_settings_from_env(), Catch::Contains("needs RAYPROBE_REPORT"));
+  CHECK_THROWS_WITH(rayprobe::process_settings_from_env(),
+                    Catch::Contains("needs RAYPROBE_REPORT"));
   ::setenv("RAYPROBE_REPORT", "r", 1);
   ::setenv("RAYPROBE_RECORDING", "x.rprec", 1);
   ::setenv("RAYPROBE_THREADS", "0", 1);
-  CHECK_THROWS_WITH(rayprobe::process_settings_from_env(), Catch::Contains("RAYPROBE_THREADS is '0'"));
+  CHECK_THROWS_WITH(rayprobe::process_settings_from_env(),
+                    Catch::Contains("RAYPROBE_THREADS is '0'"));
   ::setenv("RAYPROBE_THREADS", "2", 1);
   const auto s = rayprobe::process_settings_from_env();
   CHECK(s.phase == rayprobe::process_phase::replay);
   CHECK(s.threads == 2);
   CHECK(s.run == "replay run");
-  for (const char* k : {"RAYPROBE_PHASE", "RAYPROBE_REPORT", "RAYPROBE_RECORDING", "RAYPROBE_THREADS"}) ::unsetenv(k);
+  for (const char* k :
+       {"RAYPROBE_PHASE", "RAYPROBE_REPORT", "RAYPROBE_RECORDING", "RAYPROBE_THREADS"})
+    ::unsetenv(k);
 }
 
 TEST_CASE("process: not under rayprobe measure, a run is inert", "[process]") {
@@ -113,11 +122,13 @@ TEST_CASE("process: not under rayprobe measure, a run is inert", "[process]") {
   CHECK(run.finish());
 }
 
-TEST_CASE("process: counted run, timed run and replays of the recording, each reported", "[process]") {
+TEST_CASE("process: counted run, timed run and replays of the recording, each reported",
+          "[process]") {
   std::uint64_t counted_hash = 0;
   {
     auto p = make();
-    rayprobe::process_run<decltype(p)> run(p, info, settings(rayprobe::process_phase::count, "count"));
+    rayprobe::process_run<decltype(p)> run(p, info,
+                                           settings(rayprobe::process_phase::count, "count"));
     run.set_objects(7);
     run.build([] {});
     counted_hash = run.render([&] { return render(p); });
@@ -137,7 +148,8 @@ TEST_CASE("process: counted run, timed run and replays of the recording, each re
 
   {  // a timed run counts nothing, its queries are counted by the probe
     auto p = make();
-    rayprobe::process_run<decltype(p)> run(p, info, settings(rayprobe::process_phase::time, "time"));
+    rayprobe::process_run<decltype(p)> run(p, info,
+                                           settings(rayprobe::process_phase::time, "time"));
     CHECK(run.render([&] { return render(p); }) == counted_hash);
     REQUIRE(run.finish());
     auto t = read(out("time.report"));
@@ -145,8 +157,9 @@ TEST_CASE("process: counted run, timed run and replays of the recording, each re
     CHECK(t["count steps"] == "0");
     CHECK(t["count tests"] == "0");
   }
-  for (auto ph : {rayprobe::process_phase::replay, rayprobe::process_phase::replay_plain,
-                  rayprobe::process_phase::replay_per_call}) {  // a fresh probe: as in another process
+  for (auto ph :
+       {rayprobe::process_phase::replay, rayprobe::process_phase::replay_plain,
+        rayprobe::process_phase::replay_per_call}) {  // a fresh probe: as in another process
     auto p = make();
     rayprobe::process_run<decltype(p)> run(p, info, settings(ph, "replay"));
     CHECK(run.render([&] { return render(p); }) == counted_hash);
@@ -160,16 +173,19 @@ TEST_CASE("process: counted run, timed run and replays of the recording, each re
   }
 }
 
-TEST_CASE("process: a divergent replay and another scene's recording go into the report", "[process]") {
+TEST_CASE("process: a divergent replay and another scene's recording go into the report",
+          "[process]") {
   {
     auto p = make();
-    rayprobe::process_run<decltype(p)> run(p, info, settings(rayprobe::process_phase::count, "count2", "process_divergent.rprec"));
+    rayprobe::process_run<decltype(p)> run(
+        p, info, settings(rayprobe::process_phase::count, "count2", "process_divergent.rprec"));
     (void)run.render([&] { return render(p); });
     REQUIRE(run.finish());
   }
   {
     auto p = make();
-    rayprobe::process_run<decltype(p)> run(p, info, settings(rayprobe::process_phase::replay, "diverged", "process_divergent.rprec"));
+    rayprobe::process_run<decltype(p)> run(
+        p, info, settings(rayprobe::process_phase::replay, "diverged", "process_divergent.rprec"));
     (void)run.render([&] { return render(p, 1); });
     CHECK_FALSE(run.finish());
     auto r = read(out("diverged.report"));
@@ -181,7 +197,8 @@ TEST_CASE("process: a divergent replay and another scene's recording go into the
     auto p = make();
     rayprobe::recording_info other = info;
     other.scene = "another";
-    rayprobe::process_run<decltype(p)> run(p, other, settings(rayprobe::process_phase::replay, "other", "process_divergent.rprec"));
+    rayprobe::process_run<decltype(p)> run(
+        p, other, settings(rayprobe::process_phase::replay, "other", "process_divergent.rprec"));
     const rayprobe::counts_since w;
     (void)run.render([&] { return render(p); });
     CHECK_FALSE(run.finish());

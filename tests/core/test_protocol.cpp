@@ -1,6 +1,6 @@
 #include <catch2/catch.hpp>
-#include <rayprobe/probe/hooks.hpp>
 #include <rayprobe/method/protocol.hpp>
+#include <rayprobe/probe/hooks.hpp>
 
 #include <string>
 #include <vector>
@@ -51,7 +51,8 @@ TEST_CASE("the protocol runs counted, timed and replay runs and computes the row
   const auto r = rayprobe::run_experiment(e, p);
   CHECK(timed == 3);
   CHECK(replays == 3);
-  CHECK(phases == std::vector<std::string>{"counted", "timed", "replay", "timed", "replay", "timed", "replay"});
+  CHECK(phases == std::vector<std::string>{"counted", "timed", "replay", "timed", "replay", "timed",
+                                           "replay"});
   CHECK(r.NRAYS.value() == 100);
   CHECK(r.rSI.value() == Approx(0.5));
   CHECK(r.rITM.value() == Approx(4.0));  // 200 tests / 50 hits
@@ -86,14 +87,17 @@ TEST_CASE("a cost model that cannot cost a repeat leaves YRAT undefined and says
   e.timed_run = [] { return rayprobe::timed_times{20.0}; };
   int i = 0;
   // The second repeat's TMIN_RSA is a noise-level difference below zero.
-  e.replay_run = [&] { return rayprobe::replay_times{5.0, ++i == 2 ? -0.25 : 0.5, fake_tp(false)}; };
+  e.replay_run = [&] {
+    return rayprobe::replay_times{5.0, ++i == 2 ? -0.25 : 0.5, fake_tp(false)};
+  };
   e.t_it_model = [](const rayprobe::counts&, double tmin) { return tmin > 0 ? 4 * tmin : -1.0; };
   rayprobe::protocol_settings p;
   p.repeats = 3;
   p.warmup = 0;  // the replays counted by i are the repeats
   const auto r = rayprobe::run_experiment(e, p);
   CHECK_FALSE(r.YRAT.has_value());
-  CHECK(r.YRAT.reason() == "the T_IT cost model needs TMIN_RSA > 0; repeat 2 measured -250.0000 ms");
+  CHECK(r.YRAT.reason() ==
+        "the T_IT cost model needs TMIN_RSA > 0; repeat 2 measured -250.0000 ms");
   CHECK(r.YRUN.has_value());  // the median TMIN_RSA is positive
   i = 0;
   e.t_it_model = [](const rayprobe::counts&, double tmin) { return 4 * tmin; };
@@ -113,14 +117,17 @@ TEST_CASE("the protocol's warm-up runs come before the repeats and are discarded
   e.rsa = "fake";
   e.counted_run = [] { return fake_tp(true); };
   e.timed_run = [&] { return rayprobe::timed_times{timed++ == 0 ? 120.0 : 20.0, -1}; };
-  e.replay_run = [&] { return rayprobe::replay_times{replays++ == 0 ? 105.0 : 5.0, 0.5, fake_tp(false)}; };
+  e.replay_run = [&] {
+    return rayprobe::replay_times{replays++ == 0 ? 105.0 : 5.0, 0.5, fake_tp(false)};
+  };
   std::vector<std::string> phases;
   rayprobe::protocol_settings p;
   p.repeats = 2;
   p.progress = [&](const char* phase, int, int) { phases.push_back(phase); };
   CHECK(p.warmup == 1);  // the default
   const auto r = rayprobe::run_experiment(e, p);
-  CHECK(phases == std::vector<std::string>{"counted", "warm-up", "timed", "replay", "timed", "replay"});
+  CHECK(phases ==
+        std::vector<std::string>{"counted", "warm-up", "timed", "replay", "timed", "replay"});
   CHECK(timed == 3);
   CHECK(r.TR.samples() == std::vector<double>{20.0, 20.0});
   CHECK(r.TAPP.samples() == std::vector<double>{4.5, 4.5});

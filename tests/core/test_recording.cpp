@@ -1,12 +1,12 @@
 #include <catch2/catch.hpp>
 #include <limits>
-#include <rayprobe/probe/recording.hpp>
 #include <rayprobe/method/recording_file.hpp>
+#include <rayprobe/probe/recording.hpp>
 
 #include <atomic>
 #include <cmath>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iterator>
 #include <thread>
@@ -36,7 +36,8 @@ rayprobe::recording record_with(unsigned threads, std::uint32_t units) {
   for (unsigned t = 0; t < threads; ++t)
     pool.emplace_back([&] {
       for (std::uint32_t u; (u = next.fetch_add(1)) < units;)
-        for (std::uint32_t i = 0; i < queries_in(u); ++i) rec.append({u, i}, {id_of(u, i), fp_of(u, i)});
+        for (std::uint32_t i = 0; i < queries_in(u); ++i)
+          rec.append({u, i}, {id_of(u, i), fp_of(u, i)});
     });
   for (auto& th : pool) th.join();
   return rec;
@@ -61,14 +62,27 @@ TEST_CASE("fingerprints: float quantisation, signed zero, order") {
   CHECK(fingerprint().add(1.0).add_int(2).value() != fingerprint().add(1.0).add_int(3).value());
   // A pair is two numbers, converted at once: the same value, and the same bits as the portable
   // conversion, on ordinary, signed-zero, subnormal, huge (to infinity) and NaN inputs.
-  const double values[] = {0.0, -0.0, 1.0, -2.5, 1e-40, -1e-310, 3.4e38, 1e300, -1e300,
-                           std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN(),
-                           0.1, 123456.789, -7e-8};
+  const double values[] = {0.0,
+                           -0.0,
+                           1.0,
+                           -2.5,
+                           1e-40,
+                           -1e-310,
+                           3.4e38,
+                           1e300,
+                           -1e300,
+                           std::numeric_limits<double>::infinity(),
+                           std::numeric_limits<double>::quiet_NaN(),
+                           0.1,
+                           123456.789,
+                           -7e-8};
   for (const double a : values)
     for (const double b : values) {
       CAPTURE(a, b);
-      CHECK(rayprobe::hash::float_pair_bits(a, b) == rayprobe::hash::float_pair_bits_portable(a, b));
-      CHECK(fingerprint().add(a, b).add_int(1).value() == fingerprint().add(a).add(b).add_int(1).value());
+      CHECK(rayprobe::hash::float_pair_bits(a, b) ==
+            rayprobe::hash::float_pair_bits_portable(a, b));
+      CHECK(fingerprint().add(a, b).add_int(1).value() ==
+            fingerprint().add(a).add(b).add_int(1).value());
     }
   CHECK(rayprobe::hash::float_pair_bits(-0.0, 0.0) == 0);
   // Eight at once: the same value as one by one, from the first word and from a later one.
@@ -88,11 +102,13 @@ TEST_CASE("fingerprints: float quantisation, signed zero, order") {
 }
 
 TEST_CASE(
-    "a recording's digest: equal for equal records, changed by an id, a fingerprint or a unit boundary",
+    "a recording's digest: equal for equal records, changed by an id, a fingerprint or a unit "
+    "boundary",
     "[threads]") {
   const rayprobe::recording a = record_with(1, 9), b = record_with(2, 9);
   CHECK(a.digest() == b.digest());  // another thread count, the same records
-  auto with = [](std::uint32_t u0, std::vector<rayprobe::record> r0, std::vector<rayprobe::record> r1) {
+  auto with = [](std::uint32_t u0, std::vector<rayprobe::record> r0,
+                 std::vector<rayprobe::record> r1) {
     rayprobe::recording r(info(), 2);
     for (std::uint32_t i = 0; i < r0.size(); ++i) r.append({u0, i}, r0[i]);
     for (std::uint32_t i = 0; i < r1.size(); ++i) r.append({1 - u0, i}, r1[i]);
@@ -100,9 +116,9 @@ TEST_CASE(
   };
   const std::uint64_t base = with(0, {{1, 10}, {2, 20}}, {{3, 30}});
   CHECK(with(0, {{1, 10}, {2, 20}}, {{3, 30}}) == base);
-  CHECK(with(0, {{1, 10}, {5, 20}}, {{3, 30}}) != base);             // an id
-  CHECK(with(0, {{1, 10}, {2, 21}}, {{3, 30}}) != base);             // a fingerprint
-  CHECK(with(0, {{1, 10}}, {{2, 20}, {3, 30}}) != base);             // a record moved to the next unit
+  CHECK(with(0, {{1, 10}, {5, 20}}, {{3, 30}}) != base);  // an id
+  CHECK(with(0, {{1, 10}, {2, 21}}, {{3, 30}}) != base);  // a fingerprint
+  CHECK(with(0, {{1, 10}}, {{2, 20}, {3, 30}}) != base);  // a record moved to the next unit
   CHECK(with(0, {{1, 10}, {rayprobe::no_id, 20}}, {{3, 30}}) != base);  // a hit become a miss
 }
 
@@ -163,7 +179,8 @@ TEST_CASE("a parallel recording replays with another thread count", "[threads]")
     pool.emplace_back([&] {
       for (int u; (u = next.fetch_sub(1)) >= 0;)
         for (std::uint32_t i = 0; i < queries_in(static_cast<std::uint32_t>(u)); ++i)
-          wrong += rp.next({static_cast<std::uint32_t>(u), i}, fp_of(static_cast<std::uint32_t>(u), i)) !=
+          wrong += rp.next({static_cast<std::uint32_t>(u), i},
+                           fp_of(static_cast<std::uint32_t>(u), i)) !=
                    id_of(static_cast<std::uint32_t>(u), i);
     });
   for (auto& th : pool) th.join();
@@ -183,12 +200,14 @@ TEST_CASE("replay detects a divergent run", "[threads]") {
   }
   SECTION("checking: counts mismatches and goes on") {
     rayprobe::replayer rp(rec, rayprobe::replay_mode::checking);
-    for (std::uint32_t i = 0; i < queries_in(1); ++i) rp.next({1, i}, i % 3 == 0 ? 0u : fp_of(1, i));
+    for (std::uint32_t i = 0; i < queries_in(1); ++i)
+      rp.next({1, i}, i % 3 == 0 ? 0u : fp_of(1, i));
     CHECK(rp.mismatches() == (queries_in(1) + 2) / 3);
   }
   SECTION("a query out of order, beyond the recording, or a unit not recorded") {
     rayprobe::replayer rp(rec);
-    CHECK_THROWS_WITH(rp.next({2, 3}, fp_of(2, 3)), Catch::Contains("asked out of order (next is 0)"));
+    CHECK_THROWS_WITH(rp.next({2, 3}, fp_of(2, 3)),
+                      Catch::Contains("asked out of order (next is 0)"));
     CHECK_THROWS_WITH(rp.next({9, 0}, 0), Catch::Contains("unit 9 was not recorded"));
     for (std::uint32_t i = 0; i < queries_in(3); ++i) rp.next({3, i}, fp_of(3, i));
     CHECK_THROWS_WITH(rp.next({3, queries_in(3)}, 0), Catch::Contains("were recorded"));
@@ -210,7 +229,8 @@ TEST_CASE("recording files: round trip, 8 bytes per query plus framing", "[threa
   const auto rec = record_with(2, 16);
   rayprobe::write_recording(rec, path);
   const auto bytes = slurp(path);
-  CHECK(bytes.size() <= rec.queries() * 8 + 16 * (16 + 8) + 200);  // records + block header and index entry per unit + header
+  CHECK(bytes.size() <= rec.queries() * 8 + 16 * (16 + 8) +
+                            200);  // records + block header and index entry per unit + header
   const auto back = rayprobe::read_recording(path, info());
   REQUIRE(back.units() == rec.units());
   CHECK(back.queries() == rec.queries());
@@ -243,7 +263,8 @@ TEST_CASE("hostile recording files are refused, never replayed", "[threads]") {
 
   SECTION("truncated at every byte") {
     for (std::size_t n = 0; n < good.size(); ++n) {
-      spit(bad, std::vector<unsigned char>(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(n)));
+      spit(bad,
+           std::vector<unsigned char>(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(n)));
       CHECK_THROWS_AS(rayprobe::read_recording(bad, info()), rayprobe::format_error);
     }
   }
@@ -266,21 +287,26 @@ TEST_CASE("hostile recording files are refused, never replayed", "[threads]") {
     auto other = info();
     other.scene = "tetra:3";
     CHECK_THROWS_WITH(rayprobe::read_recording(path, other),
-                      Catch::Contains("recorded on scene 'tetra:2'") && Catch::Contains("this run is on scene 'tetra:3'"));
+                      Catch::Contains("recorded on scene 'tetra:2'") &&
+                          Catch::Contains("this run is on scene 'tetra:3'"));
     other = info();
     other.scene_fingerprint ^= 1;
     CHECK_THROWS_AS(rayprobe::read_recording(path, other), rayprobe::format_error);
     other = info();
     other.tp = "primary:512";
-    CHECK_THROWS_WITH(rayprobe::read_recording(path, other), Catch::Contains("recorded with testing procedure"));
+    CHECK_THROWS_WITH(rayprobe::read_recording(path, other),
+                      Catch::Contains("recorded with testing procedure"));
     auto old = good;
     old[8] = 0;  // version 0 (the header checksum would also fail; the version is reported first)
     spit(bad, old);
-    CHECK_THROWS_WITH(rayprobe::read_recording(bad, info()), Catch::Contains("format version 0, this build reads version 4"));
+    CHECK_THROWS_WITH(rayprobe::read_recording(bad, info()),
+                      Catch::Contains("format version 0, this build reads version 4"));
     spit(bad, std::vector<unsigned char>{'h', 'e', 'l', 'l', 'o', ' ', 'w', 'o', 'r', 'l', 'd'});
-    CHECK_THROWS_WITH(rayprobe::read_recording(bad, info()), Catch::Contains("not a rayprobe recording"));
-    CHECK_THROWS_AS(rayprobe::read_recording(std::string(RAYPROBE_TEST_OUT) + "/no/such.rec", info()),
-                    rayprobe::io_error);
+    CHECK_THROWS_WITH(rayprobe::read_recording(bad, info()),
+                      Catch::Contains("not a rayprobe recording"));
+    CHECK_THROWS_AS(
+        rayprobe::read_recording(std::string(RAYPROBE_TEST_OUT) + "/no/such.rec", info()),
+        rayprobe::io_error);
   }
   SECTION("errors name the file and the offset") {
     auto b = good;
@@ -326,7 +352,8 @@ TEST_CASE("a replay streams a recording file unit by unit, holding one unit per 
     b.join();
     rp.finish();
     CHECK(wrong == 0);
-    CHECK(rp.most_units_held() <= 2);  // one per thread: a thread frees its finished unit when it reads the next
+    CHECK(rp.most_units_held() <=
+          2);  // one per thread: a thread frees its finished unit when it reads the next
   }
   {  // an incomplete streamed replay is reported with the recorded count, read from the block
     rayprobe::replayer rp(file);
@@ -341,9 +368,12 @@ TEST_CASE("a replay streams a recording file unit by unit, holding one unit per 
     spit(bad, bytes);
     rayprobe::recording_reader f(bad);
     rayprobe::replayer rp(f);
-    CHECK_THROWS_AS([&] {
-      for (std::uint32_t u = 0; u < rec.units(); ++u)
-        for (std::uint32_t i = 0; i < rec.unit(u).size(); ++i) (void)rp.next({u, i}, rec.unit(u)[i].fingerprint);
-    }(), rayprobe::format_error);
+    CHECK_THROWS_AS(
+        [&] {
+          for (std::uint32_t u = 0; u < rec.units(); ++u)
+            for (std::uint32_t i = 0; i < rec.unit(u).size(); ++i)
+              (void)rp.next({u, i}, rec.unit(u)[i].fingerprint);
+        }(),
+        rayprobe::format_error);
   }
 }

@@ -5,11 +5,11 @@
 // what is wrong; none is replayed. (test_recording.cpp checks that every truncation and bit flip of
 // a small file is a format_error; this file checks which error, by region of the file.)
 
-#include <catch2/catch.hpp>
 #include <unistd.h>
+#include <catch2/catch.hpp>
+#include <rayprobe/method/recording_file.hpp>
 #include <rayprobe/probe/hash.hpp>
 #include <rayprobe/probe/recording.hpp>
-#include <rayprobe/method/recording_file.hpp>
 
 #include <cstdint>
 #include <fstream>
@@ -20,9 +20,9 @@
 namespace {
 
 using bytes = std::vector<unsigned char>;
-using rayprobe::hash::crc32;
 using rayprobe::detail::get32;
 using rayprobe::detail::get64;
+using rayprobe::hash::crc32;
 
 rayprobe::recording_info info(std::uint32_t payload = 0) {
   return {"balls:2", 0x0badc0ffee123456ull, "spd:64,depth=5,shadows=1", payload};
@@ -38,7 +38,8 @@ rayprobe::recording make(std::uint32_t payload = 0) {
   for (std::uint32_t u = 0; u < units; ++u)
     for (std::uint32_t i = 0; i < queries_in(u); ++i) {
       for (std::uint32_t k = 0; k < payload; ++k) p[k] = static_cast<unsigned char>(u + i * k);
-      const std::int32_t id = (u + i) % 4 == 0 ? rayprobe::no_id : static_cast<std::int32_t>(u * 100 + i);
+      const std::int32_t id =
+          (u + i) % 4 == 0 ? rayprobe::no_id : static_cast<std::int32_t>(u * 100 + i);
       rec.append({u, i}, {id, rayprobe::fingerprint().add(u * 1.5).add(i * 0.25).value()},
                  payload ? p.data() : nullptr);
     }
@@ -47,7 +48,8 @@ rayprobe::recording make(std::uint32_t payload = 0) {
 
 // Each test case runs as its own process, several at once: the process id keeps their files apart.
 std::string out(const std::string& name) {
-  return std::string(RAYPROBE_TEST_OUT) + "/hostile_" + std::to_string(::getpid()) + "_" + name + ".rec";
+  return std::string(RAYPROBE_TEST_OUT) + "/hostile_" + std::to_string(::getpid()) + "_" + name +
+         ".rec";
 }
 
 bytes slurp(const std::string& p) {
@@ -80,10 +82,13 @@ struct layout {
     footer_at = b.size() - 16;
     index_at = static_cast<std::size_t>(get64(&b[footer_at]));
     const std::uint32_t units = get32(&b[24]);
-    for (std::uint32_t u = 0; u < units; ++u) blocks.push_back(static_cast<std::size_t>(get64(&b[index_at + 4 + 8 * u])));
+    for (std::uint32_t u = 0; u < units; ++u)
+      blocks.push_back(static_cast<std::size_t>(get64(&b[index_at + 4 + 8 * u])));
     index_crc_at = index_at + 4 + 8 * blocks.size();
   }
-  std::size_t block_end(std::size_t u) const { return u + 1 < blocks.size() ? blocks[u + 1] : index_at; }
+  std::size_t block_end(std::size_t u) const {
+    return u + 1 < blocks.size() ? blocks[u + 1] : index_at;
+  }
   std::size_t record_at(std::size_t u, std::size_t i) const { return blocks[u] + 16 + 8 * i; }
 };
 
@@ -93,7 +98,8 @@ void fix_checksums(bytes& b) {
   const layout l(b);
   for (std::size_t u = 0; u < l.blocks.size(); ++u) {
     const std::size_t data = l.blocks[u] + 16, end = l.block_end(u);
-    if (l.blocks[u] < b.size() && end <= b.size() && data <= end)  // an edited offset may point anywhere
+    if (l.blocks[u] < b.size() && end <= b.size() &&
+        data <= end)  // an edited offset may point anywhere
       put32_at(b, l.blocks[u] + 12, crc32(&b[data], end - data));
   }
   put32_at(b, l.index_crc_at, crc32(&b[l.index_at + 4], 8 * l.blocks.size()));
@@ -126,7 +132,8 @@ bool names(const std::string& what, std::initializer_list<const char*> phrases) 
 
 }  // namespace
 
-TEST_CASE("hostile recordings: the file is laid out as documented, so the edits below hit their field") {
+TEST_CASE(
+    "hostile recordings: the file is laid out as documented, so the edits below hit their field") {
   for (std::uint32_t payload : {0u, 5u}) {
     rayprobe::write_recording(make(payload), out("good"));
     const bytes good = slurp(out("good"));
@@ -136,7 +143,8 @@ TEST_CASE("hostile recordings: the file is laid out as documented, so the edits 
     for (std::size_t u = 0; u < 4; ++u) {
       CHECK(std::string(good.begin() + static_cast<std::ptrdiff_t>(l.blocks[u]),
                         good.begin() + static_cast<std::ptrdiff_t>(l.blocks[u]) + 4) == "UNIT");
-      CHECK(l.block_end(u) - l.blocks[u] == 16 + queries_in(static_cast<std::uint32_t>(u)) * (8 + payload));
+      CHECK(l.block_end(u) - l.blocks[u] ==
+            16 + queries_in(static_cast<std::uint32_t>(u)) * (8 + payload));
     }
     CHECK(l.footer_at == l.index_crc_at + 4);
     bytes same = good;
@@ -150,20 +158,33 @@ TEST_CASE("hostile recordings: truncated at every block boundary and inside reco
   rayprobe::write_recording(make(3), out("good"));
   const bytes good = slurp(out("good"));
   const layout l(good);
-  std::vector<std::size_t> cuts = {0, 4, 8, 12, 35, 36, l.tp_len_at, l.header_crc_at, l.header_end,
-                                   l.index_at, l.index_at + 4, l.index_crc_at, l.footer_at, l.footer_at + 8,
+  std::vector<std::size_t> cuts = {0,
+                                   4,
+                                   8,
+                                   12,
+                                   35,
+                                   36,
+                                   l.tp_len_at,
+                                   l.header_crc_at,
+                                   l.header_end,
+                                   l.index_at,
+                                   l.index_at + 4,
+                                   l.index_crc_at,
+                                   l.footer_at,
+                                   l.footer_at + 8,
                                    good.size() - 1};
   for (std::size_t u = 0; u < l.blocks.size(); ++u) {
-    cuts.push_back(l.blocks[u]);          // at the block boundary
-    cuts.push_back(l.blocks[u] + 4);      // after the marker
-    cuts.push_back(l.blocks[u] + 16);     // after the block header
+    cuts.push_back(l.blocks[u]);            // at the block boundary
+    cuts.push_back(l.blocks[u] + 4);        // after the marker
+    cuts.push_back(l.blocks[u] + 16);       // after the block header
     cuts.push_back(l.record_at(u, 1) + 3);  // in the middle of a record's id
     cuts.push_back(l.record_at(u, 1) + 6);  // in the middle of its fingerprint
-    cuts.push_back(l.block_end(u) - 1);   // inside the last payload
+    cuts.push_back(l.block_end(u) - 1);     // inside the last payload
   }
   for (std::size_t n : cuts) {
     CAPTURE(n);
-    const std::string what = refusal(bytes(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(n)));
+    const std::string what =
+        refusal(bytes(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(n)));
     CAPTURE(what);
     if (n < 8)
       CHECK(names(what, {"not a rayprobe recording (bad magic)"}));
@@ -180,17 +201,20 @@ TEST_CASE("hostile recordings: a record cut out of a file that is otherwise cons
   const bytes good = slurp(out("good"));
   const layout l(good);
   for (std::size_t u = 0; u < l.blocks.size(); ++u)
-    for (std::size_t cut : {std::size_t{4}, std::size_t{8}, std::size_t{12}}) {  // half, one, one and a half records
+    for (std::size_t cut :
+         {std::size_t{4}, std::size_t{8}, std::size_t{12}}) {  // half, one, one and a half records
       CAPTURE(u, cut);
       bytes b(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(l.block_end(u) - cut));
       b.insert(b.end(), good.begin() + static_cast<std::ptrdiff_t>(l.block_end(u)), good.end());
       // move the later blocks, the index and the footer back by `cut`
       const std::size_t index_at = l.index_at - cut;
-      for (std::size_t v = u + 1; v < l.blocks.size(); ++v) put64_at(b, index_at + 4 + 8 * v, l.blocks[v] - cut);
+      for (std::size_t v = u + 1; v < l.blocks.size(); ++v)
+        put64_at(b, index_at + 4 + 8 * v, l.blocks[v] - cut);
       put64_at(b, b.size() - 16, index_at);
       fix_checksums(b);
       const std::string what = refusal(b);
-      CHECK(what == "unit " + std::to_string(u) + " claims " + std::to_string(queries_in(static_cast<std::uint32_t>(u))) +
+      CHECK(what == "unit " + std::to_string(u) + " claims " +
+                        std::to_string(queries_in(static_cast<std::uint32_t>(u))) +
                         " queries, which do not fit its block");
     }
 }
@@ -210,7 +234,8 @@ TEST_CASE("hostile recordings: every bit of the header flipped, each named by it
         CHECK(names(what, {"not a rayprobe recording (bad magic)"}));
       else if (i < 12)
         CHECK(names(what, {"format version"}));
-      else if ((i >= l.scene_len_at && i < l.scene_len_at + 4) || (i >= l.tp_len_at && i < l.tp_len_at + 4))
+      else if ((i >= l.scene_len_at && i < l.scene_len_at + 4) ||
+               (i >= l.tp_len_at && i < l.tp_len_at + 4))
         CHECK(names(what, {"header checksum mismatch", "implausible length", "truncated header"}));
       else
         CHECK(names(what, {"header checksum mismatch"}));
@@ -221,7 +246,8 @@ TEST_CASE("hostile recordings: every bit of sampled records, block headers and t
   rayprobe::write_recording(make(2), out("good"));
   const bytes good = slurp(out("good"));
   const layout l(good);
-  const auto flips = [&](std::size_t from, std::size_t to, std::initializer_list<const char*> expected) {
+  const auto flips = [&](std::size_t from, std::size_t to,
+                         std::initializer_list<const char*> expected) {
     for (std::size_t i = from; i < to; ++i)
       for (int bit = 0; bit < 8; ++bit) {
         CAPTURE(i, bit);
@@ -235,11 +261,11 @@ TEST_CASE("hostile recordings: every bit of sampled records, block headers and t
   for (std::size_t u : {std::size_t{0}, std::size_t{2}, std::size_t{3}}) {
     const std::string unit = std::to_string(u);
     const std::string crc = "checksum mismatch in the block of unit " + unit;
-    flips(l.record_at(u, 0), l.record_at(u, 1), {crc.c_str()});                 // first record
-    flips(l.record_at(u, 2), l.record_at(u, 3), {crc.c_str()});                 // a middle one
+    flips(l.record_at(u, 0), l.record_at(u, 1), {crc.c_str()});  // first record
+    flips(l.record_at(u, 2), l.record_at(u, 3), {crc.c_str()});  // a middle one
     const std::size_t last = l.record_at(u, queries_in(static_cast<std::uint32_t>(u)) - 1);
-    flips(last, last + 8, {crc.c_str()});                                       // the last record
-    flips(l.block_end(u) - 2, l.block_end(u), {crc.c_str()});                   // its last payload
+    flips(last, last + 8, {crc.c_str()});                      // the last record
+    flips(l.block_end(u) - 2, l.block_end(u), {crc.c_str()});  // its last payload
     const std::string marker = "block marker of unit " + unit + " missing";
     flips(l.blocks[u], l.blocks[u] + 4, {marker.c_str()});
     flips(l.blocks[u] + 4, l.blocks[u] + 8, {"block holds unit"});
@@ -263,7 +289,8 @@ TEST_CASE("hostile recordings: fields that lie under correct checksums") {
     return refusal(b);
   };
   SECTION("versions other than the current one") {
-    for (std::uint32_t v : {0u, rayprobe::recording_version - 1, rayprobe::recording_version + 1, 0xFFFFFFFFu}) {
+    for (std::uint32_t v :
+         {0u, rayprobe::recording_version - 1, rayprobe::recording_version + 1, 0xFFFFFFFFu}) {
       CAPTURE(v);
       const std::string what = edited([&](bytes& b) { put32_at(b, 8, v); });
       CHECK(what == "format version " + std::to_string(v) + ", this build reads version " +
@@ -271,8 +298,10 @@ TEST_CASE("hostile recordings: fields that lie under correct checksums") {
     }
   }
   SECTION("a total of queries the blocks do not hold") {
-    CHECK(edited([](bytes& b) { put64_at(b, 28, 41); }) == "header says 41 queries, the blocks hold 42");
-    CHECK(edited([](bytes& b) { put64_at(b, 28, ~0ull); }).find("the blocks hold 42") != std::string::npos);
+    CHECK(edited([](bytes& b) { put64_at(b, 28, 41); }) ==
+          "header says 41 queries, the blocks hold 42");
+    CHECK(edited([](bytes& b) { put64_at(b, 28, ~0ull); }).find("the blocks hold 42") !=
+          std::string::npos);
   }
   SECTION("more or fewer units than the index holds") {
     for (std::uint32_t units : {0u, 3u, 5u, 0xFFFFFFFFu}) {
@@ -308,20 +337,23 @@ TEST_CASE("hostile recordings: fields that lie under correct checksums") {
           "block offset of unit 0 out of place");
   }
   SECTION("a block that holds another unit, or claims more queries than it has") {
-    CHECK(edited([&](bytes& b) { put32_at(b, l.blocks[1] + 4, 2); }) == "block holds unit 2, expected 1");
+    CHECK(edited([&](bytes& b) { put32_at(b, l.blocks[1] + 4, 2); }) ==
+          "block holds unit 2, expected 1");
     CHECK(edited([&](bytes& b) { put32_at(b, l.blocks[3] + 8, 0xFFFFFFFFu); }) ==
           "unit 3 claims 4294967295 queries, which do not fit its block");
     CHECK(edited([&](bytes& b) { put32_at(b, l.blocks[0] + 8, 0); }) ==
           "unit 0 claims 0 queries, which do not fit its block");
   }
   SECTION("an implausible payload size, or one the run does not use") {
-    CHECK(edited([](bytes& b) { put32_at(b, 12, 5000); }) == "payload of 5000 bytes per query is implausible");
+    CHECK(edited([](bytes& b) { put32_at(b, 12, 5000); }) ==
+          "payload of 5000 bytes per query is implausible");
     // 1 payload byte per query: the blocks no longer add up
     CHECK(names(edited([](bytes& b) { put32_at(b, 12, 1); }),
                 {"recorded with 1 payload bytes per query, this run needs 0"}));
   }
   SECTION("a scene name or TP string whose length runs past the file") {
-    bytes b = good;  // (the layout cannot be read back from these, so the checksums stay as they are)
+    bytes b =
+        good;  // (the layout cannot be read back from these, so the checksums stay as they are)
     put32_at(b, l.scene_len_at, 1u << 20);
     CHECK(refusal(b) == "implausible length of the scene name");
     b = good;
@@ -332,13 +364,16 @@ TEST_CASE("hostile recordings: fields that lie under correct checksums") {
 
 TEST_CASE("hostile recordings: another scene, size factor, scene data or testing procedure") {
   rayprobe::write_recording(make(), out("good"));
-  const auto refused = [](const rayprobe::recording_info& want) { return refusal(slurp(out("good")), want); };
+  const auto refused = [](const rayprobe::recording_info& want) {
+    return refusal(slurp(out("good")), want);
+  };
   auto want = info();
   SECTION("another scene") {
     want.scene = "gears:2";
     want.scene_fingerprint = 0x1111;
     CHECK(refused(want) ==
-          "recorded on scene 'balls:2' (fingerprint 0badc0ffee123456), this run is on scene 'gears:2' (fingerprint "
+          "recorded on scene 'balls:2' (fingerprint 0badc0ffee123456), this run is on scene "
+          "'gears:2' (fingerprint "
           "0000000000001111)");
   }
   SECTION("the same scene at another size factor") {
@@ -350,15 +385,18 @@ TEST_CASE("hostile recordings: another scene, size factor, scene data or testing
   SECTION("the same name, other scene data (an edited file)") {
     want.scene_fingerprint ^= 0x8000000000000000ull;
     CHECK(refused(want) ==
-          "recorded on scene 'balls:2' (fingerprint 0badc0ffee123456), this run is on scene 'balls:2' (fingerprint "
+          "recorded on scene 'balls:2' (fingerprint 0badc0ffee123456), this run is on scene "
+          "'balls:2' (fingerprint "
           "8badc0ffee123456)");
   }
   SECTION("another testing procedure, or the same one with one setting changed") {
-    for (const char* tp : {"primary:64", "spd:64,depth=4,shadows=1", "spd:64,depth=5", "spd:128,depth=5,shadows=1", ""}) {
+    for (const char* tp : {"primary:64", "spd:64,depth=4,shadows=1", "spd:64,depth=5",
+                           "spd:128,depth=5,shadows=1", ""}) {
       CAPTURE(tp);
       want.tp = tp;
-      CHECK(refused(want) == "recorded with testing procedure 'spd:64,depth=5,shadows=1', this run uses '" +
-                                 std::string(tp) + "'");
+      CHECK(refused(want) ==
+            "recorded with testing procedure 'spd:64,depth=5,shadows=1', this run uses '" +
+                std::string(tp) + "'");
     }
   }
   SECTION("the right scene and TP, without the payload the run needs") {
@@ -376,16 +414,18 @@ TEST_CASE("hostile recordings: another scene, size factor, scene data or testing
   }
 }
 
-TEST_CASE("hostile recordings: a recording larger than the free disk space is refused before writing") {
+TEST_CASE(
+    "hostile recordings: a recording larger than the free disk space is refused before writing") {
   for (std::uint32_t payload : {0u, 7u}) {
     const rayprobe::recording rec = make(payload);
     rayprobe::write_recording(rec, out("good"));
     const std::uint64_t size = slurp(out("good")).size();
     CHECK(rayprobe::detail::recording_file_bytes(rec) == size);  // the estimate is exact
     CHECK_NOTHROW(rayprobe::detail::check_disk_space(out("good"), size, size));
-    CHECK_THROWS_AS(rayprobe::detail::check_disk_space(out("good"), size, size - 1), rayprobe::resource_error);
+    CHECK_THROWS_AS(rayprobe::detail::check_disk_space(out("good"), size, size - 1),
+                    rayprobe::resource_error);
     CHECK_THROWS_WITH(rayprobe::detail::check_disk_space(out("x"), size, 100),
-                      "[rayprobe.recording] the recording needs " + std::to_string(size) + " bytes, the disk holding " +
-                          out("x") + " has 100 bytes free");
+                      "[rayprobe.recording] the recording needs " + std::to_string(size) +
+                          " bytes, the disk holding " + out("x") + " has 100 bytes free");
   }
 }

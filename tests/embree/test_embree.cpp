@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include <rayprobe/embree/embree.hpp>
 #include <rayprobe/embree/detail/triangulate.hpp>
+#include <rayprobe/embree/embree.hpp>
 #include <rayprobe/rsa/ideal.hpp>
 #include <rayprobe/rsa/naive.hpp>
 #include <rayprobe/rsa/registry.hpp>
@@ -77,8 +77,9 @@ TEST_CASE("device: a call Embree rejects reaches the caller as a rayprobe error"
   d.check("rtcNewGeometry");
   // Triangle vertices must be floats: Embree refuses integers.
   rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_UINT3, 12, 3);
-  CHECK_THROWS_WITH(d.check("rtcSetNewGeometryBuffer"),
-                    Catch::StartsWith("[rayprobe.embree] rtcSetNewGeometryBuffer failed: RTC_ERROR_"));
+  CHECK_THROWS_WITH(
+      d.check("rtcSetNewGeometryBuffer"),
+      Catch::StartsWith("[rayprobe.embree] rtcSetNewGeometryBuffer failed: RTC_ERROR_"));
   CHECK_NOTHROW(d.check("nothing"));  // the error was taken
   rtcReleaseGeometry(g);
 }
@@ -178,8 +179,10 @@ TEST_CASE("native (mode 1): agrees with naive but for rare grazing rays", "[thre
       ++queries;
       if (want.id == got.id) {
         // Float rounding grows with the distance and with the coordinates' size.
-        const double size = std::max({want.hit.t * glm::length(r.dir), glm::length(r.origin), scale});
-        if (want.found()) worst_t = std::max(worst_t, std::abs(want.hit.t - got.hit.t) * glm::length(r.dir) / size);
+        const double size =
+            std::max({want.hit.t * glm::length(r.dir), glm::length(r.origin), scale});
+        if (want.found())
+          worst_t = std::max(worst_t, std::abs(want.hit.t - got.hit.t) * glm::length(r.dir) / size);
       } else if (want.found() && got.found() &&
                  std::abs(want.hit.t - got.hit.t) * glm::length(r.dir) <= 1e-5 * scale) {
         ++ties;  // another object at the same distance (a shared edge, a touching pair)
@@ -189,8 +192,10 @@ TEST_CASE("native (mode 1): agrees with naive but for rare grazing rays", "[thre
       const std::uint32_t want_any = oracle.occluded(r, nc);
       const std::uint32_t got_any = b.rsa.counted->occluded(r, query_kind::shadow, {});
       ++queries;
-      if ((want_any == rayprobe::rsa::no_object) != (got_any == rayprobe::rsa::no_object)) ++differ;
-      else if (got_any != rayprobe::rsa::no_object) CHECK(got_any < t.prepared->size());
+      if ((want_any == rayprobe::rsa::no_object) != (got_any == rayprobe::rsa::no_object))
+        ++differ;
+      else if (got_any != rayprobe::rsa::no_object)
+        CHECK(got_any < t.prepared->size());
     }
   }
   WARN("native Embree vs naive: " << differ << " of " << queries << " queries differ ("
@@ -210,7 +215,9 @@ TEST_CASE("native (mode 1): a recording replays in lockstep, returning the recor
     const em::built b = build("embree", t);
     const auto rays = rsa_check::test_rays(t, 200, 14);
     const std::uint32_t units = static_cast<std::uint32_t>((2 * rays.size() + 63) / 64);
-    rayprobe::recording rec({std::string(name) + ":" + std::to_string(size), 1, "test", rayprobe::rsa::hit_payload_bytes}, units);
+    rayprobe::recording rec({std::string(name) + ":" + std::to_string(size), 1, "test",
+                             rayprobe::rsa::hit_payload_bytes},
+                            units);
     rayprobe::rsa::recording_shooter recorder(b.rsa.timed, rec);
     std::vector<rayprobe::rsa::closest_hit> want;
     std::vector<std::uint32_t> want_any;
@@ -228,8 +235,9 @@ TEST_CASE("native (mode 1): a recording replays in lockstep, returning the recor
     for (std::size_t i = 0; i < rays.size(); ++i) {
       const auto h = ideal.closest(rays[i], query_kind::primary, {q / 64, q % 64});
       ++q;
-      wrong += h.id != want[i].id || (h.found() && (h.hit.t != want[i].hit.t ||
-                                                    h.hit.shading_normal != want[i].hit.shading_normal));
+      wrong += h.id != want[i].id ||
+               (h.found() &&
+                (h.hit.t != want[i].hit.t || h.hit.shading_normal != want[i].hit.shading_normal));
       wrong += ideal.occluded(rays[i], query_kind::shadow, {q / 64, q % 64}) != want_any[i];
       ++q;
     }

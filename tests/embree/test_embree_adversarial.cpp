@@ -74,13 +74,13 @@ TEST_CASE(
   using rayprobe::scene::ray;
   const double inf = rayprobe::scene::infinity;
   const ray rays[] = {
-      ray{{2e18, 0, 0}, {-1, 0, 0}, 0, inf},         // beyond Embree's float range
-      ray{{1e300, 0.01, 0}, {-1, 0, 0}, 0, inf},     // beyond any float
-      ray{{0, 0, 0}, {0, -3e18, 1}, 0, inf},         // a huge direction
-      ray{{0.01, 0, 3}, {0, 0, -1e-300}, 0, inf},    // a tiny one (0 in float)
-      ray{{0.01, 0, 3}, {0, 0, 1}, -1e9, 0},         // the hits lie behind the origin
-      ray{{0.01, 0, 3}, {0, 0, 1}, -inf, inf},       // the whole line
-      ray{{0.01, 0.02, 3}, {0, 0, 1}, 0, inf},       // an ordinary ray that misses
+      ray{{2e18, 0, 0}, {-1, 0, 0}, 0, inf},       // beyond Embree's float range
+      ray{{1e300, 0.01, 0}, {-1, 0, 0}, 0, inf},   // beyond any float
+      ray{{0, 0, 0}, {0, -3e18, 1}, 0, inf},       // a huge direction
+      ray{{0.01, 0, 3}, {0, 0, -1e-300}, 0, inf},  // a tiny one (0 in float)
+      ray{{0.01, 0, 3}, {0, 0, 1}, -1e9, 0},       // the hits lie behind the origin
+      ray{{0.01, 0, 3}, {0, 0, 1}, -inf, inf},     // the whole line
+      ray{{0.01, 0.02, 3}, {0, 0, 1}, 0, inf},     // an ordinary ray that misses
   };
   for (const char* mode : {"embree", "embree-user", "embree-bvh"}) {
     const auto b = rayprobe::embree::build(mode, t.source, t.prepared, "threads=1");
@@ -96,8 +96,8 @@ TEST_CASE(
         // naive's double distances are all equal and the lower id wins: a tie.
         if (!native || i != 1) CHECK(got.id == want.id);
       }
-      const bool occluded =
-          b.rsa.timed->occluded(rays[i], rayprobe::query_kind::shadow, {}) != rayprobe::rsa::no_object;
+      const bool occluded = b.rsa.timed->occluded(rays[i], rayprobe::query_kind::shadow, {}) !=
+                            rayprobe::rsa::no_object;
       CHECK(occluded == want.found());
     }
     CHECK(naive.timed->closest(rays[4], rayprobe::query_kind::other, {}).found());
@@ -119,6 +119,7 @@ TEST_CASE("embree: a scene beyond Embree's float range is refused with an error,
     r.dir = {0, 0, -1};
     CHECK_THROWS_WITH(b.rsa.timed->closest(r, rayprobe::query_kind::primary, {}),
                       Catch::Contains("beyond 1.8e18") && Catch::Contains("rayprobe.embree"));
-    CHECK_THROWS_AS(b.rsa.counted->occluded(r, rayprobe::query_kind::shadow, {}), rayprobe::usage_error);
+    CHECK_THROWS_AS(b.rsa.counted->occluded(r, rayprobe::query_kind::shadow, {}),
+                    rayprobe::usage_error);
   }
 }

@@ -18,7 +18,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     try {
       rayprobe::scene::write_nff(s, out);
     } catch (const rayprobe::error& e) {
-      rayprobe::fuzz::finding(std::string("read_nff accepted a scene write_nff refuses: ") + e.what());
+      rayprobe::fuzz::finding(std::string("read_nff accepted a scene write_nff refuses: ") +
+                              e.what());
     }
   });
 }

@@ -9,21 +9,23 @@
 #include <string>
 #include <vector>
 
-#include <rayprobe/probe/recording.hpp>
 #include <rayprobe/method/recording_file.hpp>
+#include <rayprobe/probe/recording.hpp>
 
 #include "fuzz_target.hpp"
 
 namespace {
 
-using rayprobe::hash::crc32;
 using rayprobe::detail::get32;
 using rayprobe::detail::get64;
+using rayprobe::hash::crc32;
 
 void put32_at(std::vector<unsigned char>& b, std::uint64_t at, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) b[at + i] = static_cast<unsigned char>(v >> (8 * i));
 }
-bool fits(std::uint64_t at, std::uint64_t n, std::uint64_t size) { return at <= size && n <= size - at; }
+bool fits(std::uint64_t at, std::uint64_t n, std::uint64_t size) {
+  return at <= size && n <= size - at;
+}
 
 // Recomputes the block, index and header checksums where the (possibly corrupt) framing says
 // they are; returns whether anything changed.
@@ -62,21 +64,26 @@ void read_and_replay(const std::string& path) {
     } catch (const rayprobe::format_error&) {
     }
     const rayprobe::recording rec = r.load_all();
-    if (rec.queries() != r.queries()) rayprobe::fuzz::finding("load_all returned another query count");
+    if (rec.queries() != r.queries())
+      rayprobe::fuzz::finding("load_all returned another query count");
     rayprobe::replayer rp(rec, rayprobe::replay_mode::checking);
     for (std::uint32_t u = 0; u < rec.units(); ++u) {
       const auto& recs = rec.unit(u);
       if (rec.unit_payload(u).size() != recs.size() * rec.info().payload_bytes)
-        rayprobe::fuzz::finding("unit " + std::to_string(u) + ": payload size does not match its records");
+        rayprobe::fuzz::finding("unit " + std::to_string(u) +
+                                ": payload size does not match its records");
       for (std::uint32_t i = 0; i < recs.size(); ++i) {
-        if (rp.next({u, i}, recs[i].fingerprint) != recs[i].id) rayprobe::fuzz::finding("replay returned another id");
+        if (rp.next({u, i}, recs[i].fingerprint) != recs[i].id)
+          rayprobe::fuzz::finding("replay returned another id");
         if (const unsigned char* p = rp.payload({u, i})) {
-          volatile unsigned char sink = p[rec.info().payload_bytes - 1];  // inside the unit's payload
+          volatile unsigned char sink =
+              p[rec.info().payload_bytes - 1];  // inside the unit's payload
           (void)sink;
         }
       }
     }
-    if (rp.mismatches() != 0) rayprobe::fuzz::finding("replay of the recorded fingerprints mismatched");
+    if (rp.mismatches() != 0)
+      rayprobe::fuzz::finding("replay of the recorded fingerprints mismatched");
     rp.finish();
     // the same file streamed unit by unit must replay the same answers
     rayprobe::recording_reader streamed(path);
@@ -95,6 +102,7 @@ void read_and_replay(const std::string& path) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   read_and_replay(rayprobe::fuzz::scratch_file("input.rec", data, size));
   std::vector<unsigned char> b(data, data + size);
-  if (repair_checksums(b)) read_and_replay(rayprobe::fuzz::scratch_file("input.rec", b.data(), b.size()));
+  if (repair_checksums(b))
+    read_and_replay(rayprobe::fuzz::scratch_file("input.rec", b.data(), b.size()));
   return 0;
 }

@@ -52,7 +52,8 @@ inline const std::filesystem::path& scratch_dir() {
 }
 
 /// Writes the input to the scratch file `name` and returns its path.
-inline std::string scratch_file(const std::string& name, const std::uint8_t* data, std::size_t size) {
+inline std::string scratch_file(const std::string& name, const std::uint8_t* data,
+                                std::size_t size) {
   const std::string path = (scratch_dir() / name).string();
   std::ofstream f(path, std::ios::binary | std::ios::trunc);
   f.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));

@@ -4,19 +4,22 @@
 #include <cstdio>
 #include <string>
 
-#include <rayprobe/probe/recording.hpp>
 #include <rayprobe/method/recording_file.hpp>
+#include <rayprobe/probe/recording.hpp>
 
 namespace {
 
 rayprobe::recording make(std::uint32_t payload, const std::vector<std::uint32_t>& counts) {
-  rayprobe::recording rec({"tetra:2", 0x1234abcdull, "spd:64,depth=5", payload}, static_cast<std::uint32_t>(counts.size()));
+  rayprobe::recording rec({"tetra:2", 0x1234abcdull, "spd:64,depth=5", payload},
+                          static_cast<std::uint32_t>(counts.size()));
   std::vector<unsigned char> p(payload);
   for (std::uint32_t u = 0; u < counts.size(); ++u)
     for (std::uint32_t i = 0; i < counts[u]; ++i) {
       for (std::uint32_t k = 0; k < payload; ++k) p[k] = static_cast<unsigned char>(u * 16 + i + k);
-      const std::int32_t id = (u + i) % 3 == 0 ? rayprobe::no_id : static_cast<std::int32_t>(u * 7 + i);
-      rec.append({u, i}, {id, rayprobe::fingerprint().add(u).add(i * 0.5).value()}, payload ? p.data() : nullptr);
+      const std::int32_t id =
+          (u + i) % 3 == 0 ? rayprobe::no_id : static_cast<std::int32_t>(u * 7 + i);
+      rec.append({u, i}, {id, rayprobe::fingerprint().add(u).add(i * 0.5).value()},
+                 payload ? p.data() : nullptr);
     }
   return rec;
 }

@@ -543,16 +543,20 @@ TEST_CASE("gltf: malformed input is a clear error naming the file", "[gltf]") {
     b.set_scene({b.add_node(mesh_node(b.add_mesh({p}, "nan")))});
     const std::string path = b.write("nan_position.gltf", false);
     REQUIRE_THROWS_AS(sc::read_gltf(path), rayprobe::parse_error);
-    REQUIRE_THROWS_WITH(sc::read_gltf(path), Contains(path) && Contains("POSITION: accessor 0 element 1 is not a finite number"));
+    REQUIRE_THROWS_WITH(
+        sc::read_gltf(path),
+        Contains(path) && Contains("POSITION: accessor 0 element 1 is not a finite number"));
 
     model_builder big;
-    tinygltf::Node n = mesh_node(big.add_mesh({big.primitive({{1, 0, 0}, {2, 0, 0}, {0, 3, 0}}, {}, {})}));
+    tinygltf::Node n =
+        mesh_node(big.add_mesh({big.primitive({{1, 0, 0}, {2, 0, 0}, {0, 3, 0}}, {}, {})}));
     n.scale = {1e308, 1e308, 1e308};  // finite in the file, infinite once applied
     big.set_scene({big.add_node(n)});
     const std::string overflow = big.write("overflow_position.gltf", false);
     REQUIRE_THROWS_AS(sc::read_gltf(overflow), rayprobe::parse_error);
-    REQUIRE_THROWS_WITH(sc::read_gltf(overflow),
-                        Contains(overflow) && Contains("node 0: a transformed position is not finite"));
+    REQUIRE_THROWS_WITH(
+        sc::read_gltf(overflow),
+        Contains(overflow) && Contains("node 0: a transformed position is not finite"));
   }
   SECTION("tinygltf's own warnings reach the handler, naming the file") {
     b.set_scene({b.add_node(mesh_node(b.add_mesh({b.primitive(tri, {}, {0, 1, 2})})))});

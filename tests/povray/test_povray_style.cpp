@@ -8,8 +8,8 @@
 #include <string>
 
 #include "povray_style.hpp"
-#include "rayprobe/povray/povray.hpp"
 #include "rayprobe/method/recording_file.hpp"
+#include "rayprobe/povray/povray.hpp"
 #include "rayprobe/scene/spd/spd.hpp"
 #include "tracer_off.hpp"
 
@@ -40,9 +40,13 @@ run_result run(const rayprobe::scene::scene& s, phase ph, int res = 24,
   povray_style::Scene scene(s, opt);
   povray_style::Tracer tracer(scene);
   auto& p = session.probe();
-  if (ph == phase::count) p.begin_count(session.info());
-  else if (ph == phase::time) p.begin_time();
-  else p.begin_replay(ph == phase::checked ? rayprobe::replay_kind::checked : rayprobe::replay_kind::plain);
+  if (ph == phase::count)
+    p.begin_count(session.info());
+  else if (ph == phase::time)
+    p.begin_time();
+  else
+    p.begin_replay(ph == phase::checked ? rayprobe::replay_kind::checked
+                                        : rayprobe::replay_kind::plain);
   const rayprobe::counts_since window;
   run_result r;
   r.image = tracer.render();
@@ -68,7 +72,7 @@ TEST_CASE("povray_style: counts are deterministic and the invariants hold", "[po
   CHECK(a.counts[counter::successes] >= a.counts.hits());
   CHECK(a.counts[counter::elementary_steps] <= a.counts[counter::steps]);
   CHECK(a.counts[counter::empty_steps] == 0);  // every leaf holds one object
-  for (auto k : rayprobe::all_query_kinds) {  // the probe's view is the hooks'
+  for (auto k : rayprobe::all_query_kinds) {   // the probe's view is the hooks'
     CHECK(a.run.invariants.issued(k) == a.counts.issued(k));
     CHECK(a.run.invariants.hits(k) == a.counts.hits(k));
   }
@@ -94,7 +98,8 @@ TEST_CASE("povray_style: census of the box hierarchy and of no hierarchy", "[pov
   CHECK(none.counts[counter::tests] >= none.counts.queries());
 }
 
-TEST_CASE("povray_style: timed runs and replays run in lockstep with identical images", "[povray]") {
+TEST_CASE("povray_style: timed runs and replays run in lockstep with identical images",
+          "[povray]") {
   const auto s = rayprobe::scene::spd::generate("balls", 1);
   const auto counted = run(s, phase::count);
   REQUIRE(counted.counts.queries() > 0);
@@ -140,7 +145,8 @@ TEST_CASE("povray_style: a replay that diverges is refused, naming the query", "
   auto s = rayprobe::scene::spd::generate("balls", 1);
   (void)run(s, phase::count);
   s.lights.at(0).position += rayprobe::scene::vec3(0.5, 0.25, 0.0);  // other shadow rays
-  CHECK_THROWS_WITH(run(s, phase::checked), Catch::Contains("recorded fingerprint") && Catch::Contains("unit 0, query"));
+  CHECK_THROWS_WITH(run(s, phase::checked),
+                    Catch::Contains("recorded fingerprint") && Catch::Contains("unit 0, query"));
   CHECK(pov::session::instance().probe().phase() == rayprobe::probe_phase::off);
 }
 
@@ -155,7 +161,8 @@ TEST_CASE("povray_style: a recording from a file replays as in another process",
   opt.width = opt.height = 24;
   povray_style::Scene scene(s, opt);
   povray_style::Tracer tracer(scene);
-  session.probe().begin_replay(rayprobe::replay_kind::per_call, rayprobe::read_recording(path, session.info()));
+  session.probe().begin_replay(rayprobe::replay_kind::per_call,
+                               rayprobe::read_recording(path, session.info()));
   const auto img = tracer.render();
   const auto r = session.probe().end();
   CHECK(img.rgb == counted.image.rgb);

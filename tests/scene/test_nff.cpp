@@ -1,8 +1,8 @@
 #include <catch2/catch.hpp>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
 #include <fstream>
 #include <optional>
 #include <random>
@@ -610,9 +610,10 @@ TEST_CASE("read_nff_file loads a million-object file", "[.nff-load]") {
   rs::write_nff_file(s, path);
   const auto t0 = std::chrono::steady_clock::now();
   const rs::scene r = rs::read_nff_file(path);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("read_nff_file: %zu objects from %s in %.3f s (wall)\n", r.objects.size(), path.c_str(),
-              seconds);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("read_nff_file: %zu objects from %s in %.3f s (wall)\n", r.objects.size(),
+              path.c_str(), seconds);
   CHECK(r.objects.size() == n);
   std::remove(path.c_str());
 }

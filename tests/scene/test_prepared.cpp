@@ -59,7 +59,9 @@ scene random_scene(std::uint64_t seed, int count) {
     const double size = rnd.uniform(0.2, 2.0);
     shape g;
     switch (i % 8) {
-      case 0: g = sphere{c, size}; break;
+      case 0:
+        g = sphere{c, size};
+        break;
       case 1: {
         const vec3 apex = c + rnd.uniform(0.2, 4.0) * rnd.direction();
         const int variant = rnd.integer(0, 3);
@@ -69,7 +71,9 @@ scene random_scene(std::uint64_t seed, int count) {
         break;
       }
       case 2:
-      case 3: g = polygon{{c, c + size * rnd.direction(), c + size * rnd.direction()}}; break;
+      case 3:
+        g = polygon{{c, c + size * rnd.direction(), c + size * rnd.direction()}};
+        break;
       case 4:
       case 5: {
         const vec3 w = rnd.direction();

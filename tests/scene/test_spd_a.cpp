@@ -91,7 +91,9 @@ std::map<std::string, std::string> summarize(const scene& s) {
   for (const object& o : s.objects) {
     ++count[static_cast<int>(o.kind())];
     switch (o.kind()) {
-      case shape_kind::sphere: point(std::get<sphere>(o.geometry).center); break;
+      case shape_kind::sphere:
+        point(std::get<sphere>(o.geometry).center);
+        break;
       case shape_kind::cone:
         point(std::get<cone>(o.geometry).base);
         point(std::get<cone>(o.geometry).apex);
@@ -229,8 +231,8 @@ TEST_CASE("spd library polygon output drops near-duplicate vertices in place", "
   const auto& p = std::get<polygon>(s.objects[0].geometry);
   REQUIRE(p.vertices.size() == 3);
   CHECK(p.vertices[1] == vec3(1, 0, 1e-7));  // the first of a close pair is the one dropped
-  CHECK(p.vertices[2] == vec3(1, 1, 0));  // and the last, too close to the first, is dropped
-  CHECK(quad[1] == vec3(1, 0, 1e-7));     // the caller's array holds the collapsed polygon
+  CHECK(p.vertices[2] == vec3(1, 1, 0));     // and the last, too close to the first, is dropped
+  CHECK(quad[1] == vec3(1, 0, 1e-7));        // the caller's array holds the collapsed polygon
   vec3 sliver[3] = {vec3(0, 0, 0), vec3(0, 0, 1e-9), vec3(2, 0, 0)};
   CHECK(out.polygon(3, sliver) == 0);
   CHECK(s.objects.size() == 1);

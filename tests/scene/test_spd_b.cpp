@@ -32,7 +32,7 @@ struct spd_vector {
   std::array<std::size_t, 5> objects{};  // total, sphere, cone, polygon, patch
   std::size_t materials = 0;
   std::array<double, 3> background{};
-  std::array<double, 6> bbox{};  // min x y z, max x y z
+  std::array<double, 6> bbox{};   // min x y z, max x y z
   std::array<double, 13> view{};  // from at up angle hither width height
   std::vector<std::array<double, 3>> lights;
   std::size_t nff_bytes = 0;
@@ -149,7 +149,7 @@ void check_against_vectors(const char* scene_name, rs::scene (*make)(int)) {
     for (int k = 0; k < 6; ++k) CHECK(same_printed(b[k], v.bbox[k]));
 
     const rs::view& cam = s.camera;
-    const double view[11] = {cam.from.x, cam.from.y, cam.from.z, cam.at.x, cam.at.y, cam.at.z,
+    const double view[11] = {cam.from.x, cam.from.y, cam.from.z, cam.at.x,  cam.at.y,  cam.at.z,
                              cam.up.x,   cam.up.y,   cam.up.z,   cam.angle, cam.hither};
     for (int k = 0; k < 11; ++k) CHECK(same_printed(view[k], v.view[k]));
     CHECK(cam.width == static_cast<int>(v.view[11]));
@@ -192,8 +192,7 @@ TEST_CASE("SPD tree matches the original program", "[spd][tree]") {
   check_against_vectors("tree", &rs::spd::tree);
 }
 
-TEST_CASE("SPD rings, sombrero, teapot, tetra, tree have the paper's object counts",
-          "[spd]") {
+TEST_CASE("SPD rings, sombrero, teapot, tetra, tree have the paper's object counts", "[spd]") {
   CHECK(rs::spd::rings(7).objects.size() == 8401);
   CHECK(rs::spd::sombrero(2).objects.size() == 7938);
   CHECK(rs::spd::teapot(12).objects.size() == 9264);

@@ -20,12 +20,14 @@ TEST_CASE("scene/spd: name[:size] reads the paper's size or the given one", "[sp
 
 TEST_CASE("scene/spd: a bad name[:size] is refused, naming the text", "[spd]") {
   CHECK_THROWS_WITH(spd::parse_sized_name("ball:2", "bench"),
-                    Catch::Contains("[bench]") && Catch::Contains("unknown SPD scene 'ball' in 'ball:2'") &&
+                    Catch::Contains("[bench]") &&
+                        Catch::Contains("unknown SPD scene 'ball' in 'ball:2'") &&
                         Catch::Contains("valid scenes are balls, gears"));
-  for (const char* bad : {"balls:", "balls:0", "balls:-1", "balls:2x", "balls:8", "balls: 2",
-                          "balls:99999999999"})
-    CHECK_THROWS_WITH(spd::parse_sized_name(bad),
-                      Catch::Contains(std::string("of '") + bad + "' is not a whole number from 1 to 7"));
+  for (const char* bad :
+       {"balls:", "balls:0", "balls:-1", "balls:2x", "balls:8", "balls: 2", "balls:99999999999"})
+    CHECK_THROWS_WITH(
+        spd::parse_sized_name(bad),
+        Catch::Contains(std::string("of '") + bad + "' is not a whole number from 1 to 7"));
 }
 
 TEST_CASE("scene/spd: each entry's largest size is the one its generator accepts", "[spd]") {
@@ -33,8 +35,10 @@ TEST_CASE("scene/spd: each entry's largest size is the one its generator accepts
     INFO(e.name);
     // One past the largest is refused before anything is generated; the largest itself is
     // accepted by the name reader (generating it would take seconds for some scenes).
-    CHECK_THROWS_WITH(e.make(e.max_size + 1), Catch::Contains("out of range") &&
-                                                  Catch::Contains("valid sizes are 1 to " + std::to_string(e.max_size)));
-    CHECK(spd::parse_sized_name(std::string(e.name) + ":" + std::to_string(e.max_size)).size == e.max_size);
+    CHECK_THROWS_WITH(e.make(e.max_size + 1),
+                      Catch::Contains("out of range") &&
+                          Catch::Contains("valid sizes are 1 to " + std::to_string(e.max_size)));
+    CHECK(spd::parse_sized_name(std::string(e.name) + ":" + std::to_string(e.max_size)).size ==
+          e.max_size);
   }
 }

@@ -88,8 +88,8 @@ TEST_CASE("adversarial generator: every class on a scene with every kind, determ
       // Exactly the invalid class is invalid.
       CHECK(tp::invalid_query(q.ray) == (q.cls == tp::adversarial_class::invalid));
       // Query i does not depend on the queries before it.
-      if (i % 37 == 0) CHECK(same_bits(tp::adversarial_generator(tc.source, *tc.prepared, 7)
-                                           .query(i).ray, q.ray));
+      if (i % 37 == 0)
+        CHECK(same_bits(tp::adversarial_generator(tc.source, *tc.prepared, 7).query(i).ray, q.ray));
     }
     CHECK(seen.size() == a.classes().size());
     CHECK(differ > n / 2);  // another seed, other rays
@@ -210,8 +210,7 @@ TEST_CASE("adversarial distances: segments, polygons and sphere surfaces") {
   using sc::vec3;
   using namespace rayprobe::tp::detail;
   // Skew segments: the x-axis piece and a piece along y at height 2 cross above each other.
-  CHECK(std::sqrt(segment_distance2({-1, 0, 0}, {1, 0, 0}, {0, -1, 2}, {0, 1, 2})) ==
-        Approx(2.0));
+  CHECK(std::sqrt(segment_distance2({-1, 0, 0}, {1, 0, 0}, {0, -1, 2}, {0, 1, 2})) == Approx(2.0));
   // The same lines, but the second segment ends before the crossing: an end point is nearest.
   CHECK(std::sqrt(segment_distance2({-1, 0, 0}, {1, 0, 0}, {0, 1, 2}, {0, 3, 2})) ==
         Approx(std::sqrt(5.0)));
@@ -219,7 +218,7 @@ TEST_CASE("adversarial distances: segments, polygons and sphere surfaces") {
   CHECK(std::sqrt(segment_distance2({0, 0, 0}, {2, 0, 0}, {1, 3, 0}, {4, 3, 0})) == Approx(3.0));
   // A unit square in z = 0.
   const std::vector<vec3> square = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
-  CHECK(segment_polygon_distance({0.5, 0.5, -1}, {0.5, 0.5, 1}, square) == 0);        // crosses
+  CHECK(segment_polygon_distance({0.5, 0.5, -1}, {0.5, 0.5, 1}, square) == 0);  // crosses
   CHECK(segment_polygon_distance({0.5, 0.5, 0.25}, {0.2, 0.2, 2}, square) == Approx(0.25));
   CHECK(segment_polygon_distance({2, 0.5, -1}, {2, 0.5, 1}, square) == Approx(1.0));  // beside
   CHECK(segment_polygon_distance({1.5, -1, 0}, {1.5, 2, 0}, square) == Approx(0.5));  // in plane
@@ -310,7 +309,8 @@ TEST_CASE("adversarial rays: no reference RSA disagrees with naive on small SPD 
   // With cones too (jacks, rings, tree): the cone test conditions rays from far away and tiny or
   // huge directions, whose quadratic otherwise cancels to noise and gives roots the RSAs then
   // disagree on.
-  for (const char* scene : {"tetra", "balls", "gears", "mount", "sombrero", "jacks", "rings", "tree"}) {
+  for (const char* scene :
+       {"tetra", "balls", "gears", "mount", "sombrero", "jacks", "rings", "tree"}) {
     const auto tc = rsa_check::spd_case(scene, 1);
     const tp::adversarial_generator g(tc.source, *tc.prepared, 1);
     std::vector<tp::adversarial_rsa> rsas;

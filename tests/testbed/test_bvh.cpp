@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cstdio>
-#include <rayprobe/rsa/bvh.hpp>
 #include <rayprobe/probe/timer.hpp>
+#include <rayprobe/rsa/bvh.hpp>
 #include <thread>
 
 #include "rsa_check.hpp"

@@ -1,8 +1,8 @@
 // The regimes of the estimator study (examples/estimator_study) where an estimator of TMIN_RSA
 // fails, and what the minimum test output must say there: the flags and the undefined figures.
-// Small runs, no timed assertions: the synthetic workload's counts are exact, and the protocol-level
-// cases feed the protocol fixed times. The last two cases guard the fixes of two gaps the study
-// found (docs/estimators.md, changes 3 and 4).
+// Small runs, no timed assertions: the synthetic workload's counts are exact, and the
+// protocol-level cases feed the protocol fixed times. The last two cases guard the fixes of two
+// gaps the study found (docs/estimators.md, changes 3 and 4).
 
 #include <catch2/catch.hpp>
 #include <rayprobe/scene/spd/spd.hpp>
@@ -102,7 +102,8 @@ TEST_CASE("estimator regimes: the synthetic workload's counts are exact") {
   CHECK(t.hits > 100);
   CHECK(t.hits < 300);
   // rITM = (failing tests + one successful test per hit) / hits
-  CHECK(r.rITM.value() == Approx((3.0 * 400 + static_cast<double>(t.hits)) / static_cast<double>(t.hits)));
+  CHECK(r.rITM.value() ==
+        Approx((3.0 * 400 + static_cast<double>(t.hits)) / static_cast<double>(t.hits)));
   CHECK(r.NTS.value() == Approx(2.0));
   CHECK(res.costs.bare.size() == 2);
   CHECK(res.costs.extra.size() == 2);
@@ -110,7 +111,8 @@ TEST_CASE("estimator regimes: the synthetic workload's counts are exact") {
   CHECK(r.YRAT.estimator() == "cost-model");
 }
 
-TEST_CASE("estimator regimes: a spread beyond max_cv flags TMIN_RSA and every figure made from it") {
+TEST_CASE(
+    "estimator regimes: a spread beyond max_cv flags TMIN_RSA and every figure made from it") {
   // heavy machine noise, or a whole-run difference when TAPP >> TMIN_RSA: repeats disagree
   const auto r = fixed_run(50, {1e-3, 2e-3, 0.5e-3});
   CHECK(r.TMIN_RSA.flagged());
@@ -124,7 +126,9 @@ TEST_CASE("estimator regimes: a spread beyond max_cv flags TMIN_RSA and every fi
   CHECK(quiet.YRUN.value() == Approx((0.010 - 0.007) / 1e-3));
 }
 
-TEST_CASE("estimator regimes: a noise-level difference (median TMIN_RSA <= 0) leaves YRUN undefined, not inf") {
+TEST_CASE(
+    "estimator regimes: a noise-level difference (median TMIN_RSA <= 0) leaves YRUN undefined, not "
+    "inf") {
   const auto r = fixed_run(50, {-2e-4, 1e-4, -1e-4});
   REQUIRE(r.TMIN_RSA.has_value());
   CHECK(r.TMIN_RSA.value() < 0);
@@ -145,7 +149,9 @@ TEST_CASE("estimator regimes: no hits leaves YRUN undefined whatever the estimat
   CHECK_FALSE(r.YAPP.has_value());
 }
 
-TEST_CASE("estimator regimes: sampled:K with fewer tests than K does not report TMIN_RSA = 0 as a value") {
+TEST_CASE(
+    "estimator regimes: sampled:K with fewer tests than K does not report TMIN_RSA = 0 as a "
+    "value") {
   // With fewer tests than K a sampler that waits K tests times none, and the estimate was a
   // measured-looking, unflagged 0 s although queries hit. It must be undefined or flagged.
   const auto s = rayprobe::scene::spd::generate("balls", 1);
@@ -159,8 +165,9 @@ TEST_CASE("estimator regimes: sampled:K with fewer tests than K does not report 
   CHECK((!r.TMIN_RSA.has_value() || r.TMIN_RSA.flagged()));
 }
 
-TEST_CASE("estimator regimes: the Y figures hold the truth on 1 and 2 threads, every time on one base",
-          "[threads][serial]") {
+TEST_CASE(
+    "estimator regimes: the Y figures hold the truth on 1 and 2 threads, every time on one base",
+    "[threads][serial]") {
   // The known costs of the synthetic workload give the true YAPP, YRUN and YRAT. Timed in CPU
   // time summed over the threads, a run on two threads must give what one thread gives; a wall
   // clock beside summed test times would halve YRUN and double YAPP at two threads. Run alone,
@@ -185,7 +192,8 @@ TEST_CASE("estimator regimes: the Y figures hold the truth on 1 and 2 threads, e
   };
   auto within = [&](const std::vector<rayprobe::minimum_test_output>& rows) {
     for (const auto& r : rows)
-      if (!near(r.YAPP, t.YAPP()) || !near(r.YRUN, t.YRUN()) || !near(r.YRAT, t.YRAT())) return false;
+      if (!near(r.YAPP, t.YAPP()) || !near(r.YRUN, t.YRUN()) || !near(r.YRAT, t.YRAT()))
+        return false;
     return near(rows[1].YAPP, rows[0].YAPP.value()) && near(rows[1].YRUN, rows[0].YRUN.value()) &&
            near(rows[1].YRAT, rows[0].YRAT.value());
   };

@@ -1,7 +1,7 @@
 #include <catch2/catch.hpp>
 #include <rayprobe/scene/spd/spd.hpp>
-#include <rayprobe/tp/experiment.hpp>
 #include <rayprobe/tp/detail/tiles.hpp>
+#include <rayprobe/tp/experiment.hpp>
 
 #include <algorithm>
 #include <mutex>
@@ -38,20 +38,23 @@ TEST_CASE("an SPD experiment gives every figure, replayed in lockstep") {
     CHECK(phases.front() == std::string("build"));
     CHECK(r.NRAYS.value() == static_cast<double>(out.counted.counts.total()));
     CHECK(r.NRAYS.value() > 625);  // 25 x 25 primary rays and more
-    for (const auto* f : {&r.N, &r.NG, &r.NE, &r.NEE, &r.NER, &r.rITM, &r.NTS, &r.NETS, &r.NEETS, &r.TB,
-                          &r.TR, &r.rSI, &r.TMIN_RSA, &r.TAPP})
+    for (const auto* f : {&r.N, &r.NG, &r.NE, &r.NEE, &r.NER, &r.rITM, &r.NTS, &r.NETS, &r.NEETS,
+                          &r.TB, &r.TR, &r.rSI, &r.TMIN_RSA, &r.TAPP})
       CHECK(f->has_value());
     if (r.TMIN_RSA.value() > 0) {
       CHECK(r.YAPP.has_value());
       CHECK(r.YRUN.has_value());
-      if (!r.YRAT.has_value()) {  // a whole-run difference may be noise in one repeat: the cost model says so
+      if (!r.YRAT.has_value()) {  // a whole-run difference may be noise in one repeat: the cost
+                                  // model says so
         CHECK(std::string(est) == "difference");
         CHECK(r.YRAT.reason().find("needs TMIN_RSA > 0") != std::string::npos);
       }
     }
     CHECK(r.rITM.value() >= 1.0);
-    if (std::string(est) != "difference") CHECK(r.TMIN_RSA.value() > 0);  // a difference may be noise
-    // A whole-run difference on so small a run may be noise (TMIN_RSA <= 0: YRUN undefined, no estimator).
+    if (std::string(est) != "difference")
+      CHECK(r.TMIN_RSA.value() > 0);  // a difference may be noise
+    // A whole-run difference on so small a run may be noise (TMIN_RSA <= 0: YRUN undefined, no
+    // estimator).
     if (r.YRUN.has_value()) CHECK(r.YRUN.estimator() == est);
     if (r.YRAT.has_value()) CHECK(r.YRAT.estimator() == "per-call");
     CHECK(r.TMIN_RSA.estimator() == est);
@@ -105,13 +108,15 @@ TEST_CASE("T_IT by per-call timers of the RSA's own tests, or by the cost model"
       s, p,
       [&] {
         rayprobe::tp::rsa_under_test u;
-        auto rsa = std::make_shared<const silent_rsa>(silent_rsa{std::make_shared<const rayprobe::rsa::naive>(p)});
+        auto rsa = std::make_shared<const silent_rsa>(
+            silent_rsa{std::make_shared<const rayprobe::rsa::naive>(p)});
         u.built = rayprobe::rsa::make_built(rsa, 0.0);
         return u;
       },
       st);
   bool noted = false;
-  for (const auto& n : out.row.notes) noted = noted || n.find("T_IT by the cost model") != std::string::npos;
+  for (const auto& n : out.row.notes)
+    noted = noted || n.find("T_IT by the cost model") != std::string::npos;
   CHECK(noted);
   if (out.row.YRAT.has_value()) CHECK(out.row.YRAT.estimator() == "cost-model");
 }
@@ -181,7 +186,8 @@ TEST_CASE("an SPD experiment with its recording on disk streams the replays from
     CHECK(disk.counted.picture.rgb == mem.counted.picture.rgb);
     CHECK(disk.replays >= 4);
     CHECK(disk.recorded_queries == mem.counted.counts.total());
-    // 8 bytes per query, plus a 16-byte block header and an 8-byte index entry per unit, plus the header
+    // 8 bytes per query, plus a 16-byte block header and an 8-byte index entry per unit, plus the
+    // header
     CHECK(disk.recording_bytes >= 8 * disk.recorded_queries);
     CHECK(disk.recording_bytes <= 8 * disk.recorded_queries + 24 * 64 + 256);
     CHECK(disk.load_seconds > 0);
@@ -196,7 +202,9 @@ TEST_CASE("an SPD experiment with its recording on disk streams the replays from
   }
 }
 
-TEST_CASE("an SPD experiment on one time base: CPU time summed over the threads, at any thread count", "[threads]") {
+TEST_CASE(
+    "an SPD experiment on one time base: CPU time summed over the threads, at any thread count",
+    "[threads]") {
   const auto s = rayprobe::scene::spd::generate("tetra", 1);
   const auto p = std::make_shared<const rayprobe::scene::prepared_scene>(s);
   rayprobe::tp::experiment_settings st = small_settings();
@@ -217,7 +225,8 @@ TEST_CASE("an SPD experiment on one time base: CPU time summed over the threads,
   st.tp.threads = 1;
   CHECK(rayprobe::tp::run_spd_experiment(s, p, "bvh", st).row.TR.estimator() == "wall");
   st.tp.threads = 2;  // a parallel run's wall time and its tests' summed time are two bases
-  CHECK_THROWS_WITH(rayprobe::tp::run_spd_experiment(s, p, "bvh", st), Catch::Contains("one thread only"));
+  CHECK_THROWS_WITH(rayprobe::tp::run_spd_experiment(s, p, "bvh", st),
+                    Catch::Contains("one thread only"));
   st.tp.threads = 1;
   CHECK_THROWS_AS(rayprobe::tp::parse_run_clock("sundial"), rayprobe::usage_error);
 }
@@ -229,13 +238,13 @@ TEST_CASE("an SPD run's work is its CPU time summed over the threads that did it
   for (unsigned threads : {1u, 2u}) {
     CAPTURE(threads);
     const std::uint64_t c0 = rayprobe::thread_cpu_clock::now();
-    const double pool = rayprobe::tp::detail::run_units(unit_cpu.size(), threads, nullptr,
-                                                        [&](std::size_t u, const std::atomic<bool>&) {
-      const std::uint64_t t0 = rayprobe::thread_cpu_clock::now();
-      volatile std::uint64_t x = u;
-      for (int i = 0; i < 200000; ++i) x = x * 6364136223846793005ull + 1;
-      unit_cpu[u] = static_cast<double>(rayprobe::thread_cpu_clock::now() - t0) * 1e-9;
-    });
+    const double pool = rayprobe::tp::detail::run_units(
+        unit_cpu.size(), threads, nullptr, [&](std::size_t u, const std::atomic<bool>&) {
+          const std::uint64_t t0 = rayprobe::thread_cpu_clock::now();
+          volatile std::uint64_t x = u;
+          for (int i = 0; i < 200000; ++i) x = x * 6364136223846793005ull + 1;
+          unit_cpu[u] = static_cast<double>(rayprobe::thread_cpu_clock::now() - t0) * 1e-9;
+        });
     const double caller = static_cast<double>(rayprobe::thread_cpu_clock::now() - c0) * 1e-9;
     double units = 0;
     for (double c : unit_cpu) units += c;
@@ -245,7 +254,9 @@ TEST_CASE("an SPD run's work is its CPU time summed over the threads that did it
   }
 }
 
-TEST_CASE("the shared ideal RSA runs every replay on one thread of its own and passes its errors on", "[threads]") {
+TEST_CASE(
+    "the shared ideal RSA runs every replay on one thread of its own and passes its errors on",
+    "[threads]") {
   const auto s = rayprobe::scene::spd::generate("tetra", 1);
   const auto p = std::make_shared<const rayprobe::scene::prepared_scene>(s);
   rayprobe::tp::shared_ideal ideal(p);
@@ -264,7 +275,8 @@ TEST_CASE("the shared ideal RSA runs every replay on one thread of its own and p
   REQUIRE(ran.size() == 100);
   for (const auto& id : ran) CHECK(id == ran.front());
   CHECK(ran.front() != std::this_thread::get_id());
-  CHECK_THROWS_WITH(ideal.run([] { throw rayprobe::usage_error("rayprobe.test", "boom"); }), Catch::Contains("boom"));
+  CHECK_THROWS_WITH(ideal.run([] { throw rayprobe::usage_error("rayprobe.test", "boom"); }),
+                    Catch::Contains("boom"));
   bool after = false;
   ideal.run([&] { after = true; });  // still serving after an error
   CHECK(after);
@@ -274,12 +286,14 @@ TEST_CASE("the shared ideal RSA runs every replay on one thread of its own and p
   CHECK(where == std::this_thread::get_id());
 }
 
-TEST_CASE("the shared ideal RSA adopts one recording of identical ones, never one with recorded hits") {
+TEST_CASE(
+    "the shared ideal RSA adopts one recording of identical ones, never one with recorded hits") {
   const auto s = rayprobe::scene::spd::generate("tetra", 1);
   const auto p = std::make_shared<const rayprobe::scene::prepared_scene>(s);
   rayprobe::tp::shared_ideal ideal(p, false);
   auto make = [](std::int32_t id, std::uint32_t payload = 0) {
-    auto r = std::make_shared<rayprobe::recording>(rayprobe::recording_info{"x", 1, "tp", payload}, 2);
+    auto r =
+        std::make_shared<rayprobe::recording>(rayprobe::recording_info{"x", 1, "tp", payload}, 2);
     const unsigned char bytes[56] = {};
     r->append({0, 0}, {id, 7}, payload ? bytes : nullptr);
     r->append({1, 0}, {3, 9}, payload ? bytes : nullptr);
@@ -299,7 +313,10 @@ TEST_CASE("the shared ideal RSA adopts one recording of identical ones, never on
   CHECK_FALSE(shared);
 }
 
-TEST_CASE("one ideal RSA per scene: identical recordings replayed from one copy and pooled into one TMIN_RSA and TAPP", "[threads]") {
+TEST_CASE(
+    "one ideal RSA per scene: identical recordings replayed from one copy and pooled into one "
+    "TMIN_RSA and TAPP",
+    "[threads]") {
   const auto s = rayprobe::scene::spd::generate("tetra", 2);
   const auto p = std::make_shared<const rayprobe::scene::prepared_scene>(s);
   rayprobe::tp::experiment_settings st = small_settings();
@@ -324,12 +341,15 @@ TEST_CASE("one ideal RSA per scene: identical recordings replayed from one copy 
   // each RSA's YRUN: its own TR against the scene's ideal RSA, repeat by repeat
   std::vector<double> yrun;
   for (std::size_t i = 0; i < 3; ++i)
-    yrun.push_back((bvh.observed.TR[i] - (bvh.observed.TR_MIN[i] - bvh.observed.TMIN_RSA[i])) / bvh.observed.TMIN_RSA[i]);
+    yrun.push_back((bvh.observed.TR[i] - (bvh.observed.TR_MIN[i] - bvh.observed.TMIN_RSA[i])) /
+                   bvh.observed.TMIN_RSA[i]);
   CHECK(rb.YRUN.value() == Approx(rayprobe::figure::median_of(yrun)));
   CHECK(std::find_if(rb.notes.begin(), rb.notes.end(), [](const std::string& n) {
           return n.find("pooled over the identical replays of 2 RSAs") != std::string::npos;
         }) != rb.notes.end());
   // a shared ideal RSA belongs to its prepared objects
-  st.ideal = std::make_shared<rayprobe::tp::shared_ideal>(std::make_shared<const rayprobe::scene::prepared_scene>(s));
-  CHECK_THROWS_WITH(rayprobe::tp::run_spd_experiment(s, p, "bvh", st), Catch::Contains("other prepared objects"));
+  st.ideal = std::make_shared<rayprobe::tp::shared_ideal>(
+      std::make_shared<const rayprobe::scene::prepared_scene>(s));
+  CHECK_THROWS_WITH(rayprobe::tp::run_spd_experiment(s, p, "bvh", st),
+                    Catch::Contains("other prepared objects"));
 }

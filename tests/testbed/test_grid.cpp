@@ -9,9 +9,9 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
-#include <limits>
 #include <thread>
 #include <tuple>
 #include <vector>
@@ -494,13 +494,13 @@ TEST_CASE("grid: an object only touching a cell's upper face is not in it", "[gr
 TEST_CASE("grid: rays on and across cell planes find objects lying in or touching them",
           "[grid][boundary]") {
   const unit_cells u({
-      {vec3(2, 1.5, 1.5), vec3(2.5, 1.2, 1.7), vec3(2.5, 1.8, 1.3)},       // 2, see above
-      {vec3(2, 1.5, 2.5), vec3(1.5, 1.2, 2.7), vec3(1.5, 1.8, 2.3)},       // 3
-      {vec3(0.2, 2, 0.5), vec3(0.8, 2, 0.5), vec3(0.5, 2.6, 0.4)},         // 4
-      {vec3(2, 2, 3.2), vec3(2, 2, 3.8), vec3(1.5, 1.6, 3.5)},             // 5
+      {vec3(2, 1.5, 1.5), vec3(2.5, 1.2, 1.7), vec3(2.5, 1.8, 1.3)},                 // 2, see above
+      {vec3(2, 1.5, 2.5), vec3(1.5, 1.2, 2.7), vec3(1.5, 1.8, 2.3)},                 // 3
+      {vec3(0.2, 2, 0.5), vec3(0.8, 2, 0.5), vec3(0.5, 2.6, 0.4)},                   // 4
+      {vec3(2, 2, 3.2), vec3(2, 2, 3.8), vec3(1.5, 1.6, 3.5)},                       // 5
       {vec3(0.2, 0.2, 2), vec3(0.8, 0.2, 2), vec3(0.8, 0.8, 2), vec3(0.2, 0.8, 2)},  // 6
       {vec3(3.2, 3.2, 4), vec3(3.8, 3.2, 4), vec3(3.8, 3.8, 4), vec3(3.2, 3.8, 4)},  // 7
-      {vec3(3, 0.5, 0.5), vec3(3, 1.5, 0.5), vec3(3, 1, 0.8)},             // 8
+      {vec3(3, 0.5, 0.5), vec3(3, 1.5, 0.5), vec3(3, 1, 0.8)},                       // 8
   });
   const rsa::grid& g = *u.grid;
   std::vector<scene::ray> rays;
@@ -568,7 +568,9 @@ TEST_CASE("grid: rays on and across cell planes find objects lying in or touchin
 TEST_CASE("grid: a coordinate on a cell plane belongs to the cell above it", "[grid][boundary]") {
   // Planes that are not exact in binary: lo + k·cell rounds, and so may (x − lo)/cell.
   for (const auto& [lo, hi, n] : {std::tuple<double, double, std::uint32_t>{0.1, 0.7, 7},
-                                  {-0.3, 0.9, 13}, {1.0 / 3, 10.0 / 3, 29}, {-7.7, 3.1, 97}}) {
+                                  {-0.3, 0.9, 13},
+                                  {1.0 / 3, 10.0 / 3, 29},
+                                  {-7.7, 3.1, 97}}) {
     rsa::grid_layout layout;
     layout.n = {n, 1, 1};
     layout.box = scene::aabb{vec3(lo, 0, 0), vec3(hi, 1, 1)};
@@ -582,7 +584,8 @@ TEST_CASE("grid: a coordinate on a cell plane belongs to the cell above it", "[g
   }
 }
 
-TEST_CASE("grid: a ray whose direction is too small to invert still crosses the cells it meets", "[grid][boundary]") {
+TEST_CASE("grid: a ray whose direction is too small to invert still crosses the cells it meets",
+          "[grid][boundary]") {
   // Found by the adversarial check on gears:4: every component of the direction is subnormal, so
   // 1/d overflows on every axis; the ray meets triangle 3213, which lies in the cell plane z = 0.75
   // and so only in the cell above it, at t = 1.3e308. Counted as parallel to every plane, the
@@ -592,7 +595,8 @@ TEST_CASE("grid: a ray whose direction is too small to invert still crosses the 
   const rayprobe::rsa::naive nv(p);
   rayprobe::scene::ray r;
   r.origin = rayprobe::scene::vec3(0x1.7d5e1a01ac92p-3, -0x1.a7114a8ee149p-3, 0x1.7e4920e1f27e4p-1);
-  r.dir = rayprobe::scene::vec3(-0x0.0016cb015e4fbp-1022, -0x0.011bb6a954ee5p-1022, 0x0.004bbeea16d38p-1022);
+  r.dir = rayprobe::scene::vec3(-0x0.0016cb015e4fbp-1022, -0x0.011bb6a954ee5p-1022,
+                                0x0.004bbeea16d38p-1022);
   rayprobe::no_counts c;
   const auto want = nv.closest(r, c);
   REQUIRE(want.id == 3213);

@@ -6,8 +6,8 @@
 
 #include "rsa_check.hpp"
 
-using rayprobe::query_kind;
 using rayprobe::query_key;
+using rayprobe::query_kind;
 
 namespace {
 struct run_result {
@@ -28,7 +28,9 @@ run_result run(const rayprobe::rsa::shooter& s, const std::vector<rayprobe::scen
   }
   return r;
 }
-std::uint32_t units_for(std::size_t rays) { return static_cast<std::uint32_t>((2 * rays + 63) / 64); }
+std::uint32_t units_for(std::size_t rays) {
+  return static_cast<std::uint32_t>((2 * rays + 63) / 64);
+}
 }  // namespace
 
 TEST_CASE("ideal RSA: a BVH recording replays in lockstep with one test per hit") {
@@ -42,7 +44,8 @@ TEST_CASE("ideal RSA: a BVH recording replays in lockstep with one test per hit"
 
   for (const char* est : {"none", "per-call", "sampled:4", "batch"}) {
     rayprobe::replayer rp(rec);
-    rayprobe::rsa::replay_shooter ideal(t.prepared, rp, rayprobe::rsa::replay_timing::parse(est), false, rec.units());
+    rayprobe::rsa::replay_shooter ideal(t.prepared, rp, rayprobe::rsa::replay_timing::parse(est),
+                                        false, rec.units());
     ideal.reset();
     rayprobe::counts_since window;
     const run_result got = run(ideal, rays);
@@ -58,8 +61,10 @@ TEST_CASE("ideal RSA: a BVH recording replays in lockstep with one test per hit"
     }
     CHECK(hits > 20);
     const double tmin = ideal.tmin_seconds();
-    if (std::string(est) == "none") CHECK(tmin == 0);
-    else CHECK(tmin > 0);
+    if (std::string(est) == "none")
+      CHECK(tmin == 0);
+    else
+      CHECK(tmin > 0);
     // the replay touched no acceleration structure: no steps were counted
     CHECK(window.elapsed()[rayprobe::counter::steps] == 0);
   }
@@ -96,11 +101,13 @@ TEST_CASE("ideal RSA: recorded hits returned with the test still paid") {
   const auto t = rsa_check::spd_case("balls", 1);
   const auto rays = rsa_check::test_rays(t, 100, 3);
   const auto bvh = rayprobe::rsa::build("bvh", t.prepared);
-  rayprobe::recording rec({"balls:1", 1, "test", rayprobe::rsa::hit_payload_bytes}, units_for(rays.size()));
+  rayprobe::recording rec({"balls:1", 1, "test", rayprobe::rsa::hit_payload_bytes},
+                          units_for(rays.size()));
   rayprobe::rsa::recording_shooter recorder(bvh.timed, rec);
   const run_result want = run(recorder, rays);
   rayprobe::replayer rp(rec);
-  rayprobe::rsa::replay_shooter ideal(t.prepared, rp, rayprobe::rsa::replay_timing::parse("per-call"), true);
+  rayprobe::rsa::replay_shooter ideal(t.prepared, rp,
+                                      rayprobe::rsa::replay_timing::parse("per-call"), true);
   ideal.reset();
   const run_result got = run(ideal, rays);
   for (std::size_t i = 0; i < rays.size(); ++i) {
@@ -115,7 +122,9 @@ TEST_CASE("ideal RSA: recorded hits returned with the test still paid") {
   CHECK_THROWS_AS(rayprobe::rsa::replay_timing::parse("fast"), rayprobe::usage_error);
 }
 
-TEST_CASE("ideal RSA: every reference RSA records the same closest-hit answers, and with the nearest occluder the same any-hit answers") {
+TEST_CASE(
+    "ideal RSA: every reference RSA records the same closest-hit answers, and with the nearest "
+    "occluder the same any-hit answers") {
   // TMIN_RSA is the same for every RSA only where the recordings are: closest-hit answers are
   // (no ties at equal distance on these scenes); any-hit answers name whichever occluder the RSA
   // met first unless the recorder asks for the nearest object on the shadow ray
@@ -133,7 +142,8 @@ TEST_CASE("ideal RSA: every reference RSA records the same closest-hit answers, 
       const auto b = rayprobe::rsa::build(spec, t.prepared, &t.source);
       for (const bool near : {false, true}) {
         rayprobe::recording rec({scene, 0, "test", 0}, units);
-        auto recorder = std::make_shared<rayprobe::rsa::recording_shooter>(b.timed, rec, near ? b.timed : nullptr);
+        auto recorder = std::make_shared<rayprobe::rsa::recording_shooter>(
+            b.timed, rec, near ? b.timed : nullptr);
         std::vector<rayprobe::rsa::captured_query> qs;
         const rayprobe::rsa::capturing_shooter cap(*recorder, qs);
         (void)rayprobe::tp::trace_spd(t.source, cap, st);

@@ -53,7 +53,8 @@ tp::rsa_under_test blind(bool exact) {
 
 }  // namespace
 
-TEST_CASE("RSAs taking turns on one scene: one ideal RSA, pooled, the scene's invariants", "[threads]") {
+TEST_CASE("RSAs taking turns on one scene: one ideal RSA, pooled, the scene's invariants",
+          "[threads]") {
   const auto s = rayprobe::scene::spd::generate("tetra", 1);
   const auto p = std::make_shared<const rayprobe::scene::prepared_scene>(s);
   auto st = small_settings();
@@ -94,7 +95,8 @@ TEST_CASE("RSAs one after another with their own replays are not pooled") {
   CHECK(r.recordings == rayprobe::replays_known::same);
   for (const auto& x : r.rsas) CHECK_FALSE(has_note(x.result.row, "pooled"));
   // One RSA alone: nothing to compare its recording with.
-  CHECK(tp::run_scene_experiments(s, p, {"bvh"}, st).recordings == rayprobe::replays_known::unknown);
+  CHECK(tp::run_scene_experiments(s, p, {"bvh"}, st).recordings ==
+        rayprobe::replays_known::unknown);
 }
 
 TEST_CASE("an exact RSA with other invariants is an error, an inexact one's row says so") {
@@ -123,7 +125,8 @@ TEST_CASE("an exact RSA with other invariants is an error, an inexact one's row 
   REQUIRE(r.notes.size() == 1);
   CHECK(r.notes[0].rfind("blind: invariants differ", 0) == 0);
   CHECK(r.recordings == rayprobe::replays_known::differ);
-  for (const auto& x : r.rsas) CHECK(has_note(x.result.row, "the RSAs' recordings differ on this scene"));
+  for (const auto& x : r.rsas)
+    CHECK(has_note(x.result.row, "the RSAs' recordings differ on this scene"));
 }
 
 TEST_CASE("each RSA's recording goes to the file the settings name", "[threads]") {
@@ -136,7 +139,8 @@ TEST_CASE("each RSA's recording goes to the file the settings name", "[threads]"
   };
   const auto r = tp::run_scene_experiments(s, p, {"bvh", "grid"}, st);
   for (const auto& x : r.rsas) {
-    CHECK(x.recording_file == std::string(RAYPROBE_TEST_OUT) + "/scene_experiments_" + x.spec + ".rprec");
+    CHECK(x.recording_file ==
+          std::string(RAYPROBE_TEST_OUT) + "/scene_experiments_" + x.spec + ".rprec");
     CHECK(x.result.recording_bytes > 0);
   }
 }

@@ -15,7 +15,7 @@ using tp_check::square_z;
 
 namespace {
 
-constexpr int res = 8;                 // 9 x 9 = 81 corner rays
+constexpr int res = 8;  // 9 x 9 = 81 corner rays
 constexpr std::uint64_t corners = 81;
 
 scene::material mat(double ks, double t, double ior = 1.5) {
@@ -71,8 +71,8 @@ TEST_CASE("tp rules: between two parallel mirrors the tree stops at depth 5", "[
   scene::scene s = base(vec3(0, 0, 0), vec3(0, 0, -1), vec3(0, 1, 0), 20);
   scene::builder b(s);
   b.set_material(mat(0.8, 0));
-  b.add(square_z(-1, 1000, true));   // in front, facing the eye
-  b.add(square_z(1, 1000, false));   // behind the eye, facing it
+  b.add(square_z(-1, 1000, true));  // in front, facing the eye
+  b.add(square_z(1, 1000, false));  // behind the eye, facing it
   for (int depth : {1, 2, 5, 7}) {
     const tp::ray_counts c = run(s, depth);
     CAPTURE(depth);
@@ -151,8 +151,8 @@ TEST_CASE("tp rules: shadow rays only toward lights the (turned) normal faces", 
       {false, 0.5, false, true, 10, true},  // transmitter: normal turned toward the eye
       {false, 0.5, false, true, -10, false},
       {true, 0.5, false, true, -10, false},  // also on transmitting surfaces
-      {false, 0, true, true, 10, true},     // patch, two-sided (the teapot rule)
-      {false, 0, true, false, 10, false},   // patch, one-sided when the rule is off
+      {false, 0, true, true, 10, true},      // patch, two-sided (the teapot rule)
+      {false, 0, true, false, 10, false},    // patch, one-sided when the rule is off
   };
   for (const row& r : rows) {
     scene::scene s = base(vec3(0, 0, 5), vec3(0, 0, 0), vec3(0, 1, 0), 20);

@@ -112,8 +112,12 @@ TEST_CASE("tp spd: every reference RSA gives the committed invariants on every S
           "[tp][spd]") {
   // Each RSA as the experiments build it (with the source scene: exact grid overlap, kd-tree
   // perfect splits), the grid by each of its resolution rules.
-  const char* specs[] = {"naive", "grid:rule=regular,D=1", "grid:rule=woo,D=1",
-                         "grid:rule=klimaszewski,D=1", "grid:rule=woo,D=1,mailbox=1", "kdtree",
+  const char* specs[] = {"naive",
+                         "grid:rule=regular,D=1",
+                         "grid:rule=woo,D=1",
+                         "grid:rule=klimaszewski,D=1",
+                         "grid:rule=woo,D=1,mailbox=1",
+                         "kdtree",
                          "bvh"};
   for (const vector_row& v : vectors) {
     const scene::scene s = scene::spd::generate(v.scene, v.size);
@@ -274,5 +278,6 @@ TEST_CASE("tp spd: the committed SPD Readme table is complete and well formed", 
     CHECK(eye <= 513.0 * 513.0);
   }
   CHECK(names_source);
-  CHECK(names == std::vector<std::string>{"balls", "gears", "mount", "rings", "teapot", "tetra", "tree"});
+  CHECK(names ==
+        std::vector<std::string>{"balls", "gears", "mount", "rings", "teapot", "tetra", "tree"});
 }

@@ -53,7 +53,8 @@ std::vector<std::pair<int, int>> run_turns(const std::vector<int>& rounds, int& 
 TEST_CASE("turns: experiments run one at a time, one repeat each in order", "[threads]") {
   int most = 0;
   const auto log = run_turns({2, 2, 2}, most);
-  const std::vector<std::pair<int, int>> want = {{0, 0}, {1, 0}, {2, 0}, {0, 1}, {1, 1}, {2, 1}, {0, 2}, {1, 2}, {2, 2}};
+  const std::vector<std::pair<int, int>> want = {{0, 0}, {1, 0}, {2, 0}, {0, 1}, {1, 1},
+                                                 {2, 1}, {0, 2}, {1, 2}, {2, 2}};
   CHECK(log == want);
   CHECK(most == 1);
 }
@@ -62,7 +63,8 @@ TEST_CASE("turns: an experiment that finishes early (or fails) gives up its late
           "[threads]") {
   int most = 0;
   const auto log = run_turns({1, 3, 0}, most);
-  const std::vector<std::pair<int, int>> want = {{0, 0}, {1, 0}, {2, 0}, {0, 1}, {1, 1}, {1, 2}, {1, 3}};
+  const std::vector<std::pair<int, int>> want = {{0, 0}, {1, 0}, {2, 0}, {0, 1},
+                                                 {1, 1}, {1, 2}, {1, 3}};
   CHECK(log == want);
   CHECK(most == 1);
 }

@@ -32,13 +32,13 @@
 #include <utility>
 #include <vector>
 
-#include "detail/json_reader.hpp"
-#include "detail/label.hpp"
-#include "../method/number.hpp"
-#include "../probe/error.hpp"
 #include "../method/minimum_test_output.hpp"
+#include "../method/number.hpp"
 #include "../method/protocol.hpp"
 #include "../method/report.hpp"
+#include "../probe/error.hpp"
+#include "detail/json_reader.hpp"
+#include "detail/label.hpp"
 
 namespace rayprobe::gbench {
 
@@ -74,8 +74,8 @@ struct matrix {
 
 /// How cells are registered.
 struct registration {
-  std::string family = "rayprobe";                             ///< first part of every name
-  ::benchmark::TimeUnit unit = ::benchmark::kMillisecond;      ///< unit of the TR column
+  std::string family = "rayprobe";                         ///< first part of every name
+  ::benchmark::TimeUnit unit = ::benchmark::kMillisecond;  ///< unit of the TR column
 };
 
 /// A cell's benchmark name: family/scene/spec, e.g. "rayprobe/tetra:2/grid:D=1".
@@ -111,21 +111,26 @@ inline ::benchmark::UserCounters counters(const minimum_test_output& row) {
 /// cell's RSA spec as registered, when given.
 inline std::string label(const minimum_test_output& row, const std::string& spec = "") {
   using rayprobe::detail::label_escape;
-  std::vector<std::string> items{std::string(rayprobe::detail::label_magic), "scene " + label_escape(row.scene),
+  std::vector<std::string> items{std::string(rayprobe::detail::label_magic),
+                                 "scene " + label_escape(row.scene),
                                  "rsa " + label_escape(row.rsa)};
   if (!spec.empty()) items.push_back("spec " + label_escape(spec));
   for (const column& c : columns()) {
     const figure& f = row.*(c.member);
     const std::string k = c.key;
-    if (f.state() == figure_state::undefined) items.push_back("undef " + k + " " + label_escape(f.reason()));
-    if (f.state() == figure_state::not_observable) items.push_back("n/o " + k + " " + label_escape(f.reason()));
+    if (f.state() == figure_state::undefined)
+      items.push_back("undef " + k + " " + label_escape(f.reason()));
+    if (f.state() == figure_state::not_observable)
+      items.push_back("n/o " + k + " " + label_escape(f.reason()));
     if (f.has_value() && !std::isfinite(f.value()))
-      items.push_back("undef " + k + " " + label_escape("not finite: " + rayprobe::number::shortest(f.value())));
+      items.push_back("undef " + k + " " +
+                      label_escape("not finite: " + rayprobe::number::shortest(f.value())));
     if (!f.estimator().empty()) items.push_back("est " + k + " " + label_escape(f.estimator()));
     if (f.has_spread()) {
       const spread& s = f.spread_of();
       items.push_back("spread " + k + " " + rayprobe::number::shortest(s.min) + " " +
-                      rayprobe::number::shortest(s.max) + " " + rayprobe::number::shortest(s.cv) + " " + std::to_string(s.repeats));
+                      rayprobe::number::shortest(s.max) + " " + rayprobe::number::shortest(s.cv) +
+                      " " + std::to_string(s.repeats));
     }
     if (f.flagged()) items.push_back("flag " + k + " " + label_escape(f.flag()));
   }
@@ -133,19 +138,24 @@ inline std::string label(const minimum_test_output& row, const std::string& spec
     std::string s;
     for (std::size_t i = 0; i < counter_count; ++i) {
       const std::uint64_t v = (*row.invariants)[static_cast<counter>(i)];
-      if (v) s += (s.empty() ? "" : ",") + std::string(name(static_cast<counter>(i))) + "=" + std::to_string(v);
+      if (v)
+        s += (s.empty() ? "" : ",") + std::string(name(static_cast<counter>(i))) + "=" +
+             std::to_string(v);
     }
     items.push_back("counts " + s);
   }
-  for (const auto& [k, v] : row.events) items.push_back("event " + label_escape(k) + " " + std::to_string(v));
+  for (const auto& [k, v] : row.events)
+    items.push_back("event " + label_escape(k) + " " + std::to_string(v));
   for (const auto& n : row.notes) items.push_back("note " + label_escape(n));
   std::string out;
-  for (const auto& i : items) out += (out.empty() ? "" : std::string(rayprobe::detail::label_separator)) + i;
+  for (const auto& i : items)
+    out += (out.empty() ? "" : std::string(rayprobe::detail::label_separator)) + i;
   return out;
 }
 
 /// Puts a row's counters and label (with the cell's spec, when given) on a running benchmark.
-inline void set_counters(::benchmark::State& state, const minimum_test_output& row, const std::string& spec = "") {
+inline void set_counters(::benchmark::State& state, const minimum_test_output& row,
+                         const std::string& spec = "") {
   for (auto& [k, c] : counters(row)) state.counters[k] = c;
   state.SetLabel(label(row, spec));
 }
@@ -182,7 +192,8 @@ inline ::benchmark::internal::Benchmark* register_cell(const registration& reg, 
       const auto t0 = std::chrono::steady_clock::now();
       if (!produce_row(fn, c, row, state)) break;
       ok = true;
-      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       state.SetIterationTime(row.TR.has_value() && row.TR.value() > 0 ? row.TR.value() : wall);
     }
     if (ok) set_counters(state, row, c.spec());
@@ -197,9 +208,10 @@ inline ::benchmark::internal::Benchmark* register_cell(const registration& reg, 
 
 /// Registers one benchmark per cell of m; each runs fn once and carries its row. Returns the
 /// benchmarks in cell order (to add e.g. Repetitions).
-inline std::vector<::benchmark::internal::Benchmark*> register_matrix(const matrix& m, row_function fn,
-                                                                      const registration& reg = {}) {
-  if (!fn) RAYPROBE_THROW(usage_error("rayprobe.benchmark", "register_matrix needs a row function"));
+inline std::vector<::benchmark::internal::Benchmark*> register_matrix(
+    const matrix& m, row_function fn, const registration& reg = {}) {
+  if (!fn)
+    RAYPROBE_THROW(usage_error("rayprobe.benchmark", "register_matrix needs a row function"));
   std::vector<::benchmark::internal::Benchmark*> out;
   for (const cell& c : m.cells()) out.push_back(detail::register_cell(reg, c, fn));
   return out;
@@ -208,10 +220,14 @@ inline std::vector<::benchmark::internal::Benchmark*> register_matrix(const matr
 /// Registers one benchmark per cell of m; each runs fn's experiment through run_experiment(e, p),
 /// which pairs every timed run with a replay of the ideal RSA for the Y ratios.
 inline std::vector<::benchmark::internal::Benchmark*> register_experiments(
-    const matrix& m, experiment_function fn, protocol_settings p = {}, const registration& reg = {}) {
-  if (!fn) RAYPROBE_THROW(usage_error("rayprobe.benchmark", "register_experiments needs an experiment function"));
+    const matrix& m, experiment_function fn, protocol_settings p = {},
+    const registration& reg = {}) {
+  if (!fn)
+    RAYPROBE_THROW(
+        usage_error("rayprobe.benchmark", "register_experiments needs an experiment function"));
   return register_matrix(
-      m, [fn = std::move(fn), p = std::move(p)](const cell& c) { return run_experiment(fn(c), p); }, reg);
+      m, [fn = std::move(fn), p = std::move(p)](const cell& c) { return run_experiment(fn(c), p); },
+      reg);
 }
 
 /// The console line's label of a matrix benchmark: the keys of flagged (!), undefined and not
@@ -227,9 +243,12 @@ inline std::string short_label(std::string_view full) {
     const bool extra = std::any_of(columns().begin(), columns().end(),
                                    [&](const column& c) { return c.extra && key == c.key; });
     if (extra && tag != "flag") continue;  // not one of the minimum test output's figures
-    if (tag == "flag") flagged += " " + std::string(key);
-    else if (tag == "undef") undef += " " + std::string(key);
-    else if (tag == "n/o") no += " " + std::string(key);
+    if (tag == "flag")
+      flagged += " " + std::string(key);
+    else if (tag == "undef")
+      undef += " " + std::string(key);
+    else if (tag == "n/o")
+      no += " " + std::string(key);
   }
   std::string s;
   if (!flagged.empty()) s += "!" + flagged;
@@ -254,10 +273,10 @@ class console_reporter : public ::benchmark::ConsoleReporter {
 
 /// What a `--benchmark_out` file converts to.
 struct conversion {
-  result_table table;                   ///< one row per matrix benchmark (repetitions merged)
-  std::vector<std::string> specs;       ///< per row: the cell's RSA spec as registered (or empty)
-  std::vector<std::string> failed;      ///< "name: message" of every benchmark that failed
-  std::vector<std::string> ignored;     ///< names of benchmarks that are not matrix cells
+  result_table table;                ///< one row per matrix benchmark (repetitions merged)
+  std::vector<std::string> specs;    ///< per row: the cell's RSA spec as registered (or empty)
+  std::vector<std::string> failed;   ///< "name: message" of every benchmark that failed
+  std::vector<std::string> ignored;  ///< names of benchmarks that are not matrix cells
 };
 
 namespace detail {
@@ -268,8 +287,8 @@ using json = nlohmann::ordered_json;
 using rayprobe::detail::label_items;
 using rayprobe::detail::label_magic;
 using rayprobe::detail::label_unescape;
-using rayprobe::number::shortest;
 using rayprobe::detail::split_word;
+using rayprobe::number::shortest;
 
 class json_converter {
  public:
@@ -283,7 +302,8 @@ class json_converter {
     const json* v = member_of(obj, key);
     if (!v) fail(where + ": expected a member \"" + std::string(key) + "\"");
     if (v->type() != k)
-      fail(where + ": \"" + std::string(key) + "\" must be " + describe(json(k)) + ", found " + describe(*v));
+      fail(where + ": \"" + std::string(key) + "\" must be " + describe(json(k)) + ", found " +
+           describe(*v));
     return *v;
   }
   static const std::string& text_of(const json& v) { return v.get_ref<const std::string&>(); }
@@ -310,9 +330,12 @@ class json_converter {
       if (k == "num_cpus" || k == "mhz_per_cpu" || k == "caches") continue;
       std::string key = k;
       std::string text = context_text(v);
-      if (k == "host_name") key = "host";
-      else if (k == "library_build_type") key = "Google Benchmark library build";
-      else if (k == "load_avg") key = "load average";
+      if (k == "host_name")
+        key = "host";
+      else if (k == "library_build_type")
+        key = "Google Benchmark library build";
+      else if (k == "load_avg")
+        key = "load average";
       else if (k == "cpu_scaling_enabled") {
         key = "CPU frequency scaling";
         text = v.is_boolean() && v.get<bool>() ? "enabled (times are noisy)" : "disabled";
@@ -341,7 +364,9 @@ class json_converter {
     for (const column& c : columns()) keys.insert(c.key);
     auto key_of = [&](std::string_view word, const std::string& item) {
       const std::string k(word);
-      if (!keys.count(k)) fail(where + ": label item '" + item + "' names no figure (expected one of N, NG, ... TAPP)");
+      if (!keys.count(k))
+        fail(where + ": label item '" + item +
+             "' names no figure (expected one of N, NG, ... TAPP)");
       return k;
     };
     const auto items = label_items(lab);
@@ -367,10 +392,14 @@ class json_converter {
         split_word(rest, word, text);
         extra& e = x[key_of(word, item)];
         const std::string t = unescape(text);
-        if (tag == "undef") e.undef = t, e.has_undef = true;
-        else if (tag == "n/o") e.no = t, e.has_no = true;
-        else if (tag == "est") e.est = t;
-        else e.flag = t;
+        if (tag == "undef")
+          e.undef = t, e.has_undef = true;
+        else if (tag == "n/o")
+          e.no = t, e.has_no = true;
+        else if (tag == "est")
+          e.est = t;
+        else
+          e.flag = t;
       } else if (tag == "spread") {
         split_word(rest, word, text);
         extra& e = x[key_of(word, item)];
@@ -382,7 +411,8 @@ class json_converter {
           if (num.empty() || res.ec != std::errc() || res.ptr != num.data() + num.size())
             fail(where + ": label item '" + item + "': expected min, max, cv and repeats");
         }
-        if (!text.empty()) fail(where + ": label item '" + item + "': expected min, max, cv and repeats");
+        if (!text.empty())
+          fail(where + ": label item '" + item + "': expected min, max, cv and repeats");
         e.sp = spread{v[0], v[1], v[2], static_cast<int>(v[3])};
         e.has_spread = true;
       } else if (tag == "counts") {
@@ -399,11 +429,13 @@ class json_converter {
               std::uint64_t n = 0;
               const auto res = std::from_chars(kv.data() + eq + 1, kv.data() + kv.size(), n);
               if (res.ec != std::errc() || res.ptr != kv.data() + kv.size())
-                fail(where + ": label counts: expected a count after '" + std::string(kv.substr(0, eq + 1)) + "'");
+                fail(where + ": label counts: expected a count after '" +
+                     std::string(kv.substr(0, eq + 1)) + "'");
               c[static_cast<counter>(k)] = n;
               known = true;
             }
-          if (!known) fail(where + ": label counts: '" + std::string(kv) + "' is not counter=count");
+          if (!known)
+            fail(where + ": label counts: '" + std::string(kv) + "' is not counter=count");
         }
         r.invariants = c;
       } else if (tag == "event") {
@@ -432,7 +464,8 @@ class json_converter {
       } else if (!v && c.extra) {
         f = figure::undefined("not in the file");
       } else if (!v) {
-        fail(where + ": figure " + std::string(c.key) + " has neither a counter nor a reason in the label");
+        fail(where + ": figure " + std::string(c.key) +
+             " has neither a counter nor a reason in the label");
       } else if (!v->is_number() || !std::isfinite(v->get<double>())) {
         fail(where + ": counter " + std::string(c.key) + " must be a finite number");
       } else {
@@ -457,7 +490,7 @@ class json_converter {
           const figure& g = o.*(c.member);
           if (g.state() != f.state() || (f.has_value() && g.value() != f.value()))
             fail("benchmark '" + bname + "': " + c.key + " differs between repetitions (" +
-                         report_cell(f) + " and " + report_cell(g) + "): the runs are not deterministic");
+                 report_cell(f) + " and " + report_cell(g) + "): the runs are not deterministic");
         }
         continue;
       }
@@ -468,9 +501,11 @@ class json_converter {
         if (g.has_value()) v.push_back(g.value());
         if (g.flagged()) flags.insert(g.flag());
       }
-      if (v.size() == reps.size()) f = figure::of_samples(v, f.estimator());
-      else if (!v.empty()) f = figure::undefined("no value in " + std::to_string(reps.size() - v.size()) + " of " +
-                                                 std::to_string(reps.size()) + " repetitions");
+      if (v.size() == reps.size())
+        f = figure::of_samples(v, f.estimator());
+      else if (!v.empty())
+        f = figure::undefined("no value in " + std::to_string(reps.size() - v.size()) + " of " +
+                              std::to_string(reps.size()) + " repetitions");
       for (const auto& fl : flags) f.with_flag(fl);
     }
     r.notes.push_back("time figures: medians of " + std::to_string(reps.size()) +
@@ -484,7 +519,8 @@ class json_converter {
 
   conversion convert(const json& doc) const {
     conversion out;
-    if (!doc.is_object()) fail("expected a Google Benchmark JSON object, found " + std::string(describe(doc)));
+    if (!doc.is_object())
+      fail("expected a Google Benchmark JSON object, found " + std::string(describe(doc)));
     const json& benches = member(doc, "benchmarks", json::value_t::array, "the document");
     out.table.title = "Minimum test output (Google Benchmark)";
     if (const json* ctx = member_of(doc, "context")) {
@@ -497,8 +533,10 @@ class json_converter {
     std::size_t index = 0;
     for (const json& b : benches) {
       const std::string at = "benchmarks[" + std::to_string(index++) + "]";
-      if (!b.is_object()) fail(at + ": a benchmark must be an object, found " + std::string(describe(b)));
-      const std::string bname = text_of(member(b, "name", json::value_t::string, "a benchmark (" + at + ")"));
+      if (!b.is_object())
+        fail(at + ": a benchmark must be an object, found " + std::string(describe(b)));
+      const std::string bname =
+          text_of(member(b, "name", json::value_t::string, "a benchmark (" + at + ")"));
       const std::string where = "benchmark '" + bname + "'";
       if (const json* e = member_of(b, "error_occurred"); e && e->is_boolean() && e->get<bool>()) {
         const json* m = member_of(b, "error_message");
@@ -523,8 +561,8 @@ class json_converter {
     }
     if (order.empty())
       fail("no benchmark of a rayprobe matrix in the file (expected labels starting '" +
-                        std::string(label_magic) + "'" +
-                        (out.failed.empty() ? std::string() : "; failed: " + out.failed.front()) + ")");
+           std::string(label_magic) + "'" +
+           (out.failed.empty() ? std::string() : "; failed: " + out.failed.front()) + ")");
     for (const auto& run : order) {
       const auto& reps = groups[run];
       out.table.rows.push_back(reps.size() == 1 ? reps.front() : merge(reps, run));

@@ -1,7 +1,7 @@
 #pragma once
 /// \file method/compare.hpp
-/// Comparison of two RSAs on the same scene and testing procedure (docs/method.md §7): memory, use of
-/// hierarchy and of empty space, build, speed, where the time goes and structural efficiency,
+/// Comparison of two RSAs on the same scene and testing procedure (docs/method.md §7): memory, use
+/// of hierarchy and of empty space, build, speed, where the time goes and structural efficiency,
 /// side by side with the ratio A / B.
 
 #include <ostream>
@@ -9,16 +9,16 @@
 #include <string>
 #include <vector>
 
-#include "number.hpp"
 #include "minimum_test_output.hpp"
+#include "number.hpp"
 #include "report.hpp"
 
 namespace rayprobe {
 
 /// One measure of the comparison: its value for A and B and the ratio A / B.
 struct comparison_entry {
-  std::string key;     ///< e.g. "TR-TAPP"
-  std::string label;   ///< e.g. "speed: TR - TAPP [s]"
+  std::string key;    ///< e.g. "TR-TAPP"
+  std::string label;  ///< e.g. "speed: TR - TAPP [s]"
   figure a, b, ratio;
 };
 
@@ -45,7 +45,8 @@ figure combine(const figure& x, const figure& y, Op op, const char* what) {
 }
 
 inline figure ratio_of(const figure& x, const figure& y, const char* what) {
-  return combine(x, y, [](double p, double q) { return p / q; }, what);
+  return combine(
+      x, y, [](double p, double q) { return p / q; }, what);
 }
 
 }  // namespace detail
@@ -66,19 +67,24 @@ inline comparison compare(const minimum_test_output& a, const minimum_test_outpu
   auto plus = [](double p, double q) { return p + q; };
   auto minus = [](double p, double q) { return p - q; };
   auto times = [](double p, double q) { return p * q; };
-  add("NG+NE", "memory: NG + NE", [&](const auto& r) { return combine(r.NG, r.NE, plus, "NG+NE"); });
-  add("NG/NE", "use of hierarchy: NG / NE", [&](const auto& r) { return ratio_of(r.NG, r.NE, "NG/NE"); });
-  add("NEE/NE", "use of empty space: NEE / NE", [&](const auto& r) { return ratio_of(r.NEE, r.NE, "NEE/NE"); });
+  add("NG+NE", "memory: NG + NE",
+      [&](const auto& r) { return combine(r.NG, r.NE, plus, "NG+NE"); });
+  add("NG/NE", "use of hierarchy: NG / NE",
+      [&](const auto& r) { return ratio_of(r.NG, r.NE, "NG/NE"); });
+  add("NEE/NE", "use of empty space: NEE / NE",
+      [&](const auto& r) { return ratio_of(r.NEE, r.NE, "NEE/NE"); });
   add("TB", "build: TB [s]", [](const auto& r) { return r.TB; });
   add("TB/TMIN_RSA", "build across platforms: TB / TMIN_RSA",
       [&](const auto& r) { return ratio_of(r.TB, r.TMIN_RSA, "TB/TMIN_RSA"); });
-  add("TR-TAPP", "speed: TR - TAPP [s]", [&](const auto& r) { return combine(r.TR, r.TAPP, minus, "TR-TAPP"); });
+  add("TR-TAPP", "speed: TR - TAPP [s]",
+      [&](const auto& r) { return combine(r.TR, r.TAPP, minus, "TR-TAPP"); });
   add("YRUN", "speed across platforms: YRUN", [](const auto& r) { return r.YRUN; });
   add("YRAT", "share of intersection tests: YRAT", [](const auto& r) { return r.YRAT; });
   add("YRUN*YRAT", "intersection-test share: YRUN * YRAT",
       [&](const auto& r) { return combine(r.YRUN, r.YRAT, times, "YRUN*YRAT"); });
   add("YRUN*(1-YRAT)", "traversal share: YRUN * (1 - YRAT)", [&](const auto& r) {
-    return combine(r.YRUN, r.YRAT, [](double p, double q) { return p * (1 - q); }, "YRUN*(1-YRAT)");
+    return combine(
+        r.YRUN, r.YRAT, [](double p, double q) { return p * (1 - q); }, "YRUN*(1-YRAT)");
   });
   add("rITM", "intersection tests per hit: rITM", [](const auto& r) { return r.rITM; });
   add("NTS", "steps per query: N̄TS", [](const auto& r) { return r.NTS; });
@@ -91,9 +97,12 @@ namespace detail {
 
 inline std::string comparison_cell(const figure& f) {
   switch (f.state()) {
-    case figure_state::value: return number::significant(f.value(), 4);
-    case figure_state::undefined: return "undef";
-    case figure_state::not_observable: return "n/o";
+    case figure_state::value:
+      return number::significant(f.value(), 4);
+    case figure_state::undefined:
+      return "undef";
+    case figure_state::not_observable:
+      return "n/o";
   }
   return {};
 }
@@ -109,8 +118,10 @@ inline text_table comparison_text(const std::vector<comparison>& cs, const std::
     if (!g.rows.empty()) g.rule_before.push_back(g.rows.size());
     g.footnotes.push_back(c.scene + ": A = " + c.a + ", B = " + c.b);
     for (const auto& e : c.entries) {
-      g.rows.push_back({c.scene, e.label, comparison_cell(e.a), comparison_cell(e.b), comparison_cell(e.ratio)});
-      g.csv_rows.push_back({c.scene, c.a, c.b, e.key, csv_cell(e.a), csv_cell(e.b), csv_cell(e.ratio)});
+      g.rows.push_back(
+          {c.scene, e.label, comparison_cell(e.a), comparison_cell(e.b), comparison_cell(e.ratio)});
+      g.csv_rows.push_back(
+          {c.scene, c.a, c.b, e.key, csv_cell(e.a), csv_cell(e.b), csv_cell(e.ratio)});
     }
   }
   return g;
@@ -147,8 +158,10 @@ inline void render_comparison_json(const std::vector<comparison>& cs, const std:
 /// Writes comparisons in the given format.
 inline void render(std::ostream& out, const std::vector<comparison>& cs, output_format f,
                    const std::string& title = "Comparison of two RSAs (docs/method.md §7)") {
-  if (f == output_format::json) detail::render_comparison_json(cs, title, out);
-  else detail::render_table(detail::comparison_text(cs, title), f, out);
+  if (f == output_format::json)
+    detail::render_comparison_json(cs, title, out);
+  else
+    detail::render_table(detail::comparison_text(cs, title), f, out);
 }
 
 /// Comparisons in the given format, as a string.

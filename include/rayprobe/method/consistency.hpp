@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "number.hpp"
 #include "figure.hpp"
+#include "number.hpp"
 
 namespace rayprobe {
 
@@ -25,7 +25,8 @@ enum class replays_known : unsigned char {
 /// The flag for the YAPPs of several RSAs on one scene, or an empty string when they agree within
 /// `tolerance` (relative, largest over smallest) or fewer than two of them have a value. With
 /// identical recordings, a disagreement beyond the spreads can only be the machine's.
-inline std::string yapp_disagreement(const std::vector<const figure*>& yapps, double tolerance = 0.05,
+inline std::string yapp_disagreement(const std::vector<const figure*>& yapps,
+                                     double tolerance = 0.05,
                                      replays_known replays = replays_known::unknown) {
   const figure* lo = nullptr;
   const figure* hi = nullptr;
@@ -43,17 +44,21 @@ inline std::string yapp_disagreement(const std::vector<const figure*>& yapps, do
     if (hi->spread_of().min <= lo->spread_of().max)
       judged = "within the spread of the repeats: too noisy to check";
     else if (same)
-      judged = "beyond the spread of the repeats: the machine's speed drifted between their experiments";
+      judged =
+          "beyond the spread of the repeats: the machine's speed drifted between their experiments";
     else if (replays == replays_known::differ)
-      judged = "beyond the spread of the repeats (their recordings differ, so their replays test other "
-               "objects; or the machine's speed drifted between their experiments)";
+      judged =
+          "beyond the spread of the repeats (their recordings differ, so their replays test other "
+          "objects; or the machine's speed drifted between their experiments)";
     else
-      judged = "beyond the spread of the repeats (a difference between the RSAs' replays, or the "
-               "machine's speed drifting between their experiments)";
+      judged =
+          "beyond the spread of the repeats (a difference between the RSAs' replays, or the "
+          "machine's speed drifting between their experiments)";
   }
   if (same) judged += "; their recordings are identical, so every replay makes the same tests";
-  return "YAPP differs by " + rayprobe::number::fixed(d * 100, 1) + "% between the RSAs on this scene, " + judged +
-         " (target: within " + rayprobe::number::fixed(tolerance * 100, 0) + "%)";
+  return "YAPP differs by " + rayprobe::number::fixed(d * 100, 1) +
+         "% between the RSAs on this scene, " + judged + " (target: within " +
+         rayprobe::number::fixed(tolerance * 100, 0) + "%)";
 }
 
 }  // namespace rayprobe

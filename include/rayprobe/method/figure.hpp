@@ -28,10 +28,10 @@ enum class repeat_summary : unsigned char { median, fastest };
 
 /// Spread of a figure over repeated runs.
 struct spread {
-  double min = 0;     ///< smallest repeat
-  double max = 0;     ///< largest repeat
-  double cv = 0;      ///< coefficient of variation (sample standard deviation / mean)
-  int repeats = 0;    ///< number of repeats
+  double min = 0;   ///< smallest repeat
+  double max = 0;   ///< largest repeat
+  double cv = 0;    ///< coefficient of variation (sample standard deviation / mean)
+  int repeats = 0;  ///< number of repeats
 };
 
 /// One figure of a row.
@@ -66,7 +66,8 @@ class figure {
   }
   /// A value summarising repeated samples (their median, their fastest, or one computed from
   /// other figures' summaries), with the samples' spread; the samples are kept in repeat order.
-  static figure summarised(double value, const std::vector<double>& samples, std::string estimator = {}) {
+  static figure summarised(double value, const std::vector<double>& samples,
+                           std::string estimator = {}) {
     if (samples.empty()) return undefined("no samples");
     figure f = of(value);
     const std::size_t n = samples.size();
@@ -77,7 +78,8 @@ class figure {
     for (double x : samples) var += (x - mean) * (x - mean);
     var = n > 1 ? var / static_cast<double>(n - 1) : 0.0;
     const auto [lo, hi] = std::minmax_element(samples.begin(), samples.end());
-    f.spread_ = spread{*lo, *hi, mean != 0 ? std::sqrt(var) / std::fabs(mean) : 0.0, static_cast<int>(n)};
+    f.spread_ =
+        spread{*lo, *hi, mean != 0 ? std::sqrt(var) / std::fabs(mean) : 0.0, static_cast<int>(n)};
     f.has_spread_ = true;
     f.samples_ = samples;
     f.estimator_ = std::move(estimator);

@@ -27,9 +27,10 @@ inline void pool_ideal(const std::vector<observations*>& obs) {
   const std::size_t k = obs.front()->TR_MIN.size();
   for (const observations* o : obs)
     if (o->TR_MIN.size() != k || o->TMIN_RSA.size() != k)
-      RAYPROBE_THROW(usage_error("rayprobe.pool", "the replays to pool have different numbers of repeats (" +
-                                                      std::to_string(k) + " and " + std::to_string(o->TR_MIN.size()) +
-                                                      ")"));
+      RAYPROBE_THROW(
+          usage_error("rayprobe.pool", "the replays to pool have different numbers of repeats (" +
+                                           std::to_string(k) + " and " +
+                                           std::to_string(o->TR_MIN.size()) + ")"));
   if (k == 0) return;
   std::vector<double> tmin(k), tapp(k);
   for (std::size_t i = 0; i < k; ++i) {
@@ -41,8 +42,9 @@ inline void pool_ideal(const std::vector<observations*>& obs) {
     tmin[i] = figure::median_of(t);
     tapp[i] = figure::median_of(a);
   }
-  const std::string note = "TMIN_RSA and TAPP pooled over the identical replays of " + std::to_string(obs.size()) +
-                           " RSAs on this scene (each repeat the median of theirs; own_samples keeps this RSA's)";
+  const std::string note =
+      "TMIN_RSA and TAPP pooled over the identical replays of " + std::to_string(obs.size()) +
+      " RSAs on this scene (each repeat the median of theirs; own_samples keeps this RSA's)";
   for (observations* o : obs) {
     o->own_samples["TR_MIN"] = o->TR_MIN;
     o->own_samples["TMIN_RSA"] = o->TMIN_RSA;

@@ -22,14 +22,15 @@ inline std::string cpu_model() {
 
 /// The machine line of a report's settings: "AMD EPYC, 2 hardware threads".
 inline std::string machine_text() {
-  return cpu_model() + ", " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads";
+  return cpu_model() + ", " + std::to_string(std::thread::hardware_concurrency()) +
+         " hardware threads";
 }
 
 /// The compiler that built this program, named as it names itself: "g++ 12.2.0", "clang++ 14.0.6".
 inline std::string compiler_text() {
 #if defined(__clang__)
-  return "clang++ " + std::to_string(__clang_major__) + "." + std::to_string(__clang_minor__) + "." +
-         std::to_string(__clang_patchlevel__);
+  return "clang++ " + std::to_string(__clang_major__) + "." + std::to_string(__clang_minor__) +
+         "." + std::to_string(__clang_patchlevel__);
 #elif defined(__GNUC__)
   return "g++ " + std::to_string(__GNUC__) + "." + std::to_string(__GNUC_MINOR__) + "." +
          std::to_string(__GNUC_PATCHLEVEL__);

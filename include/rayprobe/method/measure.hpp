@@ -25,15 +25,15 @@
 #include "../probe/census.hpp"
 #include "../probe/clock.hpp"
 #include "../probe/counters.hpp"
-#include "machine.hpp"
 #include "../probe/error.hpp"
-#include "minimum_test_output.hpp"
 #include "../probe/probe.hpp"
+#include "../probe/test_timing_counts.hpp"
+#include "../probe/timer.hpp"
+#include "machine.hpp"
+#include "minimum_test_output.hpp"
 #include "protocol.hpp"
 #include "report.hpp"
 #include "settings.hpp"
-#include "../probe/test_timing_counts.hpp"
-#include "../probe/timer.hpp"
 
 namespace rayprobe {
 
@@ -44,8 +44,9 @@ struct renderer {
   std::uint64_t objects = 0;    ///< N, the scene's objects
   /// Builds the acceleration structure (optional; TB is its process CPU time).
   std::function<void()> build;
-  /// One render through the probe, deterministic: it seeds its random numbers at its start. Returns a
-  /// hash of its output (e.g. fnv1a64 of the image), or 0 for none; every run's must equal the first's.
+  /// One render through the probe, deterministic: it seeds its random numbers at its start. Returns
+  /// a hash of its output (e.g. fnv1a64 of the image), or 0 for none; every run's must equal the
+  /// first's.
   std::function<std::uint64_t()> render;
   /// The data structure's census (optional; the S subset).
   std::function<rayprobe::census()> census;
@@ -81,7 +82,8 @@ inline experiment renderer_experiment(const renderer& r, const measure_settings&
   e.TR_estimator = "process-cpu";
   e.TMIN_estimator = name(s.estimator);
   if (s.t_it == t_it_estimator::per_call) e.T_IT_estimator = "per-call";
-  if (s.t_it == t_it_estimator::cost_model) e.T_IT_estimator = "cost model: N_succ*C_succ + N_fail*C_fail";
+  if (s.t_it == t_it_estimator::cost_model)
+    e.T_IT_estimator = "cost model: N_succ*C_succ + N_fail*C_fail";
   return e;
 }
 
@@ -104,9 +106,9 @@ class renderer_runs {
     const probe_run k = p_.end();  // a divergent query first: its error names the query
     same_output(h, "the checked replay");
     if (!same_invariants(k.invariants, c.invariants))
-      RAYPROBE_THROW(divergence_error("rayprobe.measure", "the checked replay issued " +
-                                                              invariants_text(k.invariants) +
-                                                              ", the counted run " + invariants_text(c.invariants)));
+      RAYPROBE_THROW(divergence_error("rayprobe.measure",
+                                      "the checked replay issued " + invariants_text(k.invariants) +
+                                          ", the counted run " + invariants_text(c.invariants)));
     replayed_ = k.replayed;
     return c.invariants;
   }
@@ -188,7 +190,8 @@ class renderer_runs {
 /// The protocol's observations of a renderer through probe `p` (see the file comment).
 template <class Probe>
 observations observe_renderer(Probe& p, const renderer& r, const measure_settings& s = {}) {
-  if (!r.render) RAYPROBE_THROW(usage_error("rayprobe.measure", "a renderer needs a render callable"));
+  if (!r.render)
+    RAYPROBE_THROW(usage_error("rayprobe.measure", "a renderer needs a render callable"));
   struct restore {  // whatever happens, the probe ends off and the hooks on
     Probe& p;
     ~restore() {
@@ -225,10 +228,12 @@ observations observe_renderer(Probe& p, const renderer& r, const measure_setting
   observations o = observe(e, s);
   if (runs.tit_fallback()) {
     o.T_IT_estimator = "cost model: N_succ*C_succ + N_fail*C_fail";
-    o.notes.push_back("T_IT by the cost model: the per-call timers timed no test (no RAYPROBE_STEP_LEAF or "
-                      "elementary RAYPROBE_STEP before the tests, or tests counted without the hooks)");
+    o.notes.push_back(
+        "T_IT by the cost model: the per-call timers timed no test (no RAYPROBE_STEP_LEAF or "
+        "elementary RAYPROBE_STEP before the tests, or tests counted without the hooks)");
   }
-  o.notes.push_back("batch re-timing on " + std::to_string(std::max(1u, runs.threads())) + " thread(s)");
+  o.notes.push_back("batch re-timing on " + std::to_string(std::max(1u, runs.threads())) +
+                    " thread(s)");
   return o;
 }
 
@@ -240,28 +245,33 @@ minimum_test_output measure(Probe& p, const renderer& r, const measure_settings&
 
 /// A table of measured rows with the settings lines that say how they were measured.
 inline result_table measured_table(std::vector<minimum_test_output> rows, const measure_settings& s,
-                                   const std::string& testing_procedure, std::string title = "Minimum test output") {
+                                   const std::string& testing_procedure,
+                                   std::string title = "Minimum test output") {
   result_table t;
   t.title = std::move(title);
   t.settings = {
       {"testing procedure", testing_procedure},
-      {"repeats", std::to_string(s.repeats) + " timed runs and " + std::to_string(s.repeats) + " replays after " +
-                      std::to_string(s.warmup) + " of each discarded (warm-up); " +
-                      (s.summary == repeat_summary::fastest ? "each time its fastest repeat"
-                                                            : "each figure the median of its repeats")},
-      {"time base", "work: the process's CPU time over each run and the build; the batch re-timing's CPU time "
-                    "summed over its threads"},
-      {"TMIN_RSA", std::string(name(s.estimator)) +
-                       (s.estimator == tmin_estimator::batch
-                            ? " (the replay's single tests re-timed in tight loops, fastest of three passes)"
-                            : " (a cycle-counter pair around each replayed test, the pair's cost subtracted)")},
-      {"T_IT (YRAT)", s.t_it == t_it_estimator::per_call
-                          ? "per-call: the RSA's own tests timed between the hooks by cycle-counter reads in a run of "
-                            "their own, a read's cost in context subtracted"
-                          : s.t_it == t_it_estimator::cost_model
-                                ? "cost model: N_succ*C_succ + N_fail*C_fail (C_fail: the replay's queries against "
-                                  "other objects)"
-                                : "not measured"},
+      {"repeats",
+       std::to_string(s.repeats) + " timed runs and " + std::to_string(s.repeats) +
+           " replays after " + std::to_string(s.warmup) + " of each discarded (warm-up); " +
+           (s.summary == repeat_summary::fastest ? "each time its fastest repeat"
+                                                 : "each figure the median of its repeats")},
+      {"time base",
+       "work: the process's CPU time over each run and the build; the batch re-timing's CPU time "
+       "summed over its threads"},
+      {"TMIN_RSA",
+       std::string(name(s.estimator)) +
+           (s.estimator == tmin_estimator::batch
+                ? " (the replay's single tests re-timed in tight loops, fastest of three passes)"
+                : " (a cycle-counter pair around each replayed test, the pair's cost subtracted)")},
+      {"T_IT (YRAT)",
+       s.t_it == t_it_estimator::per_call ? "per-call: the RSA's own tests timed between the hooks "
+                                            "by cycle-counter reads in a run of "
+                                            "their own, a read's cost in context subtracted"
+       : s.t_it == t_it_estimator::cost_model
+           ? "cost model: N_succ*C_succ + N_fail*C_fail (C_fail: the replay's queries against "
+             "other objects)"
+           : "not measured"},
       {"machine", rayprobe::machine_text()},
   };
   t.rows = std::move(rows);

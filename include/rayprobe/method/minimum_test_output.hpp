@@ -15,8 +15,8 @@
 
 #include "../probe/census.hpp"
 #include "../probe/counters.hpp"
-#include "number.hpp"
 #include "figure.hpp"
+#include "number.hpp"
 
 namespace rayprobe {
 
@@ -25,17 +25,18 @@ struct minimum_test_output {
   std::string scene;  ///< e.g. "tetra:6"
   std::string rsa;    ///< e.g. "kdtree:ci=1,ct=1"
   figure N, NRAYS, rSI;
-  figure NG, NE, NEE, NER;            // S
-  figure rITM, NTS, NETS, NEETS;      // D
-  figure TB, TR, YAPP, YRAT, YRUN;    // Y
-  figure TMIN_RSA, TAPP;              // carried implicitly by the paper's table
+  figure NG, NE, NEE, NER;          // S
+  figure rITM, NTS, NETS, NEETS;    // D
+  figure TB, TR, YAPP, YRAT, YRUN;  // Y
+  figure TMIN_RSA, TAPP;            // carried implicitly by the paper's table
   /// Wall-clock time of the timed runs: the parallel speed of a run on several threads. Not on
   /// the row's time base (the work of the execution phase), so in no ratio.
   figure TR_wall;
-  std::optional<counts> invariants;   ///< counts by query kind, when known
+  std::optional<counts> invariants;             ///< counts by query kind, when known
   std::map<std::string, std::uint64_t> events;  ///< testing-procedure events, e.g. "tir"
-  std::vector<std::string> notes;     ///< remarks that belong with the row
-  /// This RSA's own replay samples where TR_MIN and TMIN_RSA are pooled (observations::own_samples).
+  std::vector<std::string> notes;               ///< remarks that belong with the row
+  /// This RSA's own replay samples where TR_MIN and TMIN_RSA are pooled
+  /// (observations::own_samples).
   std::map<std::string, std::vector<double>> own_samples;
 };
 
@@ -76,7 +77,8 @@ inline const std::array<column, 19>& columns() {
       {"YRUN", "YRUN", "$Y_{RUN}$", figure_format::ratio, &m::YRUN, true},
       {"NRAYS", "NRAYS", "$N_{RAYS}$", figure_format::count, &m::NRAYS, false},
       {"rSI", "rSI", "$r_{SI}$", figure_format::fraction, &m::rSI, false},
-      {"TMIN_RSA", "TMIN_RSA[s]", "$T_{MIN\\_RSA}$ [s]", figure_format::seconds, &m::TMIN_RSA, true},
+      {"TMIN_RSA", "TMIN_RSA[s]", "$T_{MIN\\_RSA}$ [s]", figure_format::seconds, &m::TMIN_RSA,
+       true},
       {"TAPP", "TAPP[s]", "$T_{APP}$ [s]", figure_format::seconds, &m::TAPP, true},
       {"TR_wall", "TR_wall[s]", "$T_R$ wall [s]", figure_format::seconds, &m::TR_wall, true, true},
   }};
@@ -166,8 +168,9 @@ inline double fastest_of(const std::vector<double>& v) {
 inline figure derived_figure(const std::vector<double>& samples, double from_fastest,
                              const std::string& estimator, double max_cv, repeat_summary sm) {
   if (samples.empty()) return figure::undefined("not measured");
-  figure f = figure::summarised(sm == repeat_summary::fastest ? from_fastest : figure::median_of(samples),
-                                samples, estimator);
+  figure f =
+      figure::summarised(sm == repeat_summary::fastest ? from_fastest : figure::median_of(samples),
+                         samples, estimator);
   flag_spread(f, max_cv);
   return f;
 }
@@ -206,9 +209,12 @@ inline minimum_test_output compute(const observations& o) {
     r.NG = r.NE = r.NEE = r.NER = figure::not_observable(o.census_reason);
   }
 
-  if (!o.tests_observable) r.rITM = figure::not_observable(o.tests_reason);
-  else if (hits == 0) r.rITM = figure::undefined("no query hits an object");
-  else r.rITM = figure::of(static_cast<double>(c[counter::tests]) / static_cast<double>(hits));
+  if (!o.tests_observable)
+    r.rITM = figure::not_observable(o.tests_reason);
+  else if (hits == 0)
+    r.rITM = figure::undefined("no query hits an object");
+  else
+    r.rITM = figure::of(static_cast<double>(c[counter::tests]) / static_cast<double>(hits));
 
   auto per_query = [&](counter k) {
     if (!o.steps_observable) return figure::not_observable(o.steps_reason);
@@ -222,12 +228,13 @@ inline minimum_test_output compute(const observations& o) {
   const repeat_summary sm = o.summary;
   r.TB = detail::time_figure(o.TB, o.TB_estimator, o.max_cv, sm);
   r.TR = detail::time_figure(o.TR, o.TR_estimator, o.max_cv, sm);
-  r.TR_wall = o.TR_wall.empty() ? figure::undefined("wall time not measured")
-                                : detail::time_figure(o.TR_wall, "wall", HUGE_VAL, sm);  // not ranked: no flag
+  r.TR_wall = o.TR_wall.empty()
+                  ? figure::undefined("wall time not measured")
+                  : detail::time_figure(o.TR_wall, "wall", HUGE_VAL, sm);  // not ranked: no flag
   // Without a hit the ideal RSA makes no test: TMIN_RSA = C_succ · NRAYS · rSI = 0 by definition,
   // whatever an estimator measured (an empty batch's clock reads, a difference's noise).
-  const std::vector<double> tmin = hits == 0 && !o.TMIN_RSA.empty() ? std::vector<double>(o.TMIN_RSA.size(), 0.0)
-                                                                    : o.TMIN_RSA;
+  const std::vector<double> tmin =
+      hits == 0 && !o.TMIN_RSA.empty() ? std::vector<double>(o.TMIN_RSA.size(), 0.0) : o.TMIN_RSA;
   r.TMIN_RSA = detail::time_figure(tmin, o.TMIN_estimator, o.max_cv, sm);
   if (r.TMIN_RSA.has_value())
     for (const std::string& f : o.TMIN_flags) r.TMIN_RSA.with_flag(f);
@@ -242,8 +249,8 @@ inline minimum_test_output compute(const observations& o) {
     r.TAPP.with_flag("negative: TR_MIN < TMIN_RSA, the estimator overstates TMIN_RSA");
 
   const bool tmin_zero = r.TMIN_RSA.has_value() && r.TMIN_RSA.value() <= 0;
-  const std::string why_zero = hits == 0 ? "TMIN_RSA is 0: no query hits an object"
-                                         : "TMIN_RSA is not positive";
+  const std::string why_zero =
+      hits == 0 ? "TMIN_RSA is 0: no query hits an object" : "TMIN_RSA is not positive";
   std::vector<double> rsa_time;  // TR − TAPP per repeat
   if (!o.TR.empty() && !tapp.empty())
     rsa_time = detail::pairwise(o.TR, tapp, [](double a, double b) { return a - b; });
@@ -255,12 +262,13 @@ inline minimum_test_output compute(const observations& o) {
     r.YAPP = r.YRUN = figure::undefined("TMIN_RSA not measured");
   } else {
     const auto yapp = detail::pairwise(tapp, tmin, [](double a, double b) { return a / b; });
-    r.YAPP = yapp.empty() ? figure::undefined("TR_MIN not measured")
-                          : detail::derived_figure(yapp, tapp_f / tmin_f, o.TMIN_estimator, o.max_cv, sm);
-    const auto yrun =
-        detail::pairwise(rsa_time, tmin, [](double a, double b) { return a / b; });
-    r.YRUN = yrun.empty() ? figure::undefined("TR or TR_MIN not measured")
-                          : detail::derived_figure(yrun, rsa_f / tmin_f, o.TMIN_estimator, o.max_cv, sm);
+    r.YAPP = yapp.empty()
+                 ? figure::undefined("TR_MIN not measured")
+                 : detail::derived_figure(yapp, tapp_f / tmin_f, o.TMIN_estimator, o.max_cv, sm);
+    const auto yrun = detail::pairwise(rsa_time, tmin, [](double a, double b) { return a / b; });
+    r.YRUN = yrun.empty()
+                 ? figure::undefined("TR or TR_MIN not measured")
+                 : detail::derived_figure(yrun, rsa_f / tmin_f, o.TMIN_estimator, o.max_cv, sm);
   }
 
   if (!o.tests_observable) {
@@ -271,7 +279,8 @@ inline minimum_test_output compute(const observations& o) {
     r.YRAT = figure::undefined("TR or TR_MIN not measured");
   } else {
     const auto yrat = detail::pairwise(o.T_IT, rsa_time, [](double a, double b) { return a / b; });
-    r.YRAT = detail::derived_figure(yrat, detail::fastest_of(o.T_IT) / rsa_f, o.T_IT_estimator, o.max_cv, sm);
+    r.YRAT = detail::derived_figure(yrat, detail::fastest_of(o.T_IT) / rsa_f, o.T_IT_estimator,
+                                    o.max_cv, sm);
     if (r.YRAT.has_value() && (r.YRAT.value() <= 0 || r.YRAT.value() > 1))
       r.YRAT.with_flag("outside (0, 1]: T_IT and TR - TAPP disagree");
   }

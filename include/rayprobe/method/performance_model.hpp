@@ -16,12 +16,12 @@ namespace rayprobe {
 
 /// A fit of the costs to some rows, and how well it predicts their TR.
 struct cost_fit {
-  std::string model;          ///< "eq. 1" or "eq. 2"; empty when no fit could be made
-  std::string why_not;        ///< why there is no fit (too few rows, missing figures)
-  double C_IT = 0;            ///< eq. 1: seconds per intersection test
-  double C_TS = 0;            ///< seconds per traversal step
-  double C_succ = 0;          ///< eq. 2: seconds per successful test
-  double C_fail = 0;          ///< eq. 2: seconds per failed test
+  std::string model;    ///< "eq. 1" or "eq. 2"; empty when no fit could be made
+  std::string why_not;  ///< why there is no fit (too few rows, missing figures)
+  double C_IT = 0;      ///< eq. 1: seconds per intersection test
+  double C_TS = 0;      ///< seconds per traversal step
+  double C_succ = 0;    ///< eq. 2: seconds per successful test
+  double C_fail = 0;    ///< eq. 2: seconds per failed test
   std::vector<std::string> scenes;
   std::vector<double> error;  ///< per row: (TR predicted − TR) / TR
   double max_abs_error = 0;   ///< largest |error|
@@ -75,8 +75,16 @@ inline cost_fit fit_costs(const std::vector<minimum_test_output>& rows) {
     if (!r.NRAYS.has_value() || !r.NTS.has_value() || !r.rITM.has_value() || !r.rSI.has_value() ||
         !r.TR.has_value() || !r.TAPP.has_value() || r.NRAYS.value() <= 0)
       continue;
-    point p{r.scene, r.NRAYS.value(), r.rITM.value() * r.rSI.value(), r.NTS.value(), 0, 0,
-            r.TR.value(), r.TAPP.value(), r.TR.has_spread() ? r.TR.spread_of().cv : 0.0, false};
+    point p{r.scene,
+            r.NRAYS.value(),
+            r.rITM.value() * r.rSI.value(),
+            r.NTS.value(),
+            0,
+            0,
+            r.TR.value(),
+            r.TAPP.value(),
+            r.TR.has_spread() ? r.TR.spread_of().cv : 0.0,
+            false};
     if (r.invariants) {
       const double tests = static_cast<double>((*r.invariants)[counter::tests]);
       const double succ = static_cast<double>((*r.invariants)[counter::successes]);
@@ -118,7 +126,8 @@ inline cost_fit fit_costs(const std::vector<minimum_test_output>& rows) {
     return f;
   }
   if (x[0] < 0 || x[1] < 0) {
-    f.why_not = "the least-squares costs are negative (the times are too noisy, or the model does not fit)";
+    f.why_not =
+        "the least-squares costs are negative (the times are too noisy, or the model does not fit)";
     return f;
   }
   f.model = "eq. 1";
@@ -126,20 +135,24 @@ inline cost_fit fit_costs(const std::vector<minimum_test_output>& rows) {
   f.C_TS = x[1];
   evaluate([&](const point& p) { return p.nit * f.C_IT + p.nts * f.C_TS; });
 
-  const bool split = std::all_of(pts.begin(), pts.end(), [](const point& p) { return p.has_split; });
+  const bool split =
+      std::all_of(pts.begin(), pts.end(), [](const point& p) { return p.has_split; });
   if (f.max_abs_error > f.noise && split && pts.size() >= 3) {
     a.clear();
     for (const auto& p : pts) a.push_back({p.nsucc, p.nfail, p.nts});
     std::vector<double> x2;
-    if (detail::least_squares(a, y, x2) && x2[0] >= 0 && x2[1] >= 0 && x2[2] >= 0) {  // costs are not negative
+    if (detail::least_squares(a, y, x2) && x2[0] >= 0 && x2[1] >= 0 &&
+        x2[2] >= 0) {  // costs are not negative
       cost_fit g = f;
       g.model = "eq. 2";
       g.C_succ = x2[0];
       g.C_fail = x2[1];
       g.C_TS = x2[2];
       std::swap(f, g);
-      evaluate([&](const point& p) { return p.nsucc * f.C_succ + p.nfail * f.C_fail + p.nts * f.C_TS; });
-      if (f.max_abs_error >= g.max_abs_error) std::swap(f, g);  // keep eq. 2 only if it explains more
+      evaluate(
+          [&](const point& p) { return p.nsucc * f.C_succ + p.nfail * f.C_fail + p.nts * f.C_TS; });
+      if (f.max_abs_error >= g.max_abs_error)
+        std::swap(f, g);  // keep eq. 2 only if it explains more
     }
   }
   return f;

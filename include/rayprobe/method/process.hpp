@@ -12,7 +12,8 @@
 ///       run.set_census(census_of(world));                  // the S subset; optional
 ///       run.set_objects(world.objects());                  // N
 ///       const std::uint64_t h = run.render([&] { return render_image(); });  // the phase's run
-///       run.finish();                                      // the report (nothing when not measured)
+///       run.finish();                                      // the report (nothing when not
+///       measured)
 ///     }
 ///
 /// The environment (set by `rayprobe measure`; without RAYPROBE_PHASE the run is inert: the probe
@@ -47,12 +48,12 @@
 #include "../probe/census.hpp"
 #include "../probe/clock.hpp"
 #include "../probe/counters.hpp"
-#include "number.hpp"
 #include "../probe/error.hpp"
 #include "../probe/probe.hpp"
 #include "../probe/recording.hpp"
-#include "recording_file.hpp"
 #include "../probe/timer.hpp"
+#include "number.hpp"
+#include "recording_file.hpp"
 
 namespace rayprobe {
 
@@ -71,7 +72,8 @@ enum class process_phase : std::uint8_t {
 
 /// The phase's word in RAYPROBE_PHASE.
 inline const char* name(process_phase p) {
-  constexpr const char* names[] = {"none", "count", "time", "replay", "replay-plain", "replay-per-call"};
+  constexpr const char* names[] = {"none",   "count",        "time",
+                                   "replay", "replay-plain", "replay-per-call"};
   return names[static_cast<std::size_t>(p) % 6];
 }
 
@@ -101,21 +103,27 @@ inline process_settings process_settings_from_env() {
       known = true;
     }
   if (!known)
-    RAYPROBE_THROW(usage_error("rayprobe.process", "RAYPROBE_PHASE is '" + ph +
-                                                       "' (expected count, time, replay, replay-plain or replay-per-call)"));
+    RAYPROBE_THROW(
+        usage_error("rayprobe.process",
+                    "RAYPROBE_PHASE is '" + ph +
+                        "' (expected count, time, replay, replay-plain or replay-per-call)"));
   s.report = env("RAYPROBE_REPORT");
   s.recording = env("RAYPROBE_RECORDING");
   s.run = env("RAYPROBE_RUN");
   if (s.run.empty()) s.run = ph + " run";
-  if (s.report.empty()) RAYPROBE_THROW(usage_error("rayprobe.process", "RAYPROBE_PHASE=" + ph + " needs RAYPROBE_REPORT (a file path)"));
+  if (s.report.empty())
+    RAYPROBE_THROW(usage_error("rayprobe.process",
+                               "RAYPROBE_PHASE=" + ph + " needs RAYPROBE_REPORT (a file path)"));
   if (s.phase != process_phase::time && s.recording.empty())
-    RAYPROBE_THROW(usage_error("rayprobe.process", "RAYPROBE_PHASE=" + ph + " needs RAYPROBE_RECORDING (a file path)"));
+    RAYPROBE_THROW(usage_error("rayprobe.process",
+                               "RAYPROBE_PHASE=" + ph + " needs RAYPROBE_RECORDING (a file path)"));
   const std::string t = env("RAYPROBE_THREADS");
   if (!t.empty()) {
     char* end = nullptr;
     const long v = std::strtol(t.c_str(), &end, 10);
     if (*end || v < 1 || v > 1024)
-      RAYPROBE_THROW(usage_error("rayprobe.process", "RAYPROBE_THREADS is '" + t + "' (expected 1 to 1024)"));
+      RAYPROBE_THROW(
+          usage_error("rayprobe.process", "RAYPROBE_THREADS is '" + t + "' (expected 1 to 1024)"));
     s.threads = static_cast<unsigned>(v);
   }
   return s;
@@ -151,7 +159,8 @@ class process_run {
 #endif
   }
   /// Takes the phase from `s` instead of the environment.
-  process_run(Probe& p, recording_info info, process_settings s) : p_(p), info_(std::move(info)), s_(std::move(s)) {}
+  process_run(Probe& p, recording_info info, process_settings s)
+      : p_(p), info_(std::move(info)), s_(std::move(s)) {}
   process_run(const process_run&) = delete;
   process_run& operator=(const process_run&) = delete;
   /// Writes the report if finish() was not called (a renderer that returns from main early).
@@ -197,7 +206,8 @@ class process_run {
     scene_ = std::move(scene);
     rsa_ = std::move(rsa);
   }
-  /// The recording's scene and testing procedure, when known only after construction (before begin()).
+  /// The recording's scene and testing procedure, when known only after construction (before
+  /// begin()).
   void set_info(recording_info info) { info_ = std::move(info); }
   /// A count of the renderer's own for the report (e.g. queries a cache answered), by name.
   void set_event(const std::string& name, std::uint64_t v) { events_.emplace_back(name, v); }
@@ -206,7 +216,8 @@ class process_run {
     if (error_.empty()) error_ = detail::one_line(what);
   }
 
-  /// Starts the phase's run of the probe (the render's start); in a replay, reads the recording first.
+  /// Starts the phase's run of the probe (the render's start); in a replay, reads the recording
+  /// first.
   void begin() {
     if (!active() || begun_ || !error_.empty()) return;
     begun_ = true;
@@ -214,8 +225,12 @@ class process_run {
     try {
 #endif
       switch (s_.phase) {
-        case process_phase::count: p_.begin_count(info_); break;
-        case process_phase::time: p_.begin_time(); break;
+        case process_phase::count:
+          p_.begin_count(info_);
+          break;
+        case process_phase::time:
+          p_.begin_time();
+          break;
         default: {
           recording rec = read_recording(s_.recording, info_);
           (void)cycle_pair_ticks();  // calibrated before the render
@@ -237,7 +252,8 @@ class process_run {
     open_ = true;
   }
   /// Ends the phase's run (the render's end): takes TR and ends the probe's run. `output_hash`: a
-  /// hash of what the render made (e.g. of the image), which must be the same in every run (0: none).
+  /// hash of what the render made (e.g. of the image), which must be the same in every run (0:
+  /// none).
   void end(std::uint64_t output_hash = 0) {
     if (!open_) return;
     open_ = false;
@@ -280,7 +296,8 @@ class process_run {
       if (!error_.empty()) std::fprintf(stderr, "rayprobe: %s\n", error_.c_str());
       return error_.empty();
     }
-    if (!begun_ && error_.empty() && active()) fail("the renderer never began its render (process_run::begin)");
+    if (!begun_ && error_.empty() && active())
+      fail("the renderer never began its render (process_run::begin)");
     std::vector<std::pair<std::string, std::string>> kv;
     auto put = [&](const std::string& k, const std::string& v) { kv.emplace_back(k, v); };
 #if RAYPROBE_HAS_EXCEPTIONS
@@ -288,7 +305,8 @@ class process_run {
 #endif
       if (error_.empty() && s_.phase == process_phase::count) {
         const recording* rec = p_.recorded();
-        if (!rec) fail("the counted run recorded nothing");
+        if (!rec)
+          fail("the counted run recorded nothing");
         else {
           write_recording(*rec, s_.recording);
           put("recorded", std::to_string(rec->queries()));
@@ -322,10 +340,13 @@ class process_run {
     out << "threads " << run_.threads << '\n';
     out << "replayed " << run_.replayed << '\n';
     for (auto k : all_query_kinds)
-      out << "query " << name(k) << ' ' << run_.invariants.issued(k) << ' ' << run_.invariants.hits(k) << '\n';
+      out << "query " << name(k) << ' ' << run_.invariants.issued(k) << ' '
+          << run_.invariants.hits(k) << '\n';
     for (std::size_t i = 0; i < counter_count; ++i)
       out << "count " << name(static_cast<counter>(i)) << ' ' << counted_.values()[i] << '\n';
-    if (census_) out << "census " << census_->NG << ' ' << census_->NE << ' ' << census_->NEE << ' ' << census_->NER << '\n';
+    if (census_)
+      out << "census " << census_->NG << ' ' << census_->NE << ' ' << census_->NEE << ' '
+          << census_->NER << '\n';
     for (const auto& [k, v] : events_) out << "event " << detail::one_line(k) << ' ' << v << '\n';
     for (const auto& [k, v] : kv) out << k << ' ' << v << '\n';
     if (!error_.empty()) out << "error " << error_ << '\n';

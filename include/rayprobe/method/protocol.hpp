@@ -14,9 +14,9 @@
 
 #include "../probe/census.hpp"
 #include "../probe/counters.hpp"
-#include "number.hpp"
 #include "../probe/error.hpp"
 #include "minimum_test_output.hpp"
+#include "number.hpp"
 
 namespace rayprobe {
 
@@ -29,8 +29,8 @@ struct replay_times {
 
 /// What one timed run measured.
 struct timed_times {
-  double TR = 0;       ///< seconds of the execution phase, on the row's time base
-  double T_IT = -1;    ///< seconds in intersection tests, when the run can tell (< 0: not measured)
+  double TR = 0;     ///< seconds of the execution phase, on the row's time base
+  double T_IT = -1;  ///< seconds in intersection tests, when the run can tell (< 0: not measured)
   /// Wall-clock seconds of the run, the parallel speed (< 0: not measured); never in a ratio.
   double wall = -1;
 };
@@ -46,7 +46,8 @@ struct experiment {
   std::string steps_reason = "the RSA's traversal is not instrumented";
   std::vector<double> TB;  ///< build times, measured by the caller (one per build)
 
-  /// The counted run; records the ideal RSA's answers. Returns the TP's invariants (queries by kind).
+  /// The counted run; records the ideal RSA's answers. Returns the TP's invariants (queries by
+  /// kind).
   std::function<counts()> counted_run;
   /// One timed run of the real RSA, counters compiled out.
   std::function<timed_times()> timed_run;
@@ -101,11 +102,14 @@ inline std::string counted_in(const counts& d) {
   return s;
 }
 /// The error of a run whose output hash differs from the counted run's.
-[[noreturn]] inline void different_output(const std::string& run, std::uint64_t got, std::uint64_t counted) {
+[[noreturn]] inline void different_output(const std::string& run, std::uint64_t got,
+                                          std::uint64_t counted) {
   RAYPROBE_THROW(divergence_error(
-      "rayprobe.measure", run + "'s output hash " + number::hex64(got) + " differs from the counted run's " + number::hex64(counted) +
-                              ": the render is not deterministic (seed its random numbers at the start of each "
-                              "render) or the hit the single test fills differs from the RSA's"));
+      "rayprobe.measure",
+      run + "'s output hash " + number::hex64(got) + " differs from the counted run's " +
+          number::hex64(counted) +
+          ": the render is not deterministic (seed its random numbers at the start of each "
+          "render) or the hit the single test fills differs from the RSA's"));
 }
 inline std::string invariants_text(const counts& c) {
   std::string s;
@@ -122,7 +126,8 @@ inline std::string invariants_text(const counts& c) {
 /// counted run's is a divergence: it throws, and nothing is observed from it.
 inline observations observe(const experiment& e, const protocol_settings& p = {}) {
   if (!e.counted_run || !e.timed_run || !e.replay_run)
-    RAYPROBE_THROW(usage_error("rayprobe.protocol", "an experiment needs counted_run, timed_run and replay_run"));
+    RAYPROBE_THROW(usage_error("rayprobe.protocol",
+                               "an experiment needs counted_run, timed_run and replay_run"));
   if (p.repeats < 1) RAYPROBE_THROW(usage_error("rayprobe.protocol", "repeats must be >= 1"));
   if (p.warmup < 0) RAYPROBE_THROW(usage_error("rayprobe.protocol", "warm-up runs must be >= 0"));
   auto note = [&](const char* phase, int i) {
@@ -156,24 +161,30 @@ inline observations observe(const experiment& e, const protocol_settings& p = {}
     const bool no_tests = e.tests_observable && o.counted[counter::tests] == 0;
     if (no_steps || no_tests)
       RAYPROBE_THROW(usage_error(
-          "rayprobe.protocol",
-          std::string("the counted run made ") + std::to_string(o.counted.queries()) + " queries but counted no " +
-              (no_steps && no_tests ? "traversal step and no intersection test"
-                                    : no_steps ? "traversal step" : "intersection test") +
-              ": the hooks are compiled out where the traversal is (RAYPROBE_ENABLE=0 in its file), or the "
-              "traversal is an inline function compiled in files with RAYPROBE_ENABLE=0 and =1 and the linker kept "
-              "the hooks-off copy (one definition rule: compile every file with the same RAYPROBE_ENABLE and let "
-              "the probe's phase switch the hooks off)"));
+          "rayprobe.protocol", std::string("the counted run made ") +
+                                   std::to_string(o.counted.queries()) +
+                                   " queries but counted no " +
+                                   (no_steps && no_tests ? "traversal step and no intersection test"
+                                    : no_steps           ? "traversal step"
+                                                         : "intersection test") +
+                                   ": the hooks are compiled out where the traversal is "
+                                   "(RAYPROBE_ENABLE=0 in its file), or the "
+                                   "traversal is an inline function compiled in files with "
+                                   "RAYPROBE_ENABLE=0 and =1 and the linker kept "
+                                   "the hooks-off copy (one definition rule: compile every file "
+                                   "with the same RAYPROBE_ENABLE and let "
+                                   "the probe's phase switch the hooks off)"));
   }
   if (!detail::same_invariants(tp_invariants, o.counted))
-    RAYPROBE_THROW(divergence_error("rayprobe.protocol",
-                                    "the RSA's counted queries (" + detail::invariants_text(o.counted) +
-                                        ") differ from the TP's (" + detail::invariants_text(tp_invariants) + ")"));
+    RAYPROBE_THROW(divergence_error(
+        "rayprobe.protocol", "the RSA's counted queries (" + detail::invariants_text(o.counted) +
+                                 ") differ from the TP's (" +
+                                 detail::invariants_text(tp_invariants) + ")"));
   auto check_replay = [&](const replay_times& r, const std::string& which) {
     if (!detail::same_invariants(r.invariants, tp_invariants))
-      RAYPROBE_THROW(divergence_error("rayprobe.protocol",
-                                      which + " issued " + detail::invariants_text(r.invariants) +
-                                          ", the counted run " + detail::invariants_text(tp_invariants)));
+      RAYPROBE_THROW(divergence_error(
+          "rayprobe.protocol", which + " issued " + detail::invariants_text(r.invariants) +
+                                   ", the counted run " + detail::invariants_text(tp_invariants)));
   };
   // A timed run or a replay counts nothing: its hooks are off or compiled out.
   auto uncounted = [&](auto&& run, const std::string& which) {
@@ -181,12 +192,15 @@ inline observations observe(const experiment& e, const protocol_settings& p = {}
     auto r = run();
     const std::string c = detail::counted_in(w.elapsed());
     if (!c.empty())
-      RAYPROBE_THROW(usage_error("rayprobe.protocol",
-                                 which + " counted " + c + ": it must count nothing (a hook that ignores the "
-                                         "run-time switch, or counts committed by hand)"));
+      RAYPROBE_THROW(
+          usage_error("rayprobe.protocol", which + " counted " + c +
+                                               ": it must count nothing (a hook that ignores the "
+                                               "run-time switch, or counts committed by hand)"));
     return r;
   };
-  auto timed = [&](const std::string& which) { return uncounted([&] { return e.timed_run(); }, which); };
+  auto timed = [&](const std::string& which) {
+    return uncounted([&] { return e.timed_run(); }, which);
+  };
   auto replay = [&](const std::string& which) {
     const replay_times r = uncounted([&] { return e.replay_run(); }, which);
     check_replay(r, which);
@@ -216,10 +230,11 @@ inline observations observe(const experiment& e, const protocol_settings& p = {}
         continue;
       }
       if (all_tit)
-        o.T_IT_reason = r.TMIN_RSA <= 0 ? "the T_IT cost model needs TMIN_RSA > 0; repeat " +
-                                              std::to_string(i + 1) + " measured " +
-                                              rayprobe::number::fixed(r.TMIN_RSA * 1e3, 4) + " ms"
-                                        : "the T_IT cost model gave no value in repeat " + std::to_string(i + 1);
+        o.T_IT_reason =
+            r.TMIN_RSA <= 0
+                ? "the T_IT cost model needs TMIN_RSA > 0; repeat " + std::to_string(i + 1) +
+                      " measured " + rayprobe::number::fixed(r.TMIN_RSA * 1e3, 4) + " ms"
+                : "the T_IT cost model gave no value in repeat " + std::to_string(i + 1);
     }
     if (t.T_IT < 0) all_tit = false;
   }

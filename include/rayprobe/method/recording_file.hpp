@@ -20,10 +20,10 @@
 #include <string>
 #include <vector>
 
-#include "../probe/hash.hpp"
-#include "number.hpp"
 #include "../probe/error.hpp"
+#include "../probe/hash.hpp"
 #include "../probe/recording.hpp"
+#include "number.hpp"
 
 namespace rayprobe {
 
@@ -67,17 +67,20 @@ namespace detail {
 /// plus payload each) per unit, index and footer.
 inline std::uint64_t recording_file_bytes(const recording& rec) {
   const recording_info& info = rec.info();
-  const std::uint64_t header = 8 + 4 + 4 + 8 + 4 + 8 + 4 + info.scene.size() + 4 + info.tp.size() + 4;
-  return header + 16ull * rec.units() + rec.queries() * (8ull + info.payload_bytes) + 4 + 8ull * rec.units() +
-         4 + 16;
+  const std::uint64_t header =
+      8 + 4 + 4 + 8 + 4 + 8 + 4 + info.scene.size() + 4 + info.tp.size() + 4;
+  return header + 16ull * rec.units() + rec.queries() * (8ull + info.payload_bytes) + 4 +
+         8ull * rec.units() + 4 + 16;
 }
 
 /// Refuses to start writing `needed` bytes to `path` when the disk holds only `available`.
-inline void check_disk_space(const std::string& path, std::uint64_t needed, std::uint64_t available) {
+inline void check_disk_space(const std::string& path, std::uint64_t needed,
+                             std::uint64_t available) {
   if (needed > available)
-    RAYPROBE_THROW(resource_error("rayprobe.recording",
-                                  "the recording needs " + std::to_string(needed) + " bytes, the disk holding " +
-                                      path + " has " + std::to_string(available) + " bytes free"));
+    RAYPROBE_THROW(
+        resource_error("rayprobe.recording", "the recording needs " + std::to_string(needed) +
+                                                 " bytes, the disk holding " + path + " has " +
+                                                 std::to_string(available) + " bytes free"));
 }
 
 }  // namespace detail
@@ -92,7 +95,8 @@ inline void write_recording(const recording& rec, const std::string& path) {
     std::error_code ec;
     const std::filesystem::path dir = std::filesystem::absolute(path, ec).parent_path();
     const std::filesystem::space_info sp = std::filesystem::space(dir, ec);
-    if (!ec) check_disk_space(path, recording_file_bytes(rec), sp.available);  // unknown: try, and see
+    if (!ec)
+      check_disk_space(path, recording_file_bytes(rec), sp.available);  // unknown: try, and see
   }
   std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
   if (!f) RAYPROBE_THROW(io_error("rayprobe.recording", "cannot create " + tmp));
@@ -141,7 +145,8 @@ inline void write_recording(const recording& rec, const std::string& path) {
 /// constructed on it streams the units (recording.hpp).
 class recording_reader final : public unit_source {
  public:
-  explicit recording_reader(std::string path) : path_(std::move(path)), f_(path_, std::ios::binary) {
+  explicit recording_reader(std::string path)
+      : path_(std::move(path)), f_(path_, std::ios::binary) {
     using namespace detail;
     if (!f_) RAYPROBE_THROW(io_error("rayprobe.recording", "cannot open " + path_));
     f_.seekg(0, std::ios::end);
@@ -168,17 +173,22 @@ class recording_reader final : public unit_source {
     if (!read_at(at, crc, 4)) fail(at, "truncated header");
     if (hash::crc32(head.data(), head.size()) != get32(crc)) fail(at, "header checksum mismatch");
     header_end_ = at + 4;
-    if (info_.payload_bytes > 4096) fail(12, "payload of " + std::to_string(info_.payload_bytes) + " bytes per query is implausible");
+    if (info_.payload_bytes > 4096)
+      fail(12,
+           "payload of " + std::to_string(info_.payload_bytes) + " bytes per query is implausible");
 
     // footer and index
     unsigned char foot[16];
-    if (size_ < header_end_ + 16 || !read_at(size_ - 16, foot, 16) || std::memcmp(foot + 8, rec_end, 8) != 0)
+    if (size_ < header_end_ + 16 || !read_at(size_ - 16, foot, 16) ||
+        std::memcmp(foot + 8, rec_end, 8) != 0)
       fail(size_, "truncated: the end marker is missing (an interrupted write?)");
     const std::uint64_t index_at = get64(foot);
     const std::uint64_t index_len = 4 + 8ull * units_ + 4;
-    if (index_at < header_end_ || index_at > size_ || size_ - index_at != index_len + 16)  // no wrap-around
+    if (index_at < header_end_ || index_at > size_ ||
+        size_ - index_at != index_len + 16)  // no wrap-around
       fail(size_ - 16, "index offset " + std::to_string(index_at) + " does not fit the file of " +
-                           std::to_string(size_) + " bytes with " + std::to_string(units_) + " units");
+                           std::to_string(size_) + " bytes with " + std::to_string(units_) +
+                           " units");
     std::vector<unsigned char> idx(index_len);
     read_at(index_at, idx.data(), idx.size());
     if (std::memcmp(idx.data(), "INDX", 4) != 0) fail(index_at, "index marker missing");
@@ -203,18 +213,24 @@ class recording_reader final : public unit_source {
   /// Refuses a recording of another scene or testing procedure.
   void expect(const recording_info& want) const {
     if (want.scene_fingerprint != info_.scene_fingerprint || want.scene != info_.scene)
-      fail(16, "recorded on scene '" + info_.scene + "' (fingerprint " + rayprobe::number::hex64(info_.scene_fingerprint) +
-                   "), this run is on scene '" + want.scene + "' (fingerprint " + rayprobe::number::hex64(want.scene_fingerprint) + ")");
+      fail(16, "recorded on scene '" + info_.scene + "' (fingerprint " +
+                   rayprobe::number::hex64(info_.scene_fingerprint) + "), this run is on scene '" +
+                   want.scene + "' (fingerprint " +
+                   rayprobe::number::hex64(want.scene_fingerprint) + ")");
     if (want.tp != info_.tp)
-      fail(36, "recorded with testing procedure '" + info_.tp + "', this run uses '" + want.tp + "'");
+      fail(36,
+           "recorded with testing procedure '" + info_.tp + "', this run uses '" + want.tp + "'");
     if (want.payload_bytes != info_.payload_bytes)
-      fail(12, "recorded with " + std::to_string(info_.payload_bytes) + " payload bytes per query, this run needs " +
+      fail(12, "recorded with " + std::to_string(info_.payload_bytes) +
+                   " payload bytes per query, this run needs " +
                    std::to_string(want.payload_bytes));
   }
 
   /// Queries in unit u's block (its header read and checked, its data not).
   std::uint32_t unit_size(std::uint32_t u) override {
-    if (u >= units_) RAYPROBE_THROW(usage_error("rayprobe.recording", "unit " + std::to_string(u) + " out of range"));
+    if (u >= units_)
+      RAYPROBE_THROW(
+          usage_error("rayprobe.recording", "unit " + std::to_string(u) + " out of range"));
     unsigned char bh[16];
     if (!read_at(offsets_[u], bh, 16) || std::memcmp(bh, "UNIT", 4) != 0)
       fail(offsets_[u], "block marker of unit " + std::to_string(u) + " missing");
@@ -222,21 +238,30 @@ class recording_reader final : public unit_source {
   }
 
   /// Reads and checks one unit's block.
-  void load_unit(std::uint32_t u, std::vector<record>& records, std::vector<unsigned char>& payload) override {
+  void load_unit(std::uint32_t u, std::vector<record>& records,
+                 std::vector<unsigned char>& payload) override {
     using namespace detail;
-    if (u >= units_) RAYPROBE_THROW(usage_error("rayprobe.recording", "unit " + std::to_string(u) + " out of range"));
+    if (u >= units_)
+      RAYPROBE_THROW(
+          usage_error("rayprobe.recording", "unit " + std::to_string(u) + " out of range"));
     const std::uint64_t at = offsets_[u];
     const std::uint64_t end = u + 1 < units_ ? offsets_[u + 1] : index_at_;
     unsigned char bh[16];
-    if (!read_at(at, bh, 16) || std::memcmp(bh, "UNIT", 4) != 0) fail(at, "block marker of unit " + std::to_string(u) + " missing");
-    if (get32(bh + 4) != u) fail(at + 4, "block holds unit " + std::to_string(get32(bh + 4)) + ", expected " + std::to_string(u));
+    if (!read_at(at, bh, 16) || std::memcmp(bh, "UNIT", 4) != 0)
+      fail(at, "block marker of unit " + std::to_string(u) + " missing");
+    if (get32(bh + 4) != u)
+      fail(at + 4,
+           "block holds unit " + std::to_string(get32(bh + 4)) + ", expected " + std::to_string(u));
     const std::uint64_t count = get32(bh + 8);
     const std::uint64_t bytes = count * (8 + info_.payload_bytes);
     if (at + 16 + bytes != end)  // checked before allocating
-      fail(at + 8, "unit " + std::to_string(u) + " claims " + std::to_string(count) + " queries, which do not fit its block");
+      fail(at + 8, "unit " + std::to_string(u) + " claims " + std::to_string(count) +
+                       " queries, which do not fit its block");
     std::vector<unsigned char> data(bytes);
-    if (!read_at(at + 16, data.data(), data.size())) fail(at + 16, "truncated block of unit " + std::to_string(u));
-    if (hash::crc32(data.data(), data.size()) != get32(bh + 12)) fail(at + 12, "checksum mismatch in the block of unit " + std::to_string(u));
+    if (!read_at(at + 16, data.data(), data.size()))
+      fail(at + 16, "truncated block of unit " + std::to_string(u));
+    if (hash::crc32(data.data(), data.size()) != get32(bh + 12))
+      fail(at + 12, "checksum mismatch in the block of unit " + std::to_string(u));
     records.resize(count);
     for (std::uint64_t i = 0; i < count; ++i)
       records[i] = record{static_cast<std::int32_t>(get32(&data[8 * i])), get32(&data[8 * i + 4])};
@@ -255,7 +280,8 @@ class recording_reader final : public unit_source {
       rec.set_unit(u, std::move(r), std::move(p));
     }
     if (total != queries_)
-      fail(28, "header says " + std::to_string(queries_) + " queries, the blocks hold " + std::to_string(total));
+      fail(28, "header says " + std::to_string(queries_) + " queries, the blocks hold " +
+                   std::to_string(total));
     return rec;
   }
 

@@ -14,11 +14,11 @@
 #include <utility>
 #include <vector>
 
-#include "text_table.hpp"
-#include "detail/json.hpp"
-#include "number.hpp"
 #include "../probe/error.hpp"
+#include "detail/json.hpp"
 #include "minimum_test_output.hpp"
+#include "number.hpp"
+#include "text_table.hpp"
 
 namespace rayprobe {
 
@@ -32,8 +32,9 @@ inline output_format parse_output_format(std::string_view s) {
   if (s == "csv") return output_format::csv;
   if (s == "json") return output_format::json;
   if (s == "latex" || s == "tex") return output_format::latex;
-  RAYPROBE_THROW(usage_error("rayprobe.report", "unknown output format '" + std::string(s) +
-                                                    "' (expected text, markdown, csv, json or latex)"));
+  RAYPROBE_THROW(
+      usage_error("rayprobe.report", "unknown output format '" + std::string(s) +
+                                         "' (expected text, markdown, csv, json or latex)"));
 }
 
 /// Rows with a title and the settings a reader needs (TP, hardware, compiler, build).
@@ -46,8 +47,8 @@ struct result_table {
 /// Min, max, mean and sample variance of one column over the rows that have a value.
 struct column_summary {
   double min = 0, max = 0, avg = 0, variance = 0;
-  std::size_t n = 0;      ///< rows with a value
-  std::size_t rows = 0;   ///< rows in all
+  std::size_t n = 0;     ///< rows with a value
+  std::size_t rows = 0;  ///< rows in all
 };
 
 /// The summary of one column.
@@ -80,10 +81,14 @@ namespace detail {
 inline std::string format_value(double v, figure_format f, bool summary) {
   switch (f) {
     case figure_format::count:
-      return summary ? number::fixed(v, std::fabs(v - std::round(v)) < 1e-9 ? 0 : 1) : number::fixed(v, 0);
-    case figure_format::ratio: return number::fixed(v, 2);
-    case figure_format::fraction: return number::fixed(v, 3);
-    case figure_format::seconds: return number::significant(v, 3);
+      return summary ? number::fixed(v, std::fabs(v - std::round(v)) < 1e-9 ? 0 : 1)
+                     : number::fixed(v, 0);
+    case figure_format::ratio:
+      return number::fixed(v, 2);
+    case figure_format::fraction:
+      return number::fixed(v, 3);
+    case figure_format::seconds:
+      return number::significant(v, 3);
   }
   return number::shortest(v);
 }
@@ -92,9 +97,15 @@ inline std::string format_value(double v, figure_format f, bool summary) {
 inline std::string cell(const figure& f, figure_format fmt) {
   std::string s;
   switch (f.state()) {
-    case figure_state::value: s = format_value(f.value(), fmt, false); break;
-    case figure_state::undefined: s = "undef"; break;
-    case figure_state::not_observable: s = "n/o"; break;
+    case figure_state::value:
+      s = format_value(f.value(), fmt, false);
+      break;
+    case figure_state::undefined:
+      s = "undef";
+      break;
+    case figure_state::not_observable:
+      s = "n/o";
+      break;
   }
   if (f.flagged()) s += "!";
   return s;
@@ -103,9 +114,12 @@ inline std::string cell(const figure& f, figure_format fmt) {
 /// CSV text of a figure: the exact value, or "undefined" / "not_observable".
 inline std::string csv_cell(const figure& f) {
   switch (f.state()) {
-    case figure_state::value: return number::shortest(f.value());
-    case figure_state::undefined: return "undefined";
-    case figure_state::not_observable: return "not_observable";
+    case figure_state::value:
+      return number::shortest(f.value());
+    case figure_state::undefined:
+      return "undefined";
+    case figure_state::not_observable:
+      return "not_observable";
   }
   return {};
 }
@@ -261,11 +275,14 @@ inline text_table table_text(const result_table& t) {
 
 inline void json_figure(json_writer& w, const char* key, const figure& f, bool time) {
   w.key(key);
-  if (f.has_value()) w.value(f.value());
-  else w.null();
+  if (f.has_value())
+    w.value(f.value());
+  else
+    w.null();
   const std::string k = key;
   if (!f.has_value()) {
-    w.key(k + "_status").value(f.state() == figure_state::undefined ? "undefined" : "not_observable");
+    w.key(k + "_status")
+        .value(f.state() == figure_state::undefined ? "undefined" : "not_observable");
     w.key(k + "_reason").value(f.reason());
   }
   if (time && f.has_value()) {
@@ -273,7 +290,8 @@ inline void json_figure(json_writer& w, const char* key, const figure& f, bool t
     if (f.has_spread()) {
       const auto& s = f.spread_of();
       w.key(k + "_spread").begin_object();
-      w.key("min").value(s.min).key("max").value(s.max).key("cv").value(s.cv).key("repeats").value(s.repeats);
+      w.key("min").value(s.min).key("max").value(s.max).key("cv").value(s.cv).key("repeats").value(
+          s.repeats);
       if (!f.samples().empty()) {
         w.key("samples").begin_array();
         for (double v : f.samples()) w.value(v);
@@ -334,7 +352,15 @@ inline void render_json(const result_table& t, std::ostream& out) {
     const column_summary s = summarize(t.rows, c);
     w.key(c.key).begin_object();
     w.key("n").value(static_cast<std::uint64_t>(s.n));
-    if (s.n) w.key("min").value(s.min).key("max").value(s.max).key("avg").value(s.avg).key("variance").value(s.variance);
+    if (s.n)
+      w.key("min")
+          .value(s.min)
+          .key("max")
+          .value(s.max)
+          .key("avg")
+          .value(s.avg)
+          .key("variance")
+          .value(s.variance);
     w.end_object();
   }
   w.end_object();
@@ -344,11 +370,20 @@ inline void render_json(const result_table& t, std::ostream& out) {
 
 inline void render_table(const text_table& g, output_format f, std::ostream& out) {
   switch (f) {
-    case output_format::text: render_text(g, out); break;
-    case output_format::markdown: render_markdown(g, out); break;
-    case output_format::csv: render_csv(g, out); break;
-    case output_format::latex: render_latex(g, out); break;
-    case output_format::json: break;  // structured: rendered from the model, not from a grid
+    case output_format::text:
+      render_text(g, out);
+      break;
+    case output_format::markdown:
+      render_markdown(g, out);
+      break;
+    case output_format::csv:
+      render_csv(g, out);
+      break;
+    case output_format::latex:
+      render_latex(g, out);
+      break;
+    case output_format::json:
+      break;  // structured: rendered from the model, not from a grid
   }
 }
 
@@ -356,8 +391,10 @@ inline void render_table(const text_table& g, output_format f, std::ostream& out
 
 /// Writes the table in the given format.
 inline void render(std::ostream& out, const result_table& t, output_format f) {
-  if (f == output_format::json) detail::render_json(t, out);
-  else detail::render_table(detail::table_text(t), f, out);
+  if (f == output_format::json)
+    detail::render_json(t, out);
+  else
+    detail::render_table(detail::table_text(t), f, out);
 }
 
 /// The table in the given format, as a string.

@@ -17,35 +17,45 @@ namespace rayprobe {
 /// The estimator of TMIN_RSA of rayprobe::measure (an in-process renderer).
 enum class tmin_estimator {
   batch,    ///< the checked replay's tests re-timed in tight loops, in CPU time (the default)
-  per_call  ///< a replay of its own with a cycle-counter pair around each test, their cost subtracted
+  per_call  ///< a replay of its own with a cycle-counter pair around each test, their cost
+            ///< subtracted
 };
 
 /// The estimator of T_IT (and so YRAT).
 enum class t_it_estimator {
-  per_call,    ///< the RSA's own tests timed by the hooks in a run of their own (test_timing_counts)
+  per_call,  ///< the RSA's own tests timed by the hooks in a run of their own (test_timing_counts)
   cost_model,  ///< N_succ·C_succ + N_fail·C_fail, C_succ from TMIN_RSA, C_fail from failing tests
   none         ///< not measured: YRAT undefined
 };
 
 /// The estimator's name, as the rows carry it: "batch" or "per-call".
-inline const char* name(tmin_estimator e) { return e == tmin_estimator::batch ? "batch" : "per-call"; }
+inline const char* name(tmin_estimator e) {
+  return e == tmin_estimator::batch ? "batch" : "per-call";
+}
 
 /// The estimator's name: "per-call", "cost-model" or "none".
 inline const char* name(t_it_estimator e) {
   switch (e) {
-    case t_it_estimator::per_call: return "per-call";
-    case t_it_estimator::cost_model: return "cost-model";
-    case t_it_estimator::none: return "none";
+    case t_it_estimator::per_call:
+      return "per-call";
+    case t_it_estimator::cost_model:
+      return "cost-model";
+    case t_it_estimator::none:
+      return "none";
   }
   return "?";
 }
 
 /// The summary's name: "median" or "fastest".
-inline const char* name(repeat_summary s) { return s == repeat_summary::fastest ? "fastest" : "median"; }
+inline const char* name(repeat_summary s) {
+  return s == repeat_summary::fastest ? "fastest" : "median";
+}
 
 /// The names a parser below accepts, in the order of the enum (for a program's choices).
 inline std::vector<std::string> tmin_estimator_names() { return {"batch", "per-call"}; }
-inline std::vector<std::string> t_it_estimator_names() { return {"per-call", "cost-model", "none"}; }
+inline std::vector<std::string> t_it_estimator_names() {
+  return {"per-call", "cost-model", "none"};
+}
 inline std::vector<std::string> repeat_summary_names() { return {"median", "fastest"}; }
 
 namespace detail {
@@ -54,8 +64,9 @@ namespace detail {
   std::string list;
   for (std::size_t i = 0; i < names.size(); ++i)
     list += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
-  RAYPROBE_THROW(usage_error("rayprobe.settings", "unknown " + std::string(what) + " '" + std::string(text) +
-                                                      "' (expected " + list + ")"));
+  RAYPROBE_THROW(usage_error(
+      "rayprobe.settings",
+      "unknown " + std::string(what) + " '" + std::string(text) + "' (expected " + list + ")"));
 }
 }  // namespace detail
 

@@ -15,14 +15,14 @@ namespace rayprobe {
 struct text_table {
   std::string title;
   std::vector<std::pair<std::string, std::string>> settings;  ///< printed above the table
-  std::vector<std::string> header;        ///< plain-text / Markdown header
-  std::vector<std::string> latex_header;  ///< LaTeX header (same count)
-  std::vector<std::string> csv_header;    ///< CSV keys (same count)
-  std::vector<bool> left;                 ///< left-aligned columns (others right-aligned)
-  std::vector<std::vector<std::string>> rows;       ///< display text
-  std::vector<std::vector<std::string>> csv_rows;   ///< CSV values (may be fewer rows)
-  std::vector<std::size_t> rule_before;   ///< indices of rows preceded by a rule
-  std::vector<std::string> footnotes;     ///< printed below the table
+  std::vector<std::string> header;                            ///< plain-text / Markdown header
+  std::vector<std::string> latex_header;                      ///< LaTeX header (same count)
+  std::vector<std::string> csv_header;                        ///< CSV keys (same count)
+  std::vector<bool> left;                          ///< left-aligned columns (others right-aligned)
+  std::vector<std::vector<std::string>> rows;      ///< display text
+  std::vector<std::vector<std::string>> csv_rows;  ///< CSV values (may be fewer rows)
+  std::vector<std::size_t> rule_before;            ///< indices of rows preceded by a rule
+  std::vector<std::string> footnotes;              ///< printed below the table
 };
 
 namespace detail {
@@ -95,7 +95,8 @@ inline std::string markdown_escape(const std::string& s) {
 
 inline void render_markdown(const text_table& g, std::ostream& out) {
   if (!g.title.empty()) out << "**" << detail::markdown_escape(g.title) << "**\n\n";
-  for (const auto& [k, v] : g.settings) out << "- " << detail::markdown_escape(k) << ": " << detail::markdown_escape(v) << "\n";
+  for (const auto& [k, v] : g.settings)
+    out << "- " << detail::markdown_escape(k) << ": " << detail::markdown_escape(v) << "\n";
   if (!g.settings.empty()) out << "\n";
   out << "|";
   for (const auto& h : g.header) out << " " << detail::markdown_escape(h) << " |";
@@ -124,7 +125,8 @@ inline std::string csv_field(const std::string& s) {
 }  // namespace detail
 
 inline void render_csv(const text_table& g, std::ostream& out) {
-  for (std::size_t c = 0; c < g.csv_header.size(); ++c) out << (c ? "," : "") << detail::csv_field(g.csv_header[c]);
+  for (std::size_t c = 0; c < g.csv_header.size(); ++c)
+    out << (c ? "," : "") << detail::csv_field(g.csv_header[c]);
   out << "\n";
   for (const auto& r : g.csv_rows) {
     for (std::size_t c = 0; c < r.size(); ++c) out << (c ? "," : "") << detail::csv_field(r[c]);
@@ -137,14 +139,27 @@ inline std::string latex_escape(const std::string& s) {
   std::string r;
   for (char c : s) {
     switch (c) {
-      case '_': case '%': case '&': case '#': case '$': case '{': case '}':
+      case '_':
+      case '%':
+      case '&':
+      case '#':
+      case '$':
+      case '{':
+      case '}':
         r += '\\';
         r += c;
         break;
-      case '\\': r += "\\textbackslash{}"; break;
-      case '~': r += "\\textasciitilde{}"; break;
-      case '^': r += "\\textasciicircum{}"; break;
-      default: r += c;
+      case '\\':
+        r += "\\textbackslash{}";
+        break;
+      case '~':
+        r += "\\textasciitilde{}";
+        break;
+      case '^':
+        r += "\\textasciicircum{}";
+        break;
+      default:
+        r += c;
     }
   }
   return r;
@@ -158,7 +173,8 @@ inline void render_latex(const text_table& g, std::ostream& out) {
   out << "\\begin{tabular}{";
   for (std::size_t c = 0; c < g.header.size(); ++c) out << (g.left[c] ? 'l' : 'r');
   out << "}\n\\hline\n";
-  for (std::size_t c = 0; c < g.latex_header.size(); ++c) out << (c ? " & " : "") << g.latex_header[c];
+  for (std::size_t c = 0; c < g.latex_header.size(); ++c)
+    out << (c ? " & " : "") << g.latex_header[c];
   out << " \\\\\n\\hline\n";
   for (std::size_t i = 0; i < g.rows.size(); ++i) {
     if (detail::has_rule(g, i)) out << "\\hline\n";

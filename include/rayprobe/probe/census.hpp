@@ -85,7 +85,9 @@ class dynamic_census {
 
  private:
   void apply(step_kind kind, std::uint64_t refs, int sign) {
-    auto upd = [sign](std::uint64_t& v, std::uint64_t d) { v = sign > 0 ? v + d : v - std::min(v, d); };
+    auto upd = [sign](std::uint64_t& v, std::uint64_t d) {
+      v = sign > 0 ? v + d : v - std::min(v, d);
+    };
     if (kind == step_kind::generic) {
       upd(now_.NG, 1);
     } else {

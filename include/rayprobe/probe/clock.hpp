@@ -57,7 +57,8 @@ struct posix_cpu_clock {
 #if RAYPROBE_HAS_THREAD_CPU_CLOCK
     timespec ts;
     if (clock_gettime(Id, &ts) == 0)
-      return static_cast<std::uint64_t>(ts.tv_sec) * 1000000000ull + static_cast<std::uint64_t>(ts.tv_nsec);
+      return static_cast<std::uint64_t>(ts.tv_sec) * 1000000000ull +
+             static_cast<std::uint64_t>(ts.tv_nsec);
 #endif
     return steady_clock::now();
   }
@@ -74,14 +75,16 @@ struct posix_cpu_clock {
 
 /// CPU time of the calling thread in nanoseconds (POSIX CLOCK_THREAD_CPUTIME_ID); the steady clock
 /// where the platform has no such clock (native() is then false).
-struct thread_cpu_clock : detail::posix_cpu_clock<RAYPROBE_DETAIL_CPU_CLOCK(CLOCK_THREAD_CPUTIME_ID, 0)> {
+struct thread_cpu_clock
+    : detail::posix_cpu_clock<RAYPROBE_DETAIL_CPU_CLOCK(CLOCK_THREAD_CPUTIME_ID, 0)> {
   static const char* name() { return "thread-cpu"; }
 };
 
 /// CPU time of the whole process in nanoseconds, summed over its threads (POSIX
 /// CLOCK_PROCESS_CPUTIME_ID): the work of a phase whose threads the caller does not own (a
 /// library's build with a thread pool of its own); the steady clock where the platform has none.
-struct process_cpu_clock : detail::posix_cpu_clock<RAYPROBE_DETAIL_CPU_CLOCK(CLOCK_PROCESS_CPUTIME_ID, 1)> {
+struct process_cpu_clock
+    : detail::posix_cpu_clock<RAYPROBE_DETAIL_CPU_CLOCK(CLOCK_PROCESS_CPUTIME_ID, 1)> {
   static const char* name() { return "process-cpu"; }
 };
 #undef RAYPROBE_DETAIL_CPU_CLOCK
@@ -157,7 +160,8 @@ inline const cycle_calibration& cycle_rate() {
 /// calibrated once against steady_clock; otherwise the steady clock itself (native() false).
 struct cycle_clock {
   static std::uint64_t now() {
-    return RAYPROBE_LIKELY(detail::cycle_rate().native) ? detail::raw_cycles() : steady_clock::now();
+    return RAYPROBE_LIKELY(detail::cycle_rate().native) ? detail::raw_cycles()
+                                                        : steady_clock::now();
   }
   static double seconds_per_tick() { return detail::cycle_rate().seconds_per_tick; }
   static const char* name() { return native() ? "cycles" : "steady"; }
@@ -183,8 +187,8 @@ inline double cycle_pair_ticks() {
 
 /// Cost of one read of a clock, from `batches` batches of `reads` back-to-back reads.
 struct clock_overhead {
-  double min_seconds = 0;     ///< cheapest batch, per read
-  double median_seconds = 0;  ///< median batch, per read
+  double min_seconds = 0;         ///< cheapest batch, per read
+  double median_seconds = 0;      ///< median batch, per read
   double resolution_seconds = 0;  ///< smallest non-zero difference seen between two reads
 };
 

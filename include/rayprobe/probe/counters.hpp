@@ -39,34 +39,60 @@ enum class step_kind : std::uint8_t { generic = 0, elementary, empty_elementary 
 
 /// One counter of the model; counts holds one value per counter.
 enum class counter : std::uint8_t {
-  primary_issued, primary_hit, shadow_issued, shadow_hit, reflected_issued, reflected_hit,
-  refracted_issued, refracted_hit, other_issued, other_hit,
-  tests,             ///< ray-object intersection tests
-  successes,         ///< tests that met their object within [tmin, tmax]
-  steps,             ///< traversal steps, all node kinds
-  elementary_steps,  ///< steps into elementary nodes (empty ones included)
-  empty_steps,       ///< steps into empty elementary nodes
-  nodes_created,     ///< NEW NODE operations (dynamic structures)
-  nodes_deleted,     ///< DELETE NODE operations
-  query_ticks,       ///< cycle_clock ticks inside timed query decorators
-  test_ticks,        ///< cycle_clock ticks inside timed test decorators
-  timed_queries,     ///< queries whose time is in query_ticks
-  timed_tests,       ///< tests whose time is in test_ticks
-  paired_test_ticks, ///< ticks of test intervals holding a second counter read (test_timing_counts)
-  paired_tests,      ///< tests whose time is in paired_test_ticks
-  count_             ///< number of counters (not a counter)
+  primary_issued,
+  primary_hit,
+  shadow_issued,
+  shadow_hit,
+  reflected_issued,
+  reflected_hit,
+  refracted_issued,
+  refracted_hit,
+  other_issued,
+  other_hit,
+  tests,              ///< ray-object intersection tests
+  successes,          ///< tests that met their object within [tmin, tmax]
+  steps,              ///< traversal steps, all node kinds
+  elementary_steps,   ///< steps into elementary nodes (empty ones included)
+  empty_steps,        ///< steps into empty elementary nodes
+  nodes_created,      ///< NEW NODE operations (dynamic structures)
+  nodes_deleted,      ///< DELETE NODE operations
+  query_ticks,        ///< cycle_clock ticks inside timed query decorators
+  test_ticks,         ///< cycle_clock ticks inside timed test decorators
+  timed_queries,      ///< queries whose time is in query_ticks
+  timed_tests,        ///< tests whose time is in test_ticks
+  paired_test_ticks,  ///< ticks of test intervals holding a second counter read
+                      ///< (test_timing_counts)
+  paired_tests,       ///< tests whose time is in paired_test_ticks
+  count_              ///< number of counters (not a counter)
 };
 /// Number of counters.
 inline constexpr std::size_t counter_count = static_cast<std::size_t>(counter::count_);
 
 /// Report name of a counter, e.g. "tests", "primary_issued".
 inline const char* name(counter c) {
-  constexpr const char* names[] = {
-      "primary_issued", "primary_hit", "shadow_issued", "shadow_hit", "reflected_issued",
-      "reflected_hit", "refracted_issued", "refracted_hit", "other_issued", "other_hit", "tests",
-      "successes", "steps", "elementary_steps", "empty_steps", "nodes_created", "nodes_deleted",
-      "query_ticks", "test_ticks", "timed_queries", "timed_tests", "paired_test_ticks",
-      "paired_tests"};
+  constexpr const char* names[] = {"primary_issued",
+                                   "primary_hit",
+                                   "shadow_issued",
+                                   "shadow_hit",
+                                   "reflected_issued",
+                                   "reflected_hit",
+                                   "refracted_issued",
+                                   "refracted_hit",
+                                   "other_issued",
+                                   "other_hit",
+                                   "tests",
+                                   "successes",
+                                   "steps",
+                                   "elementary_steps",
+                                   "empty_steps",
+                                   "nodes_created",
+                                   "nodes_deleted",
+                                   "query_ticks",
+                                   "test_ticks",
+                                   "timed_queries",
+                                   "timed_tests",
+                                   "paired_test_ticks",
+                                   "paired_tests"};
   static_assert(sizeof(names) / sizeof(names[0]) == counter_count);
   return names[static_cast<std::size_t>(c)];
 }

@@ -122,14 +122,18 @@ RAYPROBE_SWITCHED_BEGIN
 /// Counts every call of an intersection callable as a test; success when the result is truthy.
 template <class F, class Success = truthy>
 auto count_tests(F f, Success s = {}) {
-  if constexpr (enabled) return counted_test<F, Success>(std::move(f), std::move(s));
-  else return f;
+  if constexpr (enabled)
+    return counted_test<F, Success>(std::move(f), std::move(s));
+  else
+    return f;
 }
 /// As count_tests, and also times each call with cycle_clock (adds a clock read pair per test).
 template <class F, class Success = truthy>
 auto time_tests(F f, Success s = {}) {
-  if constexpr (enabled) return counted_test<F, Success, timing::on>(std::move(f), std::move(s));
-  else return f;
+  if constexpr (enabled)
+    return counted_test<F, Success, timing::on>(std::move(f), std::move(s));
+  else
+    return f;
 }
 /// Counts every call q(kind, args...) of a query function as a query of that kind.
 template <class F, class Hit = truthy>
@@ -156,14 +160,18 @@ auto time_queries(F f, Hit h = {}) {
 /// Counts every call of an inner-node callable as a generic step.
 template <class F>
 auto count_inner(F f) {
-  if constexpr (enabled) return counted_visit<F>(std::move(f), step_kind::generic);
-  else return f;
+  if constexpr (enabled)
+    return counted_visit<F>(std::move(f), step_kind::generic);
+  else
+    return f;
 }
 /// Counts every call of a leaf callable as an elementary step (empty when refs(args...) is 0).
 template <class F, class Refs>
 auto count_leaves(F f, Refs refs) {
-  if constexpr (enabled) return counted_leaf_visit<F, Refs>(std::move(f), std::move(refs));
-  else return f;
+  if constexpr (enabled)
+    return counted_leaf_visit<F, Refs>(std::move(f), std::move(refs));
+  else
+    return f;
 }
 
 RAYPROBE_SWITCHED_END

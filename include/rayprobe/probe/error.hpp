@@ -18,8 +18,8 @@ namespace rayprobe {
 
 /// A place in an input: file name, 1-based line and column (0 = unknown), or a byte offset.
 struct location {
-  std::string file;        ///< file name as the user gave it; empty if the input has none
-  std::uint64_t line = 0;  ///< 1-based line, 0 when not applicable
+  std::string file;          ///< file name as the user gave it; empty if the input has none
+  std::uint64_t line = 0;    ///< 1-based line, 0 when not applicable
   std::uint64_t column = 0;  ///< 1-based column, 0 when not applicable
   std::uint64_t offset = 0;  ///< byte offset, used when line is 0 and has_offset is set
   bool has_offset = false;   ///< whether offset is meaningful

@@ -17,7 +17,8 @@
 namespace rayprobe::hash {
 
 /// 64-bit FNV-1a over bytes, continuing from h.
-inline std::uint64_t fnv1a64(const void* data, std::size_t n, std::uint64_t h = 0xcbf29ce484222325ull) {
+inline std::uint64_t fnv1a64(const void* data, std::size_t n,
+                             std::uint64_t h = 0xcbf29ce484222325ull) {
   const auto* p = static_cast<const unsigned char*>(data);
   for (std::size_t i = 0; i < n; ++i) {
     h ^= p[i];
@@ -69,7 +70,8 @@ inline std::uint64_t float_pair_bits(double a, double b) {
 }
 
 /// The sum mod 2^32 of (float_bits(v[i]) ^ k[i]) * m[i] over eight numbers, portably.
-inline std::uint32_t float_terms8_portable(const double* v, const std::uint32_t* k, const std::uint32_t* m) {
+inline std::uint32_t float_terms8_portable(const double* v, const std::uint32_t* k,
+                                           const std::uint32_t* m) {
   std::uint32_t s = 0;
   for (int i = 0; i < 8; ++i) s += (float_bits(v[i]) ^ k[i]) * m[i];
   return s;
@@ -80,16 +82,22 @@ inline std::uint32_t float_terms8_portable(const double* v, const std::uint32_t*
 inline std::uint32_t float_terms8(const double* v, const std::uint32_t* k, const std::uint32_t* m) {
 #ifdef RAYPROBE_SSE2_PAIRS
   const __m128 zero = _mm_setzero_ps();
-  const __m128 lo = _mm_add_ps(_mm_movelh_ps(_mm_cvtpd_ps(_mm_loadu_pd(v)), _mm_cvtpd_ps(_mm_loadu_pd(v + 2))), zero);
-  const __m128 hi = _mm_add_ps(_mm_movelh_ps(_mm_cvtpd_ps(_mm_loadu_pd(v + 4)), _mm_cvtpd_ps(_mm_loadu_pd(v + 6))), zero);
-  const auto load = [](const std::uint32_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); };
+  const __m128 lo = _mm_add_ps(
+      _mm_movelh_ps(_mm_cvtpd_ps(_mm_loadu_pd(v)), _mm_cvtpd_ps(_mm_loadu_pd(v + 2))), zero);
+  const __m128 hi = _mm_add_ps(
+      _mm_movelh_ps(_mm_cvtpd_ps(_mm_loadu_pd(v + 4)), _mm_cvtpd_ps(_mm_loadu_pd(v + 6))), zero);
+  const auto load = [](const std::uint32_t* p) {
+    return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+  };
   const __m128i a = _mm_xor_si128(_mm_castps_si128(lo), load(k));
   const __m128i b = _mm_xor_si128(_mm_castps_si128(hi), load(k + 4));
   const __m128i ma = load(m), mb = load(m + 4);
   // Lanes 0 and 2, then 1 and 3 (shifted down), of each half.
-  const __m128i s = _mm_add_epi64(
-      _mm_add_epi64(_mm_mul_epu32(a, ma), _mm_mul_epu32(_mm_srli_epi64(a, 32), _mm_srli_epi64(ma, 32))),
-      _mm_add_epi64(_mm_mul_epu32(b, mb), _mm_mul_epu32(_mm_srli_epi64(b, 32), _mm_srli_epi64(mb, 32))));
+  const __m128i s =
+      _mm_add_epi64(_mm_add_epi64(_mm_mul_epu32(a, ma),
+                                  _mm_mul_epu32(_mm_srli_epi64(a, 32), _mm_srli_epi64(ma, 32))),
+                    _mm_add_epi64(_mm_mul_epu32(b, mb),
+                                  _mm_mul_epu32(_mm_srli_epi64(b, 32), _mm_srli_epi64(mb, 32))));
   return static_cast<std::uint32_t>(_mm_cvtsi128_si32(_mm_add_epi64(s, _mm_unpackhi_epi64(s, s))));
 #else
   return float_terms8_portable(v, k, m);

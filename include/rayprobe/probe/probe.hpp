@@ -7,7 +7,8 @@
 ///     auto probe = rayprobe::make_probe<query, hit_record>(
 ///         [](const hit_record& h) { return h.object; },          // what a hit hit
 ///         [](const hittable* o, const query& q, hit_record& h) { return o->hit(q.r, q.t, h); },
-///         [](const query& q) { return rayprobe::fingerprint_of(q.r.dir.x, q.r.dir.y, q.r.dir.z); });
+///         [](const query& q) { return rayprobe::fingerprint_of(q.r.dir.x, q.r.dir.y, q.r.dir.z);
+///         });
 ///     ...
 ///     if (probe.shoot(kind, query{r, {0.001, inf}}, rec,
 ///                     [&](const query& q, hit_record& h) { return world.hit(q.r, q.t, h); })) ...
@@ -49,10 +50,10 @@
 
 #include "clock.hpp"
 #include "counters.hpp"
-#include "retime.hpp"
 #include "error.hpp"
 #include "hooks.hpp"
 #include "recording.hpp"
+#include "retime.hpp"
 #include "test_timing_counts.hpp"
 
 namespace rayprobe {
@@ -74,8 +75,10 @@ std::uint32_t fingerprint_of(const T&... v) {
   static_assert((std::is_arithmetic_v<T> && ...), "fingerprint_of takes numbers");
   fingerprint f;
   auto add = [&f](const auto& x) {
-    if constexpr (std::is_floating_point_v<std::decay_t<decltype(x)>>) f.add(static_cast<double>(x));
-    else f.add_int(static_cast<std::uint32_t>(x));
+    if constexpr (std::is_floating_point_v<std::decay_t<decltype(x)>>)
+      f.add(static_cast<double>(x));
+    else
+      f.add_int(static_cast<std::uint32_t>(x));
   };
   (add(v), ...);
   return f.value();
@@ -111,7 +114,9 @@ class probe {
   static constexpr bool own_ids = std::is_integral_v<object>;
 
   probe(ObjectOf object_of, Test test, Fingerprint fingerprint, std::uint32_t units = 1)
-      : object_of_(std::move(object_of)), test_(std::move(test)), fingerprint_(std::move(fingerprint)) {
+      : object_of_(std::move(object_of)),
+        test_(std::move(test)),
+        fingerprint_(std::move(fingerprint)) {
     set_units(units);
   }
   probe(const probe&) = delete;
@@ -122,8 +127,10 @@ class probe {
   template <class Rsa>
   bool shoot(query_kind kind, const Query& q, Hit& h, Rsa&& rsa) {
     switch (phase_.load(std::memory_order_relaxed)) {
-      case probe_phase::off: return static_cast<bool>(rsa(q, h));
-      case probe_phase::time: return answered(kind, static_cast<bool>(rsa(q, h)));
+      case probe_phase::off:
+        return static_cast<bool>(rsa(q, h));
+      case probe_phase::time:
+        return answered(kind, static_cast<bool>(rsa(q, h)));
       case probe_phase::time_tests: {
         test_timing_counts& t = detail::hook_timer();
         t = test_timing_counts{};  // this query's intervals only
@@ -131,8 +138,10 @@ class probe {
         rayprobe::commit(kind, found, t);
         return answered(kind, found);
       }
-      case probe_phase::count: return counted(kind, q, h, rsa);
-      case probe_phase::replay: return replayed(kind, q, h);
+      case probe_phase::count:
+        return counted(kind, q, h, rsa);
+      case probe_phase::replay:
+        return replayed(kind, q, h);
     }
     return false;
   }
@@ -143,7 +152,8 @@ class probe {
   std::uint32_t units() const { return static_cast<std::uint32_t>(units_.size()); }
   /// Sets the number of work units (between runs).
   void set_units(std::uint32_t n) {
-    if (n < 1) RAYPROBE_THROW(usage_error("rayprobe.probe", "a probe needs at least one work unit"));
+    if (n < 1)
+      RAYPROBE_THROW(usage_error("rayprobe.probe", "a probe needs at least one work unit"));
     units_ = std::vector<unit_state>(n);
   }
 
@@ -174,21 +184,25 @@ class probe {
     rp_ = std::make_unique<replayer>(*rec_);
     replay_ = k;
     if (k == replay_kind::checked)
-      for (unit_state& s : units_) s.keep.clear();  // their capacity kept: the next checked replay's memory
+      for (unit_state& s : units_)
+        s.keep.clear();  // their capacity kept: the next checked replay's memory
     start(probe_phase::replay, hook_mode::off);
   }
   /// Starts a replay of `rec`, a recording another process's counted run wrote (a renderer run
   /// once per phase, process.hpp). Only objects with ids of their own (integral handles) can be
   /// found again in another process; the recording must have the probe's number of units.
   void begin_replay(replay_kind k, recording rec) {
-    static_assert(own_ids, "a recording of another process needs integral object handles (ids stable across "
-                           "processes): give the probe the object's id, not its address");
+    static_assert(own_ids,
+                  "a recording of another process needs integral object handles (ids stable across "
+                  "processes): give the probe the object's id, not its address");
     if (rec.units() != units())
-      RAYPROBE_THROW(usage_error("rayprobe.probe", "the recording has " + std::to_string(rec.units()) +
-                                                       " work units, the probe " + std::to_string(units())));
+      RAYPROBE_THROW(
+          usage_error("rayprobe.probe", "the recording has " + std::to_string(rec.units()) +
+                                            " work units, the probe " + std::to_string(units())));
     std::uint64_t n = 0;  // objects(): the largest recorded id + 1
     for (std::uint32_t u = 0; u < rec.units(); ++u)
-      for (const record& r : rec.unit(u)) n = std::max<std::uint64_t>(n, static_cast<std::uint64_t>(r.id + 1));
+      for (const record& r : rec.unit(u))
+        n = std::max<std::uint64_t>(n, static_cast<std::uint64_t>(r.id + 1));
     for (unit_state& s : units_) s.ids = 0;
     units_[0].ids = n;
     rec_ = std::make_unique<recording>(std::move(rec));
@@ -259,7 +273,8 @@ class probe {
   double per_call_seconds() const {
     std::uint64_t tests = 0;
     for (const unit_state& s : units_) tests += s.tests;
-    const double ticks = static_cast<double>(per_call_ticks()) - cycle_pair_ticks() * static_cast<double>(tests);
+    const double ticks =
+        static_cast<double>(per_call_ticks()) - cycle_pair_ticks() * static_cast<double>(tests);
     return (ticks > 0 ? ticks : 0.0) * cycle_clock::seconds_per_tick();
   }
   /// Seconds of one failing test: the kept queries against other objects, keeping the pairs
@@ -283,10 +298,10 @@ class probe {
     Query q;
   };
   struct alignas(64) unit_state {  // a cache line of its own: units are rendered by several threads
-    std::uint32_t next = 0;  ///< the next query's index in the unit
+    std::uint32_t next = 0;        ///< the next query's index in the unit
     std::array<std::uint64_t, query_kind_count> issued{}, hits{};
     std::uint64_t tests = 0, ticks = 0;
-    std::uint64_t ids = 0;  ///< own ids: the largest id the unit's counted queries met + 1
+    std::uint64_t ids = 0;   ///< own ids: the largest id the unit's counted queries met + 1
     std::vector<kept> keep;  ///< the tests of the last checked replay
   };
   static constexpr std::size_t index(query_kind k) { return static_cast<std::size_t>(k); }
@@ -321,7 +336,10 @@ class probe {
     phase_ = ph;
   }
   std::uint32_t full_fingerprint(query_kind kind, const Query& q) {
-    return fingerprint().add_int(static_cast<std::uint32_t>(fingerprint_(q))).add_int(static_cast<std::uint32_t>(kind)).value();
+    return fingerprint()
+        .add_int(static_cast<std::uint32_t>(fingerprint_(q)))
+        .add_int(static_cast<std::uint32_t>(kind))
+        .value();
   }
 
   template <class Rsa>
@@ -341,7 +359,8 @@ class probe {
 #if RAYPROBE_HAS_EXCEPTIONS
     try {
 #endif
-      rec_->append(key, record{found ? id_of(*s, object_of_(h)) : no_id, full_fingerprint(kind, q)});
+      rec_->append(key,
+                   record{found ? id_of(*s, object_of_(h)) : no_id, full_fingerprint(kind, q)});
 #if RAYPROBE_HAS_EXCEPTIONS
     } catch (const std::exception& e) {
       keep_error(e.what());
@@ -359,7 +378,8 @@ class probe {
 #if RAYPROBE_HAS_EXCEPTIONS
     try {
 #endif
-      id = replay_ == replay_kind::plain ? rp_->next_unchecked(key) : rp_->next(key, full_fingerprint(kind, q));
+      id = replay_ == replay_kind::plain ? rp_->next_unchecked(key)
+                                         : rp_->next(key, full_fingerprint(kind, q));
 #if RAYPROBE_HAS_EXCEPTIONS
     } catch (const std::exception& e) {
       keep_error(e.what());
@@ -386,7 +406,8 @@ class probe {
   std::int32_t id_of(unit_state& s, const object& o) {
     if constexpr (own_ids) {
       const auto id = static_cast<std::int32_t>(o);
-      if (RAYPROBE_UNLIKELY(id < 0 || static_cast<object>(id) != o)) bad_id(static_cast<long long>(o));
+      if (RAYPROBE_UNLIKELY(id < 0 || static_cast<object>(id) != o))
+        bad_id(static_cast<long long>(o));
       s.ids = std::max(s.ids, static_cast<std::uint64_t>(id) + 1);
       return id;
     }
@@ -398,7 +419,9 @@ class probe {
 
   // The renderer's single test, out of line: the replay and the batch's re-timing run the same
   // machine code (inlined into each, one test compiled to loops up to 3x apart in speed).
-  RAYPROBE_NOINLINE bool single(const object& o, const Query& q, Hit& h) const { return static_cast<bool>(test_(o, q, h)); }
+  RAYPROBE_NOINLINE bool single(const object& o, const Query& q, Hit& h) const {
+    return static_cast<bool>(test_(o, q, h));
+  }
   // This thread's unit, or null (the error kept for end()) when the unit is out of range.
   unit_state* here() {
     const std::uint32_t u = detail::probe_unit;
@@ -417,21 +440,24 @@ class probe {
     return s ? tally(*s, kind, found) : false;
   }
   object handle(std::int32_t id) const {
-    if constexpr (own_ids) return static_cast<object>(id);
-    else return objects_[static_cast<std::size_t>(id)];
+    if constexpr (own_ids)
+      return static_cast<object>(id);
+    else
+      return objects_[static_cast<std::size_t>(id)];
   }
   [[noreturn]] RAYPROBE_COLD static void bad_id(long long id) {
     RAYPROBE_THROW(usage_error("rayprobe.probe", "object id " + std::to_string(id) +
                                                      " out of range (ids are 0 to 2^31 - 2)"));
   }
   RAYPROBE_COLD bool fail_unit(std::uint32_t u) {
-    keep_error("work unit " + std::to_string(u) + " out of range: the probe has " + std::to_string(units_.size()) +
-               " units (set_units)");
+    keep_error("work unit " + std::to_string(u) + " out of range: the probe has " +
+               std::to_string(units_.size()) + " units (set_units)");
     return false;
   }
   RAYPROBE_COLD void lost(const query_key& key, std::int32_t id) {
-    keep_error("unit " + std::to_string(key.unit) + ", query " + std::to_string(key.index) + ": the recorded object " +
-               std::to_string(id) + " is not met again by the replayed query (a changed scene or intersection test)");
+    keep_error("unit " + std::to_string(key.unit) + ", query " + std::to_string(key.index) +
+               ": the recorded object " + std::to_string(id) +
+               " is not met again by the replayed query (a changed scene or intersection test)");
   }
   RAYPROBE_COLD void keep_error(const std::string& what) {
     std::lock_guard<std::mutex> lock(m_);
@@ -456,9 +482,11 @@ class probe {
 
 /// A probe for queries of type Query into hits of type Hit, from its three callables (see probe).
 template <class Query, class Hit, class ObjectOf, class Test, class Fingerprint>
-probe<Query, Hit, ObjectOf, Test, Fingerprint> make_probe(ObjectOf object_of, Test test, Fingerprint fingerprint,
+probe<Query, Hit, ObjectOf, Test, Fingerprint> make_probe(ObjectOf object_of, Test test,
+                                                          Fingerprint fingerprint,
                                                           std::uint32_t units = 1) {
-  return {std::move(object_of), std::move(test), std::move(fingerprint), units};  // not moved: made in place
+  return {std::move(object_of), std::move(test), std::move(fingerprint),
+          units};  // not moved: made in place
 }
 
 }  // namespace rayprobe

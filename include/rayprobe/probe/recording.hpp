@@ -8,8 +8,8 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <memory>
 #include <mutex>
@@ -19,8 +19,8 @@
 #include <vector>
 
 #include "clock.hpp"
-#include "hash.hpp"
 #include "error.hpp"
+#include "hash.hpp"
 
 namespace rayprobe {
 
@@ -37,7 +37,9 @@ inline constexpr std::int32_t no_id = -1;
 namespace detail {
 /// The constants of a fingerprint's word n.
 constexpr std::uint32_t fingerprint_key(std::uint32_t n) { return n * 0x9E3779B1u + 0x7F4A7C15u; }
-constexpr std::uint32_t fingerprint_multiplier(std::uint32_t n) { return 0x85EBCA77u + n * 0x27D4EB2Eu; }  // odd
+constexpr std::uint32_t fingerprint_multiplier(std::uint32_t n) {
+  return 0x85EBCA77u + n * 0x27D4EB2Eu;
+}  // odd
 struct fingerprint_constants8 {
   std::uint32_t k[8], m[8];
 };
@@ -79,7 +81,8 @@ class fingerprint {
       for (double x : v) add(x);
       return *this;
     }
-    h_ += rayprobe::hash::float_terms8(v, detail::fingerprint_first8.k, detail::fingerprint_first8.m);
+    h_ +=
+        rayprobe::hash::float_terms8(v, detail::fingerprint_first8.k, detail::fingerprint_first8.m);
     n_ = 8;
     return *this;
   }
@@ -108,8 +111,8 @@ class fingerprint {
 
 /// One recorded query.
 struct record {
-  std::int32_t id;           ///< object id, or no_id
-  std::uint32_t fingerprint; ///< fingerprint of the query
+  std::int32_t id;            ///< object id, or no_id
+  std::uint32_t fingerprint;  ///< fingerprint of the query
 };
 static_assert(sizeof(record) == 8, "a record is 8 bytes");
 
@@ -131,18 +134,17 @@ inline record repacked(const record& r) {
 
 /// What a recording belongs to: a replay of another scene or TP is refused.
 struct recording_info {
-  std::string scene;                ///< e.g. "balls:4"
+  std::string scene;                    ///< e.g. "balls:4"
   std::uint64_t scene_fingerprint = 0;  ///< a hash of the scene's data
-  std::string tp;                   ///< the testing procedure with its settings
-  std::uint32_t payload_bytes = 0;  ///< bytes of payload per query (0: none)
+  std::string tp;                       ///< the testing procedure with its settings
+  std::uint32_t payload_bytes = 0;      ///< bytes of payload per query (0: none)
 };
 
 /// A recording in memory. Units are fixed at construction; a unit is written by one thread at a
 /// time, in query order, so several threads can record different units at once.
 class recording {
  public:
-  recording(recording_info info, std::uint32_t units)
-      : info_(std::move(info)), units_(units) {}
+  recording(recording_info info, std::uint32_t units) : info_(std::move(info)), units_(units) {}
 
   const recording_info& info() const { return info_; }
   /// Number of work units.
@@ -177,12 +179,15 @@ class recording {
     for (const auto& u : units_) {
       const std::uint64_t n = u.records.size();
       h = rayprobe::hash::fnv1a64(&n, sizeof n, h);
-      h = rayprobe::hash::fnv1a64(u.records.data(), n * sizeof(record), h);  // id, fingerprint: 8 bytes each
+      h = rayprobe::hash::fnv1a64(u.records.data(), n * sizeof(record),
+                                  h);  // id, fingerprint: 8 bytes each
     }
     return h;
   }
   /// The payloads of one unit (payload_bytes per record).
-  const std::vector<unsigned char>& unit_payload(std::uint32_t u) const { return units_.at(u).payload; }
+  const std::vector<unsigned char>& unit_payload(std::uint32_t u) const {
+    return units_.at(u).payload;
+  }
   /// Replaces a unit's records (used by the file reader).
   void set_unit(std::uint32_t u, std::vector<record> r, std::vector<unsigned char> payload) {
     units_.at(u).records = std::move(r);
@@ -201,10 +206,10 @@ class recording {
                                                       std::to_string(units_.size()) + " units"));
   }
   [[noreturn]] RAYPROBE_COLD static void bad_index(const query_key& k, std::size_t next) {
-    RAYPROBE_THROW(usage_error("rayprobe.record",
-                               "unit " + std::to_string(k.unit) + ": query index " +
-                                   std::to_string(k.index) + " recorded out of order (next is " +
-                                   std::to_string(next) + ")"));
+    RAYPROBE_THROW(usage_error("rayprobe.record", "unit " + std::to_string(k.unit) +
+                                                      ": query index " + std::to_string(k.index) +
+                                                      " recorded out of order (next is " +
+                                                      std::to_string(next) + ")"));
   }
   [[noreturn]] RAYPROBE_COLD static void no_payload() {
     RAYPROBE_THROW(usage_error("rayprobe.record", "this recording needs a payload per query"));
@@ -229,7 +234,8 @@ class unit_source {
   /// Queries recorded in unit u (without reading its records).
   virtual std::uint32_t unit_size(std::uint32_t u) = 0;
   /// Reads and checks unit u's records and payloads.
-  virtual void load_unit(std::uint32_t u, std::vector<record>& records, std::vector<unsigned char>& payload) = 0;
+  virtual void load_unit(std::uint32_t u, std::vector<record>& records,
+                         std::vector<unsigned char>& payload) = 0;
 };
 
 /// Reads a recording back in query order, checking each query's fingerprint. Each unit is read by
@@ -251,7 +257,10 @@ class replayer {
   }
   /// Streams the units from `source`, which must outlive the replayer.
   explicit replayer(unit_source& source, replay_mode mode = replay_mode::strict)
-      : info_(source.info()), mode_(mode), source_(&source), view_(source.units()),
+      : info_(source.info()),
+        mode_(mode),
+        source_(&source),
+        view_(source.units()),
         loaded_(source.units()) {}
 
   /// The recorded id of query k, after checking that the query is the recorded one.
@@ -275,9 +284,10 @@ class replayer {
     for (std::uint32_t u = 0; u < units(); ++u) {
       const std::uint32_t n = unit_size(u);
       if (view_[u].next != n)
-        RAYPROBE_THROW(divergence_error(
-            "rayprobe.replay", "unit " + std::to_string(u) + ": " + std::to_string(n) +
-                                   " queries recorded, " + std::to_string(view_[u].next) + " replayed"));
+        RAYPROBE_THROW(
+            divergence_error("rayprobe.replay", "unit " + std::to_string(u) + ": " +
+                                                    std::to_string(n) + " queries recorded, " +
+                                                    std::to_string(view_[u].next) + " replayed"));
     }
   }
   /// Mismatches seen (checking mode).
@@ -308,13 +318,14 @@ class replayer {
  private:
   // One cache line a unit: two threads replaying neighbouring units would otherwise share the
   // line each query writes (`next`), and its traffic between their cores lengthened TR_MIN on two
-  // threads (the synthetic workload's bare replay: 9.5 ms of CPU time on one thread, up to 14 on two).
+  // threads (the synthetic workload's bare replay: 9.5 ms of CPU time on one thread, up to 14 on
+  // two).
   struct alignas(64) unit_view {
     const record* records = nullptr;
     const unsigned char* payload = nullptr;
     std::uint32_t size = 0;
-    std::uint32_t next = 0;  ///< the next query index to replay
-    std::uint32_t ready = 0; ///< size while the records are in memory, else 0
+    std::uint32_t next = 0;   ///< the next query index to replay
+    std::uint32_t ready = 0;  ///< size while the records are in memory, else 0
   };
   struct unit_buffer {
     std::vector<record> records;
@@ -367,9 +378,10 @@ class replayer {
     unit_buffer& b = loaded_[u];
     source_->load_unit(u, b.records, b.payload);
     if (info_.payload_bytes && b.payload.size() != b.records.size() * info_.payload_bytes)
-      RAYPROBE_THROW(format_error("rayprobe.replay", "unit " + std::to_string(u) + ": " +
-                                                         std::to_string(b.payload.size()) + " payload bytes for " +
-                                                         std::to_string(b.records.size()) + " queries"));
+      RAYPROBE_THROW(format_error(
+          "rayprobe.replay", "unit " + std::to_string(u) + ": " + std::to_string(b.payload.size()) +
+                                 " payload bytes for " + std::to_string(b.records.size()) +
+                                 " queries"));
     b.owner = me;
     b.held = true;
     ++loads_;
@@ -392,7 +404,8 @@ class replayer {
     else
       what = "unit " + std::to_string(k.unit) + ": query " + std::to_string(k.index) +
              " asked out of order (next is " + std::to_string(view_[k.unit].next) + ")";
-    RAYPROBE_THROW(divergence_error("rayprobe.replay", what + ": the run does not match the recording"));
+    RAYPROBE_THROW(
+        divergence_error("rayprobe.replay", what + ": the run does not match the recording"));
   }
   RAYPROBE_COLD void mismatch(const query_key& k, std::uint32_t want, std::uint32_t got) {
     ++mismatches_;
@@ -400,9 +413,10 @@ class replayer {
     char buf[160];
     std::snprintf(buf, sizeof buf, "unit %u, query %u: recorded fingerprint %08x, replayed %08x",
                   k.unit, k.index, want, got);
-    RAYPROBE_THROW(divergence_error(
-        "rayprobe.replay", std::string(buf) + ": the query differs from the recorded one (another scene, "
-                                              "another testing procedure, or a non-deterministic one)"));
+    RAYPROBE_THROW(divergence_error("rayprobe.replay",
+                                    std::string(buf) +
+                                        ": the query differs from the recorded one (another scene, "
+                                        "another testing procedure, or a non-deterministic one)"));
   }
 
   recording_info info_;

@@ -40,7 +40,8 @@ double fastest_pass(const Units& units, std::size_t u0, std::size_t u1, Test&& t
       t1 = thread_cpu_clock::now();
     } while (t1 - t0 < 1000000);
     const double s = static_cast<double>(t1 - t0) * thread_cpu_clock::seconds_per_tick() /
-                         static_cast<double>(rounds) + 0.0 * static_cast<double>(sink);
+                         static_cast<double>(rounds) +
+                     0.0 * static_cast<double>(sink);
     if (pass == 0 || s < best) best = s;
   }
   return best;
@@ -82,8 +83,8 @@ double retime_kept(const Units& units, unsigned threads, Test&& test) {
   return sum;
 }
 
-/// Seconds of one failing test (the cost model's C_fail): each kept test (an item with an `id`) paired
-/// with another of the `objects` objects, chosen by a hash of its position, the pairs that
+/// Seconds of one failing test (the cost model's C_fail): each kept test (an item with an `id`)
+/// paired with another of the `objects` objects, chosen by a hash of its position, the pairs that
 /// `misses(other, item)` keep (at most 200 000), re-timed by `test(other, item)` as fastest_pass
 /// does; 0 with fewer than two objects or no such pair.
 template <class Units, class Misses, class Test>
@@ -100,7 +101,8 @@ double failing_test_seconds(const Units& units, std::size_t objects, Misses&& mi
       if (misses(other, t)) pairs[0].emplace_back(other, &t);
     }
   if (pairs[0].empty()) return 0;
-  const double s = fastest_pass(pairs, 0, 1, [&](const auto& p) { return test(p.first, *p.second); });
+  const double s =
+      fastest_pass(pairs, 0, 1, [&](const auto& p) { return test(p.first, *p.second); });
   return s / static_cast<double>(pairs[0].size());
 }
 

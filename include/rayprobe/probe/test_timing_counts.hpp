@@ -37,9 +37,9 @@ struct test_timing_counts {
   std::uint64_t ticks = 0;         ///< ticks of the timed single-read intervals
   std::uint64_t paired_ticks = 0;  ///< ticks of the timed intervals with an extra read
   std::uint32_t timed = 0, paired = 0;
-  std::uint32_t dropped = 0;       ///< intervals over max_test_ticks (not timed)
-  bool pair = false;               ///< whether this node's intervals hold an extra read
-  std::uint64_t sink = 0;          ///< keeps the extra reads
+  std::uint32_t dropped = 0;  ///< intervals over max_test_ticks (not timed)
+  bool pair = false;          ///< whether this node's intervals hold an extra read
+  std::uint64_t sink = 0;     ///< keeps the extra reads
 
   RAYPROBE_ALWAYS_INLINE void step(step_kind k) {
     if (k != step_kind::generic) enter();

@@ -21,8 +21,8 @@
 #include "../probe/census.hpp"
 #include "../probe/error.hpp"
 #include "../scene/prepared.hpp"
-#include "detail/bvh_build.hpp"
 #include "bvh_node.hpp"
+#include "detail/bvh_build.hpp"
 #include "settings.hpp"
 #include "shooter.hpp"
 

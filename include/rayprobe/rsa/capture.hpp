@@ -23,7 +23,8 @@ struct captured_query {
 /// Passes queries on to `inner` and appends each to `out`.
 class capturing_shooter final : public shooter {
  public:
-  capturing_shooter(const shooter& inner, std::vector<captured_query>& out) : inner_(inner), out_(out) {}
+  capturing_shooter(const shooter& inner, std::vector<captured_query>& out)
+      : inner_(inner), out_(out) {}
   closest_hit closest(const ray& r, query_kind k, const query_key& key) const override {
     out_.push_back({r, k, key, false});
     return inner_.closest(r, k, key);

@@ -1,8 +1,9 @@
 #pragma once
 /// \file rsa/grid.hpp
 /// The uniform grid RSA: the scene box divided into equal cells, each cell listing the objects
-/// whose surface meets it (by the rule below), traversed cell by cell along the ray by the 3D-DDA of J. Amanatides
-/// and A. Woo, "A fast voxel traversal algorithm for ray tracing", Eurographics '87.
+/// whose surface meets it (by the rule below), traversed cell by cell along the ray by the 3D-DDA
+/// of J. Amanatides and A. Woo, "A fast voxel traversal algorithm for ray tracing", Eurographics
+/// '87.
 ///
 /// Settings: `rule` = regular | woo | klimaszewski (default woo; see
 /// rsa/detail/grid_resolution.hpp), `D` = cells per object (default 1, the reference setting),

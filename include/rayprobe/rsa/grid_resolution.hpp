@@ -8,10 +8,10 @@
 ///   box is kept, so cells are only nearly cubic.
 /// * woo — cubic cells, about D·N of them: with s = (V / (D·N))^(1/3), n_i = max(1,
 ///   round(e_i / s)), the nearest whole number (so n_x·n_y·n_z is as near D·N as whole numbers
-///   per axis allow; ceil instead would only ever add cells, up to (1 + 1/n_i) per axis: lattice:12,
-///   8281 objects in a cube, got 21³ = 9261 cells, 1.12·N, where round gives 20³ = 8000); the
-///   cell side is then s' = max_i e_i / n_i, so that the cells cover the box, and the box is
-///   grown about its centre to n_i·s' on the other axes. This is the rule of A. Woo, "Ray
+///   per axis allow; ceil instead would only ever add cells, up to (1 + 1/n_i) per axis:
+///   lattice:12, 8281 objects in a cube, got 21³ = 9261 cells, 1.12·N, where round gives 20³ =
+///   8000); the cell side is then s' = max_i e_i / n_i, so that the cells cover the box, and the
+///   box is grown about its centre to n_i·s' on the other axes. This is the rule of A. Woo, "Ray
 ///   tracing polygons using spatial subdivision", Graphics Interface '92 (cubic voxels, about as
 ///   many as objects), in the form that also appears as J. Cleary and G. Wyvill's λ rule; D = 1
 ///   is the reference setting.
@@ -47,9 +47,12 @@ enum class grid_rule : std::uint8_t { regular, woo, klimaszewski };
 /// The setting value of a rule: "regular", "woo", "klimaszewski".
 inline const char* name(grid_rule r) {
   switch (r) {
-    case grid_rule::regular: return "regular";
-    case grid_rule::woo: return "woo";
-    case grid_rule::klimaszewski: return "klimaszewski";
+    case grid_rule::regular:
+      return "regular";
+    case grid_rule::woo:
+      return "woo";
+    case grid_rule::klimaszewski:
+      return "klimaszewski";
   }
   return "?";
 }

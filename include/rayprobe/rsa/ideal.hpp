@@ -26,9 +26,9 @@
 
 #include "../probe/clock.hpp"
 #include "../probe/counters.hpp"
-#include "../probe/retime.hpp"
 #include "../probe/error.hpp"
 #include "../probe/recording.hpp"
+#include "../probe/retime.hpp"
 #include "../scene/prepared.hpp"
 #include "shooter.hpp"
 
@@ -36,7 +36,8 @@ namespace rayprobe::rsa {
 
 /// The fingerprint of a query: its ray (quantised to float) and its kind.
 inline std::uint32_t query_fingerprint(const ray& r, query_kind kind) {
-  const double v[8] = {r.origin.x, r.origin.y, r.origin.z, r.dir.x, r.dir.y, r.dir.z, r.tmin, r.tmax};
+  const double v[8] = {r.origin.x, r.origin.y, r.origin.z, r.dir.x,
+                       r.dir.y,    r.dir.z,    r.tmin,     r.tmax};
   return rayprobe::fingerprint().add8(v).add_int(static_cast<std::uint32_t>(kind)).value();
 }
 
@@ -45,11 +46,13 @@ inline std::uint32_t query_fingerprint(const ray& r, query_kind kind) {
 /// each caller, the same tests compiled to loops up to 3x apart in speed (gears:4's kept tests
 /// re-timed in 50 or in 160 ms by call site alone), which made TMIN_RSA depend on whether the batch
 /// was re-timed on one thread or on two.
-RAYPROBE_NOINLINE inline bool single_test(const scene::prepared_scene& s, std::uint32_t id, const ray& r, hit& out) {
+RAYPROBE_NOINLINE inline bool single_test(const scene::prepared_scene& s, std::uint32_t id,
+                                          const ray& r, hit& out) {
   return s.intersect(id, r, out);
 }
 /// The same for an any-hit (shadow) query.
-RAYPROBE_NOINLINE inline bool single_occlusion_test(const scene::prepared_scene& s, std::uint32_t id, const ray& r) {
+RAYPROBE_NOINLINE inline bool single_occlusion_test(const scene::prepared_scene& s,
+                                                    std::uint32_t id, const ray& r) {
   return s.occludes(id, r);
 }
 
@@ -59,8 +62,13 @@ inline constexpr std::uint32_t hit_payload_bytes = 7 * sizeof(double);
 
 namespace detail {
 inline void pack_hit(const hit& h, unsigned char* out) {
-  const double v[7] = {h.t, h.geometric_normal.x, h.geometric_normal.y, h.geometric_normal.z,
-                       h.shading_normal.x, h.shading_normal.y, h.shading_normal.z};
+  const double v[7] = {h.t,
+                       h.geometric_normal.x,
+                       h.geometric_normal.y,
+                       h.geometric_normal.z,
+                       h.shading_normal.x,
+                       h.shading_normal.y,
+                       h.shading_normal.z};
   std::memcpy(out, v, sizeof v);
 }
 inline hit unpack_hit(const unsigned char* in) {
@@ -91,8 +99,9 @@ class recording_shooter final : public shooter {
       : inner_(std::move(inner)), rec_(rec), nearest_(std::move(nearest)) {
     const std::uint32_t p = rec.info().payload_bytes;
     if (p != 0 && p != hit_payload_bytes)
-      RAYPROBE_THROW(usage_error("rayprobe.record", "a testbed recording holds no payload or a hit (" +
-                                                        std::to_string(hit_payload_bytes) + " bytes)"));
+      RAYPROBE_THROW(
+          usage_error("rayprobe.record", "a testbed recording holds no payload or a hit (" +
+                                             std::to_string(hit_payload_bytes) + " bytes)"));
   }
   closest_hit closest(const ray& r, query_kind kind, const query_key& key) const override {
     const closest_hit h = inner_->closest(r, kind, key);
@@ -111,8 +120,10 @@ class recording_shooter final : public shooter {
     std::uint32_t id = inner_->occluded(r, kind, key);
     if (nearest_ && id != no_object) {
       const closest_hit h = nearest_->closest(r, kind, key);
-      if (h.found()) id = h.id;
-      else unconfirmed_.fetch_add(1, std::memory_order_relaxed);
+      if (h.found())
+        id = h.id;
+      else
+        unconfirmed_.fetch_add(1, std::memory_order_relaxed);
     }
     const rayprobe::record rec{id != no_object ? static_cast<std::int32_t>(id) : rayprobe::no_id,
                                query_fingerprint(r, kind)};
@@ -143,31 +154,44 @@ struct replay_timing {
   /// answer is returned; the second run of the whole-run difference, which needs hit payloads).
   static replay_timing parse(const std::string& s) {
     replay_timing t;
-    if (s == "none") t.how = kind::none;
-    else if (s == "skip") t.how = kind::skip;
-    else if (s == "per-call") t.how = kind::per_call;
-    else if (s == "batch") t.how = kind::batch;
+    if (s == "none")
+      t.how = kind::none;
+    else if (s == "skip")
+      t.how = kind::skip;
+    else if (s == "per-call")
+      t.how = kind::per_call;
+    else if (s == "batch")
+      t.how = kind::batch;
     else if (s.rfind("sampled:", 0) == 0) {
       t.how = kind::sampled;
       const std::string k = s.substr(8);
       char* end = nullptr;
       const unsigned long v = std::strtoul(k.c_str(), &end, 10);
       if (k.empty() || *end || v < 1 || v > 1000000)
-        RAYPROBE_THROW(usage_error("rayprobe.replay", "bad sampling period in '" + s + "' (expected sampled:K, 1 <= K <= 1000000)"));
+        RAYPROBE_THROW(usage_error(
+            "rayprobe.replay",
+            "bad sampling period in '" + s + "' (expected sampled:K, 1 <= K <= 1000000)"));
       t.every = static_cast<std::uint32_t>(v);
     } else {
-      RAYPROBE_THROW(usage_error("rayprobe.replay", "unknown estimator '" + s + "' (expected none, per-call, sampled:K or batch)"));
+      RAYPROBE_THROW(usage_error(
+          "rayprobe.replay",
+          "unknown estimator '" + s + "' (expected none, per-call, sampled:K or batch)"));
     }
     return t;
   }
   /// The estimator's name for reports.
   std::string name() const {
     switch (how) {
-      case kind::none: return "none";
-      case kind::per_call: return "per-call";
-      case kind::sampled: return "sampled:" + std::to_string(every);
-      case kind::batch: return "batch";
-      case kind::skip: return "skip";
+      case kind::none:
+        return "none";
+      case kind::per_call:
+        return "per-call";
+      case kind::sampled:
+        return "sampled:" + std::to_string(every);
+      case kind::batch:
+        return "batch";
+      case kind::skip:
+        return "skip";
     }
     return "?";
   }
@@ -195,8 +219,13 @@ class replay_shooter final : public shooter {
   replay_shooter(std::shared_ptr<const scene::prepared_scene> scene, rayprobe::replayer& rp,
                  replay_timing timing = {}, bool return_recorded = false, std::uint32_t units = 0,
                  bool check = true, kept_storage* storage = nullptr)
-      : scene_(std::move(scene)), rp_(rp), timing_(timing), recorded_(return_recorded), check_(check),
-        plain_(timing.how == replay_timing::kind::none && !return_recorded), batch_(storage ? *storage : own_) {
+      : scene_(std::move(scene)),
+        rp_(rp),
+        timing_(timing),
+        recorded_(return_recorded),
+        check_(check),
+        plain_(timing.how == replay_timing::kind::none && !return_recorded),
+        batch_(storage ? *storage : own_) {
     batch_.resize(units);
     for (auto& b : batch_) b.clear();
     if (timing_.how == replay_timing::kind::per_call || timing_.how == replay_timing::kind::sampled)
@@ -228,8 +257,11 @@ class replay_shooter final : public shooter {
     }
     if (timing_.how == replay_timing::kind::skip) return oid;
     bool ok;
-    if (timing_.how == replay_timing::kind::none) ok = single_occlusion_test(*scene_, oid, r);
-    else ok = timed(key, r, oid, [&] { return single_occlusion_test(*scene_, oid, r); }, true);
+    if (timing_.how == replay_timing::kind::none)
+      ok = single_occlusion_test(*scene_, oid, r);
+    else
+      ok = timed(
+          key, r, oid, [&] { return single_occlusion_test(*scene_, oid, r); }, true);
     if (RAYPROBE_UNLIKELY(!ok) && !recorded_) lost(key, oid);
     return oid;
   }
@@ -243,19 +275,23 @@ class replay_shooter final : public shooter {
     const double spt = cycle_clock::seconds_per_tick();
     switch (timing_.how) {
       case replay_timing::kind::none:
-      case replay_timing::kind::skip: return 0;
+      case replay_timing::kind::skip:
+        return 0;
       case replay_timing::kind::per_call:
       case replay_timing::kind::sampled: {
         const counts c = rayprobe::totals() - base_;
         const double timed = static_cast<double>(c[counter::timed_tests]);
-        const double ticks = std::max(0.0, static_cast<double>(c[counter::test_ticks]) - timed * overhead_);
+        const double ticks =
+            std::max(0.0, static_cast<double>(c[counter::test_ticks]) - timed * overhead_);
         const double calls = static_cast<double>(calls_.load());
         if (timed == 0 && calls > 0)
-          RAYPROBE_THROW(usage_error("rayprobe.replay", timing_.name() + " timed none of " +
-                                                            std::to_string(calls_.load()) + " tests"));
+          RAYPROBE_THROW(usage_error(
+              "rayprobe.replay",
+              timing_.name() + " timed none of " + std::to_string(calls_.load()) + " tests"));
         return timed > 0 ? ticks * spt * (calls / timed) : 0.0;
       }
-      case replay_timing::kind::batch: return retime_batch();
+      case replay_timing::kind::batch:
+        return retime_batch();
     }
     return 0;
   }
@@ -286,14 +322,17 @@ class replay_shooter final : public shooter {
     if (RAYPROBE_UNLIKELY(check_)) return checked_id(r, kind, key);
     return rp_.next_unchecked(key);
   }
-  RAYPROBE_NOINLINE std::int32_t checked_id(const ray& r, query_kind kind, const query_key& key) const {
+  RAYPROBE_NOINLINE std::int32_t checked_id(const ray& r, query_kind kind,
+                                            const query_key& key) const {
     return rp_.next(key, query_fingerprint(r, kind));
   }
   // A closest-hit replay with a timer, without a test, or returning the recorded hit.
   void closest_other(const ray& r, const query_key& key, closest_hit& h) const {
     if (timing_.how == replay_timing::kind::skip) {
       const unsigned char* p = rp_.payload(key);
-      if (!p) RAYPROBE_THROW(usage_error("rayprobe.replay", "a replay without tests needs a recording with hit payloads"));
+      if (!p)
+        RAYPROBE_THROW(usage_error("rayprobe.replay",
+                                   "a replay without tests needs a recording with hit payloads"));
       h.hit = detail::unpack_hit(p);
       return;
     }
@@ -306,15 +345,19 @@ class replay_shooter final : public shooter {
     if (RAYPROBE_UNLIKELY(!ok) && !recorded_) lost(key, h.id);
     if (recorded_) {
       const unsigned char* p = rp_.payload(key);
-      if (!p) RAYPROBE_THROW(usage_error("rayprobe.replay", "return_recorded needs a recording with hit payloads"));
+      if (!p)
+        RAYPROBE_THROW(
+            usage_error("rayprobe.replay", "return_recorded needs a recording with hit payloads"));
       h.hit = detail::unpack_hit(p);
     }
   }
 
   template <class Test>
-  bool timed(const query_key& key, const ray& r, std::uint32_t id, Test&& test, bool any = false) const {
+  bool timed(const query_key& key, const ray& r, std::uint32_t id, Test&& test,
+             bool any = false) const {
     switch (timing_.how) {
-      case replay_timing::kind::per_call: return per_call(test);
+      case replay_timing::kind::per_call:
+        return per_call(test);
       case replay_timing::kind::sampled: {
         // Calls 0, K, 2K, ... of this shooter are timed: a replay with a test times at least one.
         const std::uint64_t n = calls_.fetch_add(1, std::memory_order_relaxed);
@@ -327,7 +370,8 @@ class replay_shooter final : public shooter {
         batch_[key.unit].push_back(item{id, any, r});
         return test();
       }
-      default: return test();
+      default:
+        return test();
     }
   }
   template <class Test>
@@ -349,10 +393,11 @@ class replay_shooter final : public shooter {
     });
   }
   [[noreturn]] RAYPROBE_COLD void lost(const query_key& key, std::uint32_t id) const {
-    RAYPROBE_THROW(divergence_error("rayprobe.replay",
-                                    "unit " + std::to_string(key.unit) + ", query " + std::to_string(key.index) +
-                                        ": the recorded object " + std::to_string(id) +
-                                        " is not met by the replayed ray (another scene or a changed intersection test)"));
+    RAYPROBE_THROW(divergence_error(
+        "rayprobe.replay",
+        "unit " + std::to_string(key.unit) + ", query " + std::to_string(key.index) +
+            ": the recorded object " + std::to_string(id) +
+            " is not met by the replayed ray (another scene or a changed intersection test)"));
   }
 
   std::shared_ptr<const scene::prepared_scene> scene_;

@@ -142,16 +142,20 @@ class kdtree {
     params_.max_depth = set.get_int("depth", std::min(auto_depth, detail::kd_max_depth_limit), 0,
                                     detail::kd_max_depth_limit);
     const std::string clip = set.get_choice("clip", {"perfect", "polygons", "box"},
-                                            shapes ? "perfect" : verts ? "polygons" : "box");
+                                            shapes  ? "perfect"
+                                            : verts ? "polygons"
+                                                    : "box");
     if (clip == "perfect" && !shapes)
-      set.fail("clip=perfect needs the source scene's shapes: build the kdtree with its source scene");
+      set.fail(
+          "clip=perfect needs the source scene's shapes: build the kdtree with its source scene");
     if (clip == "polygons" && !verts)
-      set.fail("clip=polygons needs the polygons' vertices: build the kdtree with its source scene");
+      set.fail(
+          "clip=polygons needs the polygons' vertices: build the kdtree with its source scene");
     params_.perfect = clip != "box";
     params_.clip_curved = clip == "perfect";
     mailbox_ = set.get_int("mb", 1, 0, 1) == 1;
-    params_.bin_above = static_cast<std::size_t>(
-        set.get_int("bin", 1024, 0, std::numeric_limits<int>::max()));
+    params_.bin_above =
+        static_cast<std::size_t>(set.get_int("bin", 1024, 0, std::numeric_limits<int>::max()));
     set.check_unused();
     name_ = set.canonical("kdtree");
 
@@ -324,7 +328,8 @@ class kdtree {
         emin = e.emin;
         tmax = e.tmax;
         emax = e.emax;
-        if (q.tmax < tmax) {  // a hit's distance, exact: the cell beyond it cannot hold a nearer one
+        if (q.tmax <
+            tmax) {  // a hit's distance, exact: the cell beyond it cannot hold a nearer one
           tmax = q.tmax;
           emax = 0;
         }

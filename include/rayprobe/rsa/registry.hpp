@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "../probe/error.hpp"
-#include "../scene/prepared.hpp"
 #include "../probe/timer.hpp"
+#include "../scene/prepared.hpp"
 #include "bvh.hpp"
 #include "naive.hpp"
 #include "settings.hpp"

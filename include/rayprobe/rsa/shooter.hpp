@@ -12,8 +12,8 @@
 #include "../probe/census.hpp"
 #include "../probe/counters.hpp"
 #include "../probe/recording.hpp"
-#include "../scene/ray.hpp"
 #include "../probe/test_timing_counts.hpp"
+#include "../scene/ray.hpp"
 
 namespace rayprobe::rsa {
 

@@ -101,8 +101,8 @@ inline std::optional<hit> intersect(const sphere& s, const ray& r) {
   const double a = glm::dot(r.dir, r.dir);
   if (!(a > 0)) return std::nullopt;
   double t[2];
-  const int roots = solve_quadratic(a, glm::dot(oc, r.dir),
-                                            glm::dot(oc, oc) - s.radius * s.radius, t[0], t[1]);
+  const int roots =
+      solve_quadratic(a, glm::dot(oc, r.dir), glm::dot(oc, oc) - s.radius * s.radius, t[0], t[1]);
   for (int i = 0; i < roots; ++i) {
     if (!in_interval(t[i], r)) continue;
     const vec3 n = normalized_or(oc + t[i] * r.dir, vec3(0, 0, 1));

@@ -56,11 +56,15 @@ class prepared_scene {
                                  patch_triangle_ = 4, patch_polygon_ = 5;
   static shape_kind kind_of(std::uint32_t c) {
     switch (c) {
-      case sphere_: return shape_kind::sphere;
-      case cone_: return shape_kind::cone;
+      case sphere_:
+        return shape_kind::sphere;
+      case cone_:
+        return shape_kind::cone;
       case triangle_:
-      case polygon_: return shape_kind::polygon;
-      default: return shape_kind::patch;
+      case polygon_:
+        return shape_kind::polygon;
+      default:
+        return shape_kind::patch;
     }
   }
 
@@ -162,8 +166,10 @@ RAYPROBE_ALWAYS_INLINE bool prepared_scene::test(std::uint32_t id, const ray& r,
   const std::uint32_t e = entries_[id];
   const std::uint32_t slot = e >> 3;
   switch (e & 7u) {
-    case sphere_: return detail::sphere_test<Any>(spheres_[slot], r, out);
-    case cone_: return detail::cone_test<Any>(cones_[slot], r, out);
+    case sphere_:
+      return detail::sphere_test<Any>(spheres_[slot], r, out);
+    case cone_:
+      return detail::cone_test<Any>(cones_[slot], r, out);
     case triangle_: {
       const detail::prepared_triangle& tri = triangles_[slot];
       double t, wa, wb, wc;
@@ -182,8 +188,7 @@ RAYPROBE_ALWAYS_INLINE bool prepared_scene::test(std::uint32_t id, const ray& r,
       if constexpr (!Any) {
         out->t = t;
         out->geometric_normal = pt.tri.normal;
-        out->shading_normal =
-            normalized_or(wa * pt.na + wb * pt.nb + wc * pt.nc, pt.tri.normal);
+        out->shading_normal = normalized_or(wa * pt.na + wb * pt.nb + wc * pt.nc, pt.tri.normal);
       }
       return true;
     }

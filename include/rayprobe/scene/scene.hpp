@@ -80,10 +80,14 @@ enum class shape_kind : std::uint8_t { sphere = 0, cone = 1, polygon = 2, patch 
 /// Display name of a kind: "sphere", "cone", "polygon", "patch".
 inline const char* name(shape_kind k) {
   switch (k) {
-    case shape_kind::sphere: return "sphere";
-    case shape_kind::cone: return "cone";
-    case shape_kind::polygon: return "polygon";
-    case shape_kind::patch: return "patch";
+    case shape_kind::sphere:
+      return "sphere";
+    case shape_kind::cone:
+      return "cone";
+    case shape_kind::polygon:
+      return "polygon";
+    case shape_kind::patch:
+      return "patch";
   }
   return "?";
 }

@@ -31,8 +31,13 @@ namespace rayprobe::tp {
 /// mailboxes and overlap test, the kd-tree by default and without its mailbox or clipping,
 /// the BVH with its default and its smallest leaves.
 inline std::vector<std::string> adversarial_reference_specs() {
-  return {"grid", "grid:rule=regular,mailbox=1", "grid:rule=klimaszewski,overlap=box", "kdtree",
-          "kdtree:mb=0,clip=box", "bvh", "bvh:leaf=1,bins=4"};
+  return {"grid",
+          "grid:rule=regular,mailbox=1",
+          "grid:rule=klimaszewski,overlap=box",
+          "kdtree",
+          "kdtree:mb=0,clip=box",
+          "bvh",
+          "bvh:leaf=1,bins=4"};
 }
 
 /// An RSA to check: its name, a shooter, and its tolerance factor tol (see the file comment).
@@ -48,16 +53,16 @@ struct adversarial_rsa {
 
 /// Counts of outcomes over a set of queries.
 struct adversarial_tally {
-  std::uint64_t queries = 0;         ///< queries asked (each both closest-hit and any-hit)
-  std::uint64_t agreements = 0;      ///< both answers agree with naive
-  std::uint64_t ties = 0;            ///< a tie in at least one answer, no disagreement
-  std::uint64_t invalid = 0;         ///< invalid queries answered "no hit" or rejected throughout
-  std::uint64_t disagreements = 0;   ///< a disagreement in at least one answer
+  std::uint64_t queries = 0;        ///< queries asked (each both closest-hit and any-hit)
+  std::uint64_t agreements = 0;     ///< both answers agree with naive
+  std::uint64_t ties = 0;           ///< a tie in at least one answer, no disagreement
+  std::uint64_t invalid = 0;        ///< invalid queries answered "no hit" or rejected throughout
+  std::uint64_t disagreements = 0;  ///< a disagreement in at least one answer
   std::uint64_t closest_ties = 0, closest_disagreements = 0;  ///< of the closest-hit answers
   std::uint64_t any_ties = 0, any_disagreements = 0;          ///< of the any-hit answers
-  std::uint64_t rejected = 0;        ///< invalid queries the RSA threw an error for or refused
-  std::uint64_t refused = 0;         ///< valid queries not asked (adversarial_rsa::accepts)
-  std::uint64_t naive_hits = 0;      ///< queries naive finds a hit for
+  std::uint64_t rejected = 0;    ///< invalid queries the RSA threw an error for or refused
+  std::uint64_t refused = 0;     ///< valid queries not asked (adversarial_rsa::accepts)
+  std::uint64_t naive_hits = 0;  ///< queries naive finds a hit for
 
   /// Adds another tally.
   void add(const adversarial_tally& o) {
@@ -123,8 +128,8 @@ struct adv_answer {
 
 /// Asks RSA `a` the query `r` (closest-hit, then any-hit) and judges its answers against
 /// naive's; `bad`: the query is invalid (invalid_query).
-inline adv_answer ask_and_judge(adv_judge& judge, const adversarial_rsa& a,
-                                const scene::ray& r, bool bad, const rayprobe::query_key& key) {
+inline adv_answer ask_and_judge(adv_judge& judge, const adversarial_rsa& a, const scene::ray& r,
+                                bool bad, const rayprobe::query_key& key) {
   adversarial_tally t;
   t.queries = 1;
   t.naive_hits = judge.want().found();
@@ -156,11 +161,11 @@ inline adv_answer ask_and_judge(adv_judge& judge, const adversarial_rsa& a,
       t.disagreements = 1;
       t.closest_disagreements = got.found() || threw || judge.want().found();
       t.any_disagreements = got_any != rsa::no_object || threw;
-      what = threw ? "invalid query: threw " + error
-                   : "invalid query: naive " + detail::describe_hit(judge.want()) + ", got " +
-                         detail::describe_hit(got) + ", occluder " +
-                         (got_any == rsa::no_object ? std::string("none")
-                                                    : std::to_string(got_any));
+      what = threw
+                 ? "invalid query: threw " + error
+                 : "invalid query: naive " + detail::describe_hit(judge.want()) + ", got " +
+                       detail::describe_hit(got) + ", occluder " +
+                       (got_any == rsa::no_object ? std::string("none") : std::to_string(got_any));
     }
   } else if (threw) {
     t.disagreements = t.closest_disagreements = t.any_disagreements = 1;
@@ -252,40 +257,41 @@ inline adversarial_report check_adversarial(const scene::prepared_scene& s,
   const std::uint64_t units = (st.count + unit - 1) / unit;
   std::mutex m;
   rayprobe::stopwatch<> w;
-  detail::run_units(units, st.threads, st.progress, [&](std::size_t u, const std::atomic<bool>& stop) {
-    std::vector<adversarial_rsa_result> local(rsas.size());
-    std::vector<std::size_t> dis_kept(rsas.size(), 0), ties_kept(rsas.size(), 0);
-    const std::uint64_t first = u * unit, last = std::min(st.count, first + unit);
-    const rayprobe::query_key key{static_cast<std::uint32_t>(u), 0};
-    for (std::uint64_t i = first; i < last && !stop.load(std::memory_order_relaxed); ++i) {
-      const adversarial_query q = gen.query(i);
-      const scene::ray& r = q.ray;
-      const bool bad = invalid_query(r);
-      detail::adv_judge judge(s, oracle, r, diagonal, &gen.shapes());
-      const auto ci = static_cast<std::size_t>(q.cls);
-      for (std::size_t k = 0; k < rsas.size(); ++k) {
-        const detail::adv_answer ans = detail::ask_and_judge(judge, rsas[k], r, bad, key);
-        const adversarial_tally& t = ans.tally;
-        const std::string& what = ans.what;
-        adversarial_rsa_result& res = local[k];
-        res.total.add(t);
-        res.by_class[ci].add(t);
-        std::size_t& kept = t.disagreements ? dis_kept[k] : ties_kept[k];
-        if ((t.disagreements || t.ties) && kept++ < st.examples)
-          res.examples.push_back({i, q.cls, t.disagreements != 0,
-                                  std::string(name(q.cls)) + " query " + std::to_string(i) + ": " +
-                                      what + " for " + detail::describe_ray(r)});
-      }
-    }
-    std::lock_guard<std::mutex> lock(m);
-    for (std::size_t k = 0; k < rsas.size(); ++k) {
-      rep.rsas[k].total.add(local[k].total);
-      for (std::size_t c = 0; c < adversarial_class_count; ++c)
-        rep.rsas[k].by_class[c].add(local[k].by_class[c]);
-      rep.rsas[k].examples.insert(rep.rsas[k].examples.end(), local[k].examples.begin(),
-                                  local[k].examples.end());
-    }
-  });
+  detail::run_units(
+      units, st.threads, st.progress, [&](std::size_t u, const std::atomic<bool>& stop) {
+        std::vector<adversarial_rsa_result> local(rsas.size());
+        std::vector<std::size_t> dis_kept(rsas.size(), 0), ties_kept(rsas.size(), 0);
+        const std::uint64_t first = u * unit, last = std::min(st.count, first + unit);
+        const rayprobe::query_key key{static_cast<std::uint32_t>(u), 0};
+        for (std::uint64_t i = first; i < last && !stop.load(std::memory_order_relaxed); ++i) {
+          const adversarial_query q = gen.query(i);
+          const scene::ray& r = q.ray;
+          const bool bad = invalid_query(r);
+          detail::adv_judge judge(s, oracle, r, diagonal, &gen.shapes());
+          const auto ci = static_cast<std::size_t>(q.cls);
+          for (std::size_t k = 0; k < rsas.size(); ++k) {
+            const detail::adv_answer ans = detail::ask_and_judge(judge, rsas[k], r, bad, key);
+            const adversarial_tally& t = ans.tally;
+            const std::string& what = ans.what;
+            adversarial_rsa_result& res = local[k];
+            res.total.add(t);
+            res.by_class[ci].add(t);
+            std::size_t& kept = t.disagreements ? dis_kept[k] : ties_kept[k];
+            if ((t.disagreements || t.ties) && kept++ < st.examples)
+              res.examples.push_back({i, q.cls, t.disagreements != 0,
+                                      std::string(name(q.cls)) + " query " + std::to_string(i) +
+                                          ": " + what + " for " + detail::describe_ray(r)});
+          }
+        }
+        std::lock_guard<std::mutex> lock(m);
+        for (std::size_t k = 0; k < rsas.size(); ++k) {
+          rep.rsas[k].total.add(local[k].total);
+          for (std::size_t c = 0; c < adversarial_class_count; ++c)
+            rep.rsas[k].by_class[c].add(local[k].by_class[c]);
+          rep.rsas[k].examples.insert(rep.rsas[k].examples.end(), local[k].examples.begin(),
+                                      local[k].examples.end());
+        }
+      });
   rep.seconds = w.seconds();
   detail::keep_first_examples(rep, st.examples);
   return rep;

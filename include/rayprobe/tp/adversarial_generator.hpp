@@ -19,20 +19,20 @@ namespace rayprobe::tp {
 
 /// The classes of adversarial queries.
 enum class adversarial_class : std::uint8_t {
-  axis,          ///< axis-parallel directions with +0.0 / -0.0 components
-  edge,          ///< through a point of an edge shared by two faces
-  along_edge,    ///< along a shared edge, in its faces' planes
-  vertex,        ///< through (or from) a vertex shared by two faces
-  graze_sphere,  ///< tangent to a sphere
-  graze_cone,    ///< tangent to a cone or cylinder, or along its ruling
-  on_surface,    ///< origin on a surface
-  on_plane,      ///< origin on a grid cell plane or a kd-tree split candidate
-  inside,        ///< origin inside an object
+  axis,            ///< axis-parallel directions with +0.0 / -0.0 components
+  edge,            ///< through a point of an edge shared by two faces
+  along_edge,      ///< along a shared edge, in its faces' planes
+  vertex,          ///< through (or from) a vertex shared by two faces
+  graze_sphere,    ///< tangent to a sphere
+  graze_cone,      ///< tangent to a cone or cylinder, or along its ruling
+  on_surface,      ///< origin on a surface
+  on_plane,        ///< origin on a grid cell plane or a kd-tree split candidate
+  inside,          ///< origin inside an object
   long_interval,   ///< [tmin, tmax] from -inf or far below 0 to +inf or far beyond the scene
   short_interval,  ///< [tmin, tmax] around a hit, down to a single point or empty
-  huge,          ///< origins far away, directions of huge magnitude
-  tiny,          ///< tiny and subnormal directions and coordinates
-  invalid,       ///< NaN / Inf components, a zero direction, a NaN bound
+  huge,            ///< origins far away, directions of huge magnitude
+  tiny,            ///< tiny and subnormal directions and coordinates
+  invalid,         ///< NaN / Inf components, a zero direction, a NaN bound
 };
 
 /// Number of classes.
@@ -80,7 +80,8 @@ class adversarial_generator {
       const auto c = static_cast<adversarial_class>(i);
       const bool faces = !geo_.faces.empty();
       if ((c == adversarial_class::edge || c == adversarial_class::along_edge ||
-           c == adversarial_class::vertex) && !faces)
+           c == adversarial_class::vertex) &&
+          !faces)
         continue;
       if (c == adversarial_class::graze_sphere && geo_.spheres.empty()) continue;
       if (c == adversarial_class::graze_cone && geo_.cones.empty()) continue;
@@ -98,20 +99,48 @@ class adversarial_generator {
     const detail::adv_context c{&geo_, eye_};
     using C = adversarial_class;
     switch (q.cls) {
-      case C::axis: q.ray = detail::ray_axis(c, g); break;
-      case C::edge: q.ray = detail::ray_edge(c, g); break;
-      case C::along_edge: q.ray = detail::ray_along_edge(c, g); break;
-      case C::vertex: q.ray = detail::ray_vertex(c, g); break;
-      case C::graze_sphere: q.ray = detail::ray_graze_sphere(c, g); break;
-      case C::graze_cone: q.ray = detail::ray_graze_cone(c, g); break;
-      case C::on_surface: q.ray = detail::ray_on_surface(c, g); break;
-      case C::on_plane: q.ray = detail::ray_on_plane(c, g); break;
-      case C::inside: q.ray = detail::ray_inside(c, g); break;
-      case C::long_interval: q.ray = detail::ray_long(c, g); break;
-      case C::short_interval: q.ray = detail::ray_short(c, g); break;
-      case C::huge: q.ray = detail::ray_huge(c, g); break;
-      case C::tiny: q.ray = detail::ray_tiny(c, g); break;
-      case C::invalid: q.ray = detail::ray_invalid(c, g); break;
+      case C::axis:
+        q.ray = detail::ray_axis(c, g);
+        break;
+      case C::edge:
+        q.ray = detail::ray_edge(c, g);
+        break;
+      case C::along_edge:
+        q.ray = detail::ray_along_edge(c, g);
+        break;
+      case C::vertex:
+        q.ray = detail::ray_vertex(c, g);
+        break;
+      case C::graze_sphere:
+        q.ray = detail::ray_graze_sphere(c, g);
+        break;
+      case C::graze_cone:
+        q.ray = detail::ray_graze_cone(c, g);
+        break;
+      case C::on_surface:
+        q.ray = detail::ray_on_surface(c, g);
+        break;
+      case C::on_plane:
+        q.ray = detail::ray_on_plane(c, g);
+        break;
+      case C::inside:
+        q.ray = detail::ray_inside(c, g);
+        break;
+      case C::long_interval:
+        q.ray = detail::ray_long(c, g);
+        break;
+      case C::short_interval:
+        q.ray = detail::ray_short(c, g);
+        break;
+      case C::huge:
+        q.ray = detail::ray_huge(c, g);
+        break;
+      case C::tiny:
+        q.ray = detail::ray_tiny(c, g);
+        break;
+      case C::invalid:
+        q.ray = detail::ray_invalid(c, g);
+        break;
     }
     return q;
   }

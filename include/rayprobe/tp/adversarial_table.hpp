@@ -20,31 +20,40 @@ inline std::string adversarial_table(const std::vector<adversarial_report>& reps
                                      const std::string& format = "markdown") {
   rayprobe::text_table g;
   g.title = "Adversarial rays against naive";
-  g.header = {"scene", "RSA", "class", "queries", "agree", "ties", "invalid", "disagree",
-              "ties c/a", "disagree c/a", "refused", "tol"};
+  g.header = {"scene",   "RSA",      "class",    "queries",      "agree",   "ties",
+              "invalid", "disagree", "ties c/a", "disagree c/a", "refused", "tol"};
   g.latex_header = g.header;
-  g.csv_header = {"scene", "rsa", "class", "queries", "agreements", "ties", "invalid",
-                  "disagreements", "closest_ties", "any_ties", "closest_disagreements",
-                  "any_disagreements", "refused", "tolerance"};
+  g.csv_header = {"scene",
+                  "rsa",
+                  "class",
+                  "queries",
+                  "agreements",
+                  "ties",
+                  "invalid",
+                  "disagreements",
+                  "closest_ties",
+                  "any_ties",
+                  "closest_disagreements",
+                  "any_disagreements",
+                  "refused",
+                  "tolerance"};
   g.left = {true, true, true, false, false, false, false, false, false, false, false, false};
   auto row = [&](const adversarial_report& rep, const adversarial_rsa_result& res,
                  const std::string& cls, const adversarial_tally& t) {
     char tol[32];
     std::snprintf(tol, sizeof tol, "%g", res.tolerance);
-    g.rows.push_back({rep.scene, res.name, cls, std::to_string(t.queries),
-                      std::to_string(t.agreements), std::to_string(t.ties),
-                      std::to_string(t.invalid), std::to_string(t.disagreements),
-                      std::to_string(t.closest_ties) + "/" + std::to_string(t.any_ties),
-                      std::to_string(t.closest_disagreements) + "/" +
-                          std::to_string(t.any_disagreements),
-                      std::to_string(t.refused), tol});
+    g.rows.push_back(
+        {rep.scene, res.name, cls, std::to_string(t.queries), std::to_string(t.agreements),
+         std::to_string(t.ties), std::to_string(t.invalid), std::to_string(t.disagreements),
+         std::to_string(t.closest_ties) + "/" + std::to_string(t.any_ties),
+         std::to_string(t.closest_disagreements) + "/" + std::to_string(t.any_disagreements),
+         std::to_string(t.refused), tol});
     g.csv_rows.push_back({rep.scene, res.name, cls, std::to_string(t.queries),
                           std::to_string(t.agreements), std::to_string(t.ties),
                           std::to_string(t.invalid), std::to_string(t.disagreements),
                           std::to_string(t.closest_ties), std::to_string(t.any_ties),
                           std::to_string(t.closest_disagreements),
-                          std::to_string(t.any_disagreements), std::to_string(t.refused),
-                          tol});
+                          std::to_string(t.any_disagreements), std::to_string(t.refused), tol});
   };
   for (const adversarial_report& rep : reps)
     for (const adversarial_rsa_result& res : rep.rsas) {

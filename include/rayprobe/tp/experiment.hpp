@@ -26,22 +26,22 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
-#include <optional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
-#include "../probe/clock.hpp"
 #include "../method/protocol.hpp"
-#include "../probe/recording.hpp"
 #include "../method/recording_file.hpp"
+#include "../probe/clock.hpp"
+#include "../probe/recording.hpp"
 #include "../probe/retime.hpp"
+#include "../probe/timer.hpp"
 #include "../rsa/ideal.hpp"
 #include "../rsa/registry.hpp"
 #include "../scene/fingerprint.hpp"
 #include "../scene/prepared.hpp"
-#include "../probe/timer.hpp"
 #include "settings.hpp"
 #include "shared_ideal.hpp"
 #include "spd_tracer.hpp"
@@ -50,14 +50,14 @@ namespace rayprobe::tp {
 
 /// Settings of an SPD experiment.
 struct experiment_settings {
-  spd_settings tp;                   ///< the testing procedure (threads apply to every run)
-  int repeats = 5;                   ///< timed and replay runs
-  int warmup = 1;                    ///< discarded timed runs and replays before them
+  spd_settings tp;  ///< the testing procedure (threads apply to every run)
+  int repeats = 5;  ///< timed and replay runs
+  int warmup = 1;   ///< discarded timed runs and replays before them
   /// TMIN_RSA: batch (default: see docs/estimators.md), per-call, sampled:K or difference.
   spd_tmin_estimator estimator;
   /// T_IT: per-call (default: docs/estimators.md), cost-model (see the file comment) or none.
   t_it_estimator t_it = t_it_estimator::per_call;
-  double max_cv = 0.05;              ///< flag time figures whose spread exceeds this
+  double max_cv = 0.05;  ///< flag time figures whose spread exceeds this
   /// The value that summarises each time figure's repeats (the median, or the fastest repeat).
   repeat_summary summary = repeat_summary::median;
   /// The row's time base. "thread-cpu" (default): every time — TR, TR_MIN, TMIN_RSA, T_IT, TB —
@@ -86,14 +86,14 @@ struct experiment_settings {
 /// What an experiment gives: the row, the counted run's invariants and image.
 struct experiment_result {
   minimum_test_output row;
-  spd_result counted;          ///< invariants, image and settings of the counted run
-  std::uint64_t replays = 0;   ///< replay runs checked in lockstep (image and invariants)
+  spd_result counted;                 ///< invariants, image and settings of the counted run
+  std::uint64_t replays = 0;          ///< replay runs checked in lockstep (image and invariants)
   std::uint64_t recording_bytes = 0;  ///< size of the recording file (0: kept in memory)
   std::uint64_t recorded_queries = 0;
   std::uint64_t recording_digest = 0;  ///< recording::digest() of the counted run's recording
   /// The replays read an identical recording another experiment of the shared ideal RSA made.
   bool recording_shared = false;
-  double load_seconds = 0;     ///< seconds spent reading recording blocks over all replays
+  double load_seconds = 0;  ///< seconds spent reading recording blocks over all replays
   /// What the protocol observed (the row is compute(observed)): to pool the replays of several
   /// RSAs whose recordings are identical (ideal_pool.hpp) and compute their rows again.
   observations observed;
@@ -102,7 +102,7 @@ struct experiment_result {
 /// An RSA to measure, built by the caller (a reference RSA from the registry, or an adapter's),
 /// with what of the minimum test output it can show.
 struct rsa_under_test {
-  rsa::built_rsa built;  ///< name, counted and timed shooters, build seconds
+  rsa::built_rsa built;                    ///< name, counted and timed shooters, build seconds
   std::optional<rayprobe::census> census;  ///< S subset; empty for a black box
   std::string census_reason = "the RSA does not expose its data structure";
   bool tests_observable = true;
@@ -118,18 +118,18 @@ struct rsa_under_test {
 namespace detail {
 
 /// Seconds per failing test: the kept rays against other objects, keeping the tests that fail.
-inline double failing_test_seconds(const scene::prepared_scene& p,
-                                   const std::vector<std::vector<rsa::replay_shooter::kept_test>>& kept) {
+inline double failing_test_seconds(
+    const scene::prepared_scene& p,
+    const std::vector<std::vector<rsa::replay_shooter::kept_test>>& kept) {
   using kept_test = rsa::replay_shooter::kept_test;
   return rayprobe::failing_test_seconds(
-      kept, p.size(), [&](std::uint32_t other, const kept_test& t) { return !p.occludes(other, t.r); },
+      kept, p.size(),
+      [&](std::uint32_t other, const kept_test& t) { return !p.occludes(other, t.r); },
       [&](std::uint32_t other, const kept_test& t) {
         scene::hit h;
         return rsa::single_test(p, other, t.r, h);
       });
 }
-
-
 
 /// One SPD experiment under way: the RSA's build, its counted run (the recording), timed runs and
 /// replays of the ideal RSA, and T_IT, as the protocol (method/protocol.hpp) calls for them.
@@ -137,16 +137,23 @@ class spd_experiment {
  public:
   spd_experiment(const scene::scene& s, std::shared_ptr<const scene::prepared_scene> prepared,
                  const experiment_settings& st)
-      : s_(s), prepared_(std::move(prepared)), st_(st), timing_(st.estimator.timing()),
+      : s_(s),
+        prepared_(std::move(prepared)),
+        st_(st),
+        timing_(st.estimator.timing()),
         difference_(st.estimator.how == spd_tmin_estimator::kind::difference),
-        cpu_(st.clock == run_clock::thread_cpu), run_threads_(detail::thread_count(st.tp.threads, spd_units(s, st.tp))),
-        units_(spd_units(s, st.tp)), ideal_(st.ideal ? st.ideal : std::make_shared<shared_ideal>(prepared_, false)) {
+        cpu_(st.clock == run_clock::thread_cpu),
+        run_threads_(detail::thread_count(st.tp.threads, spd_units(s, st.tp))),
+        units_(spd_units(s, st.tp)),
+        ideal_(st.ideal ? st.ideal : std::make_shared<shared_ideal>(prepared_, false)) {
     if (!cpu_ && run_threads_ != 1)
-      RAYPROBE_THROW(usage_error("rayprobe.experiment", "the wall clock times runs of one thread only (" +
-                                                            std::to_string(run_threads_) +
-                                                            " threads): their figures need the thread-cpu clock"));
+      RAYPROBE_THROW(usage_error("rayprobe.experiment",
+                                 "the wall clock times runs of one thread only (" +
+                                     std::to_string(run_threads_) +
+                                     " threads): their figures need the thread-cpu clock"));
     if (ideal_->scene() != prepared_)
-      RAYPROBE_THROW(usage_error("rayprobe.experiment", "the shared ideal RSA was made over other prepared objects"));
+      RAYPROBE_THROW(usage_error("rayprobe.experiment",
+                                 "the shared ideal RSA was made over other prepared objects"));
     quiet_ = st.tp;
     quiet_.progress = nullptr;
   }
@@ -177,13 +184,16 @@ class spd_experiment {
     if (st_.progress) st_.progress("build", 0, 1);
     const std::uint64_t cpu0 = process_cpu_clock::now();
     under_ = build();
-    build_cpu_ = static_cast<double>(process_cpu_clock::now() - cpu0) * process_cpu_clock::seconds_per_tick();
+    build_cpu_ = static_cast<double>(process_cpu_clock::now() - cpu0) *
+                 process_cpu_clock::seconds_per_tick();
     const rsa::built_rsa& built = under_.built;
     if (!built.counted || !built.timed)
-      RAYPROBE_THROW(usage_error("rayprobe.experiment", "the RSA '" + built.name + "' has no counted or timed shooter"));
+      RAYPROBE_THROW(usage_error("rayprobe.experiment",
+                                 "the RSA '" + built.name + "' has no counted or timed shooter"));
     recorded_hits_ = !under_.exact_tests;
     const bool keep_hits = difference_ || recorded_hits_;  // replays return the recorded hits
-    info_ = {s_.name, scene::scene_fingerprint(s_), spd_settings_string(st_.tp, spd_resolution(s_, st_.tp)),
+    info_ = {s_.name, scene::scene_fingerprint(s_),
+             spd_settings_string(st_.tp, spd_resolution(s_, st_.tp)),
              keep_hits ? rsa::hit_payload_bytes : 0u};
     rec_ = std::make_shared<recording>(info_, units_);
   }
@@ -204,8 +214,10 @@ class spd_experiment {
     e.TB = {cpu_ ? build_cpu_ : built.build_seconds};
     e.TB_estimator = cpu_ ? "process-cpu" : "wall";
     e.TMIN_estimator = name(st_.estimator);
-    tit_timers_ = st_.t_it == t_it_estimator::per_call && built.test_timed && under_.tests_observable;
-    if (st_.t_it != t_it_estimator::none) e.T_IT_estimator = tit_timers_ ? "per-call" : "cost-model";
+    tit_timers_ =
+        st_.t_it == t_it_estimator::per_call && built.test_timed && under_.tests_observable;
+    if (st_.t_it != t_it_estimator::none)
+      e.T_IT_estimator = tit_timers_ ? "per-call" : "cost-model";
     e.TR_estimator = cpu_ ? "thread-cpu" : "wall";
     e.counted_run = [this] {
       const counts c = counted_run();
@@ -226,8 +238,8 @@ class spd_experiment {
   // The counted run records the ideal RSA; the recording then goes to disk or to the ideal RSA.
   counts counted_run() {
     const rsa::built_rsa& built = under_.built;
-    auto recorder = std::make_shared<rsa::recording_shooter>(built.counted, *rec_,
-                                                             st_.nearest_occluder ? built.timed : nullptr);
+    auto recorder = std::make_shared<rsa::recording_shooter>(
+        built.counted, *rec_, st_.nearest_occluder ? built.timed : nullptr);
     out_.counted = trace_spd(s_, *recorder, st_.tp);
     unconfirmed_ = recorder->unconfirmed_occluders();
     for (std::uint32_t u = 0; u < rec_->units(); ++u)
@@ -250,11 +262,13 @@ class spd_experiment {
   // A replay reproduces the counted run's invariants and image exactly.
   void check_lockstep(const spd_result& r, const char* what) const {
     if (r.counts != out_.counted.counts)
-      RAYPROBE_THROW(divergence_error("rayprobe.experiment", std::string(what) + " of " + s_.name + ": invariants " +
-                                                               r.counts.str() + ", recorded " + out_.counted.counts.str()));
+      RAYPROBE_THROW(divergence_error(
+          "rayprobe.experiment", std::string(what) + " of " + s_.name + ": invariants " +
+                                     r.counts.str() + ", recorded " + out_.counted.counts.str()));
     if (r.picture.rgb != out_.counted.picture.rgb)
-      RAYPROBE_THROW(divergence_error("rayprobe.experiment",
-                                      std::string(what) + " of " + s_.name + ": the image differs from the recorded run's"));
+      RAYPROBE_THROW(divergence_error(
+          "rayprobe.experiment",
+          std::string(what) + " of " + s_.name + ": the image differs from the recorded run's"));
   }
 
   std::unique_ptr<replayer> make_replayer() const {
@@ -276,18 +290,23 @@ class spd_experiment {
   spd_result replay_here(rsa::replay_timing how, double* tmin) {
     if (!checked_) checked_replay();
     auto rp = make_replayer();
-    rsa::replay_shooter shooter(prepared_, *rp, how, recorded_hits_, units_, false, &ideal_->kept());
+    rsa::replay_shooter shooter(prepared_, *rp, how, recorded_hits_, units_, false,
+                                &ideal_->kept());
     shooter.retime_on(run_threads_);  // the batch re-timed under the run's own contention
     shooter.reset();
     spd_result r = trace_spd(s_, shooter, quiet_);
     rp->finish();
-    check_lockstep(r, how.how == rsa::replay_timing::kind::none ? "replay" : "timed replay");  // after the timing
+    check_lockstep(r, how.how == rsa::replay_timing::kind::none
+                          ? "replay"
+                          : "timed replay");  // after the timing
     out_.load_seconds += rp->load_seconds();
     // block reads are not the application's (a wall-clock run has one thread: one reader)
-    r.seconds = std::max(0.0, run_seconds(r) - (cpu_ ? rp->load_cpu_seconds() : rp->load_seconds()));
+    r.seconds =
+        std::max(0.0, run_seconds(r) - (cpu_ ? rp->load_cpu_seconds() : rp->load_seconds()));
     ++out_.replays;
     if (tmin) *tmin = shooter.tmin_seconds();
-    if (how.how == rsa::replay_timing::kind::per_call || how.how == rsa::replay_timing::kind::sampled) {
+    if (how.how == rsa::replay_timing::kind::per_call ||
+        how.how == rsa::replay_timing::kind::sampled) {
       timed_tests_ = std::min(timed_tests_, shooter.timed_tests());
       probe_seconds_ = shooter.overhead_ticks() * cycle_clock::seconds_per_tick();
     }
@@ -303,7 +322,8 @@ class spd_experiment {
     return r;
   }
 
-  // TR_MIN from a replay without a timer in the loop; TMIN_RSA by the estimator, in a run of its own.
+  // TR_MIN from a replay without a timer in the loop; TMIN_RSA by the estimator, in a run of its
+  // own.
   replay_times replay_run() {
     replay_times t;
     const spd_result r = replay({}, nullptr);
@@ -319,8 +339,10 @@ class spd_experiment {
   }
 
   double cost_model(const counts& c, double tmin) {
-    if (replayed_tests_ == 0 || tmin <= 0) return -1.0;  // no successful test to cost, or a noise-level TMIN_RSA
-    if (c_fail_ < 0) replay(rsa::replay_timing::parse("batch"), nullptr);  // keeps the rays for C_fail
+    if (replayed_tests_ == 0 || tmin <= 0)
+      return -1.0;  // no successful test to cost, or a noise-level TMIN_RSA
+    if (c_fail_ < 0)
+      replay(rsa::replay_timing::parse("batch"), nullptr);  // keeps the rays for C_fail
     return t_it_cost_model(c, tmin, replayed_tests_, c_fail_);
   }
 
@@ -345,59 +367,70 @@ class spd_experiment {
     if (probe_seconds_ > 0 && !o.TMIN_RSA.empty() && replayed_tests_ > 0) {
       const double per_test = tmin_median / static_cast<double>(replayed_tests_);
       if (per_test < 2 * probe_seconds_)
-        o.TMIN_flags.push_back("tests cheaper than two timer reads (" + rayprobe::number::fixed(per_test * 1e9, 1) +
-                               " ns against " + rayprobe::number::fixed(probe_seconds_ * 1e9, 1) +
+        o.TMIN_flags.push_back("tests cheaper than two timer reads (" +
+                               rayprobe::number::fixed(per_test * 1e9, 1) + " ns against " +
+                               rayprobe::number::fixed(probe_seconds_ * 1e9, 1) +
                                " ns): " + timing_.name() + " timing unreliable");
       if (timed_tests_ != ~0ull && timed_tests_ < 100)
-        o.TMIN_flags.push_back("only " + std::to_string(timed_tests_) + " tests timed in a replay: " +
-                               timing_.name() + " extrapolates from too few");
+        o.TMIN_flags.push_back("only " + std::to_string(timed_tests_) +
+                               " tests timed in a replay: " + timing_.name() +
+                               " extrapolates from too few");
     }
     if (tit_fallback_) {
       o.T_IT_estimator = "cost-model";
-      o.notes.push_back("T_IT by the cost model: per-call timers saw none of the RSA's tests (they do not reach its Counts)");
+      o.notes.push_back(
+          "T_IT by the cost model: per-call timers saw none of the RSA's tests (they do not reach "
+          "its Counts)");
     }
-    if (st_.t_it == t_it_estimator::none) o.notes.push_back("T_IT not measured (estimator none): YRAT undefined");
-    o.notes.push_back("TP " + out_.counted.settings + ", " + std::to_string(run_threads_) + " thread(s)");
+    if (st_.t_it == t_it_estimator::none)
+      o.notes.push_back("T_IT not measured (estimator none): YRAT undefined");
+    o.notes.push_back("TP " + out_.counted.settings + ", " + std::to_string(run_threads_) +
+                      " thread(s)");
     if (st_.nearest_occluder && unconfirmed_)
       o.notes.push_back(std::to_string(unconfirmed_) +
-                        " occluded shadow ray(s) with no nearest object found: their replays test the occluder the RSA met");
+                        " occluded shadow ray(s) with no nearest object found: their replays test "
+                        "the occluder the RSA met");
     if (!st_.nearest_occluder) o.notes.push_back("shadow replays test " + occluder_text(false));
     if (recorded_hits_)
-      o.notes.push_back("replay returns the recorded hits (the RSA's tests round differently from the exact ones)");
+      o.notes.push_back(
+          "replay returns the recorded hits (the RSA's tests round differently from the exact "
+          "ones)");
     if (file_)
-      o.notes.push_back("recording streamed from " + st_.recording_file + " (" + std::to_string(out_.recording_bytes) +
+      o.notes.push_back("recording streamed from " + st_.recording_file + " (" +
+                        std::to_string(out_.recording_bytes) +
                         " bytes; block reads kept out of TR_MIN)");
   }
 
   const scene::scene& s_;
   std::shared_ptr<const scene::prepared_scene> prepared_;
   const experiment_settings& st_;
-  spd_settings quiet_;               // the TP's settings without progress, for every run but the counted one
-  rsa::replay_timing timing_;        // the replay timing of TMIN_RSA ("skip" for the difference)
+  spd_settings quiet_;  // the TP's settings without progress, for every run but the counted one
+  rsa::replay_timing timing_;  // the replay timing of TMIN_RSA ("skip" for the difference)
   bool difference_;
-  bool cpu_;                         // the thread-cpu time base
+  bool cpu_;  // the thread-cpu time base
   unsigned run_threads_;
   std::uint32_t units_;
   std::shared_ptr<shared_ideal> ideal_;
 
   rsa_under_test under_;
   double build_cpu_ = 0;
-  bool recorded_hits_ = false;       // replays return the recorded hits (an RSA with float tests)
-  bool tit_timers_ = false;          // T_IT by per-call timers
+  bool recorded_hits_ = false;  // replays return the recorded hits (an RSA with float tests)
+  bool tit_timers_ = false;     // T_IT by per-call timers
   recording_info info_;
   std::shared_ptr<recording> rec_;
   std::shared_ptr<const recording> replayed_;  // what the replays read: rec_ or an identical one
-  std::unique_ptr<recording_reader> file_;     // the recording on disk, when st.recording_file is set
-  experiment e_;                     // what the protocol runs
+  std::unique_ptr<recording_reader> file_;  // the recording on disk, when st.recording_file is set
+  experiment e_;                            // what the protocol runs
   experiment_result out_;
 
   std::uint64_t replayed_tests_ = 0;  // single tests per replay: the recorded hits
-  std::uint64_t timed_tests_ = ~0ull;  // fewest tests timed one by one in a replay (per-call, sampled)
-  double probe_seconds_ = 0;         // a cycle-counter read pair (per-call, sampled)
-  double c_fail_ = -1;               // seconds per failing test, measured once
-  std::uint64_t unconfirmed_ = 0;    // occluded shadow rays without a nearest object
-  bool checked_ = false;             // the checked replay has run
-  bool tit_fallback_ = false;        // per-call timed no test: T_IT by the cost model
+  std::uint64_t timed_tests_ =
+      ~0ull;                       // fewest tests timed one by one in a replay (per-call, sampled)
+  double probe_seconds_ = 0;       // a cycle-counter read pair (per-call, sampled)
+  double c_fail_ = -1;             // seconds per failing test, measured once
+  std::uint64_t unconfirmed_ = 0;  // occluded shadow rays without a nearest object
+  bool checked_ = false;           // the checked replay has run
+  bool tit_fallback_ = false;      // per-call timed no test: T_IT by the cost model
 };
 
 }  // namespace detail

@@ -70,9 +70,8 @@ inline void write_png(const image& img, const std::string& path) {
     RAYPROBE_THROW(rayprobe::io_error("rayprobe.image", "PNG write failed", {path}));
 #else
   (void)img;
-  RAYPROBE_THROW(rayprobe::usage_error("rayprobe.image",
-                                       "this build has no PNG output (libstb); write a .ppm",
-                                       {path}));
+  RAYPROBE_THROW(rayprobe::usage_error(
+      "rayprobe.image", "this build has no PNG output (libstb); write a .ppm", {path}));
 #endif
 }
 
@@ -89,8 +88,8 @@ inline void write_image(const image& img, const std::string& path) {
   };
   if (img.width <= 0 || img.height <= 0 ||
       img.rgb.size() != 3 * static_cast<std::size_t>(img.width) * img.height)
-    RAYPROBE_THROW(rayprobe::usage_error("rayprobe.image", "the image has no pixels or a wrong size",
-                                         {path}));
+    RAYPROBE_THROW(
+        rayprobe::usage_error("rayprobe.image", "the image has no pixels or a wrong size", {path}));
   if (ends_with(".png")) return write_png(img, path);
   if (ends_with(".ppm")) return write_ppm(img, path);
   RAYPROBE_THROW(rayprobe::usage_error("rayprobe.image",

@@ -28,19 +28,19 @@ struct primary_settings {
 
 /// What a primary-ray run gives.
 struct primary_result {
-  ray_counts counts;        ///< primary queries issued and hitting
+  ray_counts counts;               ///< primary queries issued and hitting
   std::vector<std::uint32_t> ids;  ///< per corner ray in raster order: the object hit, or no_object
-  std::string settings;     ///< e.g. "primary:res=512"
-  std::uint32_t units = 0;  ///< work units (tiles)
-  double seconds = 0;       ///< wall time of the run
+  std::string settings;            ///< e.g. "primary:res=512"
+  std::uint32_t units = 0;         ///< work units (tiles)
+  double seconds = 0;              ///< wall time of the run
 };
 
 /// Shoots the primary rays of scene s's view through `shooter`. usage_error for bad settings.
 inline primary_result trace_primary(const scene::scene& s, const rsa::shooter& shooter,
                                     const primary_settings& st = {}) {
   if (st.tile < 1 || st.tile > 4096)
-    RAYPROBE_THROW(rayprobe::usage_error("rayprobe.tp", "primary: tile " + std::to_string(st.tile) +
-                                                            " is outside 1..4096"));
+    RAYPROBE_THROW(rayprobe::usage_error(
+        "rayprobe.tp", "primary: tile " + std::to_string(st.tile) + " is outside 1..4096"));
   const int res = st.resolution ? st.resolution : s.camera.width;
   const corner_camera cam(s.camera, res, res);
   const auto start = std::chrono::steady_clock::now();
@@ -48,21 +48,20 @@ inline primary_result trace_primary(const scene::scene& s, const rsa::shooter& s
   std::vector<ray_counts> per_tile(tiles.count());
   primary_result out;
   out.ids.assign(static_cast<std::size_t>(cam.columns()) * cam.rows(), rsa::no_object);
-  detail::run_units(tiles.count(), st.threads, st.progress,
-                    [&](std::size_t t, const std::atomic<bool>& stop) {
-                      int c0, r0, c1, r1;
-                      tiles.bounds(t, c0, r0, c1, r1);
-                      std::uint32_t index = 0;
-                      for (int r = r0; r < r1; ++r)
-                        for (int c = c0; c < c1; ++c) {
-                          if (stop.load(std::memory_order_relaxed)) return;
-                          const query_key key{static_cast<std::uint32_t>(t), index++};
-                          const rsa::closest_hit h =
-                              shooter.closest(cam.ray(c, r), query_kind::primary, key);
-                          per_tile[t].count(query_kind::primary, h.found());
-                          out.ids[static_cast<std::size_t>(r) * cam.columns() + c] = h.id;
-                        }
-                    });
+  detail::run_units(
+      tiles.count(), st.threads, st.progress, [&](std::size_t t, const std::atomic<bool>& stop) {
+        int c0, r0, c1, r1;
+        tiles.bounds(t, c0, r0, c1, r1);
+        std::uint32_t index = 0;
+        for (int r = r0; r < r1; ++r)
+          for (int c = c0; c < c1; ++c) {
+            if (stop.load(std::memory_order_relaxed)) return;
+            const query_key key{static_cast<std::uint32_t>(t), index++};
+            const rsa::closest_hit h = shooter.closest(cam.ray(c, r), query_kind::primary, key);
+            per_tile[t].count(query_kind::primary, h.found());
+            out.ids[static_cast<std::size_t>(r) * cam.columns() + c] = h.id;
+          }
+      });
   for (const ray_counts& c : per_tile) out.counts += c;
   out.units = static_cast<std::uint32_t>(tiles.count());
   out.settings = "primary:res=" + std::to_string(res);

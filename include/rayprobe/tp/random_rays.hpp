@@ -86,19 +86,18 @@ inline random_result trace_random(const scene::scene& s, const rsa::shooter& sho
     RAYPROBE_THROW(rayprobe::usage_error("rayprobe.tp", "random: too many rays"));
   const auto start = std::chrono::steady_clock::now();
   std::vector<ray_counts> per_unit(static_cast<std::size_t>(units64));
-  detail::run_units(per_unit.size(), st.threads, st.progress,
-                    [&](std::size_t u, const std::atomic<bool>& stop) {
-                      const std::uint64_t first = std::uint64_t(u) * random_unit_rays;
-                      const std::uint64_t end = std::min(st.count, first + random_unit_rays);
-                      for (std::uint64_t i = first; i < end; ++i) {
-                        if (stop.load(std::memory_order_relaxed)) return;
-                        const query_key key{static_cast<std::uint32_t>(u),
-                                            static_cast<std::uint32_t>(i - first)};
-                        const rsa::closest_hit h =
-                            shooter.closest(random_ray(box, st.seed, i), query_kind::other, key);
-                        per_unit[u].count(query_kind::other, h.found());
-                      }
-                    });
+  detail::run_units(
+      per_unit.size(), st.threads, st.progress, [&](std::size_t u, const std::atomic<bool>& stop) {
+        const std::uint64_t first = std::uint64_t(u) * random_unit_rays;
+        const std::uint64_t end = std::min(st.count, first + random_unit_rays);
+        for (std::uint64_t i = first; i < end; ++i) {
+          if (stop.load(std::memory_order_relaxed)) return;
+          const query_key key{static_cast<std::uint32_t>(u), static_cast<std::uint32_t>(i - first)};
+          const rsa::closest_hit h =
+              shooter.closest(random_ray(box, st.seed, i), query_kind::other, key);
+          per_unit[u].count(query_kind::other, h.found());
+        }
+      });
   random_result out;
   for (const ray_counts& c : per_unit) out.counts += c;
   out.units = static_cast<std::uint32_t>(units64);

@@ -44,10 +44,10 @@ struct scene_settings {
 
 /// One RSA's experiment on the scene.
 struct scene_rsa {
-  std::string spec;           ///< as given
-  experiment_result result;   ///< its row carries the scene's notes and flags
-  bool exact_tests = true;    ///< the RSA's tests are the scene's exact ones
-  double seconds = 0;         ///< the wall time its experiment ran (held its turns)
+  std::string spec;            ///< as given
+  experiment_result result;    ///< its row carries the scene's notes and flags
+  bool exact_tests = true;     ///< the RSA's tests are the scene's exact ones
+  double seconds = 0;          ///< the wall time its experiment ran (held its turns)
   std::string recording_file;  ///< where its recording went (empty: in memory)
 };
 
@@ -70,9 +70,11 @@ namespace detail {
 
 /// Runs experiment j of `specs` into `out`, on this thread, taking its turns in `order` (null:
 /// no turns); an exception is kept in *error.
-inline void run_scene_experiment(const scene::scene& s, const std::shared_ptr<const scene::prepared_scene>& prepared,
+inline void run_scene_experiment(const scene::scene& s,
+                                 const std::shared_ptr<const scene::prepared_scene>& prepared,
                                  const std::string& spec, std::size_t j, const rsa_builder& build,
-                                 const scene_settings& st, const std::shared_ptr<shared_ideal>& ideal, turns* order,
+                                 const scene_settings& st,
+                                 const std::shared_ptr<shared_ideal>& ideal, turns* order,
                                  scene_rsa& out, std::exception_ptr& error) {
   experiment_settings sj = st.experiment;
   sj.ideal = ideal;
@@ -82,7 +84,8 @@ inline void run_scene_experiment(const scene::scene& s, const std::shared_ptr<co
     if (st.progress) st.progress(j, phase, i, n);
   };
   out.spec = spec;
-  out.recording_file = sj.recording_file = st.recording_file ? st.recording_file(spec) : std::string();
+  out.recording_file = sj.recording_file =
+      st.recording_file ? st.recording_file(spec) : std::string();
   const auto t0 = std::chrono::steady_clock::now();
   try {
     out.result = run_spd_experiment(
@@ -109,9 +112,10 @@ inline void run_scene_experiment(const scene::scene& s, const std::shared_ptr<co
 /// Runs the experiment of every RSA of `specs` on the scene and checks them together (see the
 /// file comment). Throws the first experiment's error, and divergence_error when two exact RSAs
 /// give different invariants.
-inline scene_result run_scene_experiments(const scene::scene& s, std::shared_ptr<const scene::prepared_scene> prepared,
-                                          const std::vector<std::string>& specs, const rsa_builder& build,
-                                          const scene_settings& st = {}) {
+inline scene_result run_scene_experiments(const scene::scene& s,
+                                          std::shared_ptr<const scene::prepared_scene> prepared,
+                                          const std::vector<std::string>& specs,
+                                          const rsa_builder& build, const scene_settings& st = {}) {
   const std::size_t n = specs.size();
   const bool in_turns = st.order == run_order::turns;
   // Every replay of the scene in one place: on a thread of the ideal RSA's own when the RSAs'
@@ -123,8 +127,8 @@ inline scene_result run_scene_experiments(const scene::scene& s, std::shared_ptr
   std::vector<std::exception_ptr> errors(n);
   turns order(n);
   auto run_one = [&](std::size_t j) {
-    detail::run_scene_experiment(s, prepared, specs[j], j, build, st, ideal, in_turns ? &order : nullptr,
-                                 out.rsas[j], errors[j]);
+    detail::run_scene_experiment(s, prepared, specs[j], j, build, st, ideal,
+                                 in_turns ? &order : nullptr, out.rsas[j], errors[j]);
   };
   if (in_turns && n > 1) {
     std::vector<std::thread> threads;
@@ -145,8 +149,10 @@ inline scene_result run_scene_experiments(const scene::scene& s, std::shared_ptr
 }
 
 /// The same for RSA specs of the registry (e.g. "kdtree", "grid:rule=woo,D=1").
-inline scene_result run_scene_experiments(const scene::scene& s, std::shared_ptr<const scene::prepared_scene> prepared,
-                                          const std::vector<std::string>& specs, const scene_settings& st = {}) {
+inline scene_result run_scene_experiments(const scene::scene& s,
+                                          std::shared_ptr<const scene::prepared_scene> prepared,
+                                          const std::vector<std::string>& specs,
+                                          const scene_settings& st = {}) {
   return run_scene_experiments(
       s, prepared, specs,
       [&](const std::string& spec) {

@@ -20,10 +20,10 @@ namespace rayprobe::tp {
 /// The estimator of TMIN_RSA of an SPD experiment.
 struct spd_tmin_estimator {
   enum class kind {
-    batch,       ///< the replayed tests kept and re-timed in tight loops, in CPU time (the default)
-    per_call,    ///< a cycle-counter pair around each replayed test, the pair's cost subtracted
-    sampled,     ///< per-call timers around every `every`-th test, scaled
-    difference   ///< the whole-run difference of a replay and one without its tests
+    batch,      ///< the replayed tests kept and re-timed in tight loops, in CPU time (the default)
+    per_call,   ///< a cycle-counter pair around each replayed test, the pair's cost subtracted
+    sampled,    ///< per-call timers around every `every`-th test, scaled
+    difference  ///< the whole-run difference of a replay and one without its tests
   } how = kind::batch;
   std::uint32_t every = 16;  ///< the sampling period of `sampled`
 
@@ -33,17 +33,27 @@ struct spd_tmin_estimator {
     rsa::replay_timing t;
     t.every = every;
     switch (how) {
-      case kind::batch: t.how = rsa::replay_timing::kind::batch; break;
-      case kind::per_call: t.how = rsa::replay_timing::kind::per_call; break;
-      case kind::sampled: t.how = rsa::replay_timing::kind::sampled; break;
-      case kind::difference: t.how = rsa::replay_timing::kind::skip; break;
+      case kind::batch:
+        t.how = rsa::replay_timing::kind::batch;
+        break;
+      case kind::per_call:
+        t.how = rsa::replay_timing::kind::per_call;
+        break;
+      case kind::sampled:
+        t.how = rsa::replay_timing::kind::sampled;
+        break;
+      case kind::difference:
+        t.how = rsa::replay_timing::kind::skip;
+        break;
     }
     return t;
   }
   friend bool operator==(const spd_tmin_estimator& a, const spd_tmin_estimator& b) {
     return a.how == b.how && (a.how != kind::sampled || a.every == b.every);
   }
-  friend bool operator!=(const spd_tmin_estimator& a, const spd_tmin_estimator& b) { return !(a == b); }
+  friend bool operator!=(const spd_tmin_estimator& a, const spd_tmin_estimator& b) {
+    return !(a == b);
+  }
 };
 
 /// The estimator's name as the rows and the settings lines carry it: "batch", "per-call",
@@ -61,17 +71,26 @@ inline spd_tmin_estimator parse_spd_tmin_estimator(std::string_view s) {
     return e;
   }
   if (s != "batch" && s != "per-call" && s.rfind("sampled:", 0) != 0)
-    RAYPROBE_THROW(usage_error("rayprobe.experiment", "unknown estimator '" + std::string(s) +
-                                                          "' (expected batch, per-call, sampled:K or difference)"));
-  const rsa::replay_timing t = rsa::replay_timing::parse(std::string(s));  // the sampling period's errors
+    RAYPROBE_THROW(usage_error("rayprobe.experiment",
+                               "unknown estimator '" + std::string(s) +
+                                   "' (expected batch, per-call, sampled:K or difference)"));
+  const rsa::replay_timing t =
+      rsa::replay_timing::parse(std::string(s));  // the sampling period's errors
   switch (t.how) {
-    case rsa::replay_timing::kind::batch: e.how = spd_tmin_estimator::kind::batch; break;
-    case rsa::replay_timing::kind::per_call: e.how = spd_tmin_estimator::kind::per_call; break;
-    case rsa::replay_timing::kind::sampled: e.how = spd_tmin_estimator::kind::sampled; break;
+    case rsa::replay_timing::kind::batch:
+      e.how = spd_tmin_estimator::kind::batch;
+      break;
+    case rsa::replay_timing::kind::per_call:
+      e.how = spd_tmin_estimator::kind::per_call;
+      break;
+    case rsa::replay_timing::kind::sampled:
+      e.how = spd_tmin_estimator::kind::sampled;
+      break;
     default:
-      RAYPROBE_THROW(usage_error("rayprobe.experiment", "'" + std::string(s) +
-                                                            "' is not an estimator of TMIN_RSA (expected "
-                                                            "per-call, sampled:K, batch or difference)"));
+      RAYPROBE_THROW(
+          usage_error("rayprobe.experiment", "'" + std::string(s) +
+                                                 "' is not an estimator of TMIN_RSA (expected "
+                                                 "per-call, sampled:K, batch or difference)"));
   }
   e.every = t.every;
   return e;
@@ -85,7 +104,8 @@ enum class run_clock {
 
 /// How the experiments of several RSAs on one scene are scheduled.
 enum class run_order {
-  turns,    ///< each on a thread of its own, one repeat each in turn (a slow spell falls on all alike)
+  turns,    ///< each on a thread of its own, one repeat each in turn (a slow spell falls on all
+            ///< alike)
   sequence  ///< each experiment whole, one after another
 };
 
@@ -130,8 +150,10 @@ inline std::string t_it_estimator_text(t_it_estimator e) {
   switch (e) {
     case t_it_estimator::per_call:
       return "per-call: the RSA's own tests timed by cycle-counter timers, read cost subtracted";
-    case t_it_estimator::cost_model: return "cost model: N_succ*C_succ + N_fail*C_fail";
-    case t_it_estimator::none: return "not measured";
+    case t_it_estimator::cost_model:
+      return "cost model: N_succ*C_succ + N_fail*C_fail";
+    case t_it_estimator::none:
+      return "not measured";
   }
   return "?";
 }

@@ -63,7 +63,8 @@ class shared_ideal {
   /// The recording to replay for one just made: an identical one adopted before (the same
   /// scene, TP and, unit by unit, the same ids and fingerprints, without payloads), or this one.
   /// `shared` tells which.
-  std::shared_ptr<const recording> adopt(std::shared_ptr<const recording> rec, bool* shared = nullptr) {
+  std::shared_ptr<const recording> adopt(std::shared_ptr<const recording> rec,
+                                         bool* shared = nullptr) {
     std::lock_guard<std::mutex> lock(m_);
     if (shared) *shared = false;
     if (rec->info().payload_bytes) return rec;  // recorded hits are the RSA's own: not shared

@@ -35,8 +35,10 @@ class turns {
   void finish(std::size_t j) {
     std::lock_guard<std::mutex> lock(m_);
     state_[j].done = true;
-    if (state_[j].held) release_locked(j);
-    else if (slot_ % n_ == j) advance_locked();  // its turn had come without its taking it
+    if (state_[j].held)
+      release_locked(j);
+    else if (slot_ % n_ == j)
+      advance_locked();  // its turn had come without its taking it
   }
 
   /// Seconds experiment j held its turns.

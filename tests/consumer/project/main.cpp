@@ -11,13 +11,13 @@ static std::string measure_with_probe() {
   struct hit {
     int id = -1;
   };
-  auto probe = rayprobe::make_probe<int, hit>(
-      [](const hit& h) { return h.id; },
-      [](int id, const int& x, hit& h) {
-        h.id = x % 3 == 0 && id == x / 3 ? id : -1;
-        return h.id >= 0;
-      },
-      [](const int& x) { return rayprobe::fingerprint_of(x); });
+  auto probe =
+      rayprobe::make_probe<int, hit>([](const hit& h) { return h.id; },
+                                     [](int id, const int& x, hit& h) {
+                                       h.id = x % 3 == 0 && id == x / 3 ? id : -1;
+                                       return h.id >= 0;
+                                     },
+                                     [](const int& x) { return rayprobe::fingerprint_of(x); });
   rayprobe::renderer r;
   r.render = [&] {
     std::uint64_t sum = 0;
@@ -37,7 +37,8 @@ static std::string measure_with_probe() {
   try {
     const rayprobe::minimum_test_output row = rayprobe::measure(probe, r, s);
     char buf[80];
-    std::snprintf(buf, sizeof buf, "probe: NRAYS=%.0f rITM=%.2f", row.NRAYS.value(), row.rITM.value());
+    std::snprintf(buf, sizeof buf, "probe: NRAYS=%.0f rITM=%.2f", row.NRAYS.value(),
+                  row.rITM.value());
     return buf;
   } catch (const rayprobe::error& e) {
     return std::string("probe refused: ") + e.what();
@@ -51,7 +52,8 @@ int main() {
   for (int i = 0; i < 9; ++i) hits += query(rayprobe::query_kind::primary, i) ? 1 : 0;
   const rayprobe::counts c = rayprobe::totals();
   std::printf("enabled=%d queries=%llu hits=%llu\n", rayprobe::enabled ? 1 : 0,
-              static_cast<unsigned long long>(c.queries()), static_cast<unsigned long long>(c.hits()));
+              static_cast<unsigned long long>(c.queries()),
+              static_cast<unsigned long long>(c.hits()));
   std::printf("%s\n", measure_with_probe().c_str());
   const bool ok = hits == 3 && (!rayprobe::enabled || (c.queries() == 9 && c.hits() == 3));
   return ok ? 0 : 1;

@@ -12,6 +12,7 @@ int main() {
   const rayprobe::embree::built e = rayprobe::embree::build("embree", s, p, "threads=1");
   rayprobe::scene::ray r;  // from the origin along -z
   const auto h = e.rsa.timed->closest(r, rayprobe::query_kind::primary, {});
-  std::printf("embree: %zu object, hit %d\n", s.objects.size(), h.found() ? static_cast<int>(h.id) : -1);
+  std::printf("embree: %zu object, hit %d\n", s.objects.size(),
+              h.found() ? static_cast<int>(h.id) : -1);
   return h.found() && h.id == 0 ? 0 : 1;
 }

@@ -13,13 +13,13 @@ int main() {
     int id = -1;
   };
   odr_world world;
-  auto probe = rayprobe::make_probe<int, hit>(
-      [](const hit& h) { return h.id; },
-      [](int id, const int& x, hit& h) {
-        h.id = x == 3 * id ? id : -1;
-        return h.id >= 0;
-      },
-      [](const int& x) { return rayprobe::fingerprint_of(x); });
+  auto probe =
+      rayprobe::make_probe<int, hit>([](const hit& h) { return h.id; },
+                                     [](int id, const int& x, hit& h) {
+                                       h.id = x == 3 * id ? id : -1;
+                                       return h.id >= 0;
+                                     },
+                                     [](const int& x) { return rayprobe::fingerprint_of(x); });
   rayprobe::renderer r;
   r.render = [&] {
     std::uint64_t sum = 0;
@@ -34,8 +34,8 @@ int main() {
   };
   try {
     const rayprobe::minimum_test_output row = rayprobe::measure(probe, r);
-    std::printf("measured: %.0f queries, N̄TS %.2f (hooks-off copy used elsewhere: %d)\n", row.NRAYS.value(),
-                row.NTS.value(), odr_hit_hooks_off(3));
+    std::printf("measured: %.0f queries, N̄TS %.2f (hooks-off copy used elsewhere: %d)\n",
+                row.NRAYS.value(), row.NTS.value(), odr_hit_hooks_off(3));
     return 0;
   } catch (const rayprobe::error& e) {
     std::fprintf(stderr, "%s\n", e.what());

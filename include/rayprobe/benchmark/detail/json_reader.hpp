@@ -36,7 +36,8 @@ inline location json_place(std::string_view text, std::size_t offset, const std:
 
 /// Parses a JSON document of Google Benchmark (the non-finite words read as null); parse_error
 /// from `id` at the place of the problem, or when arrays and objects nest deeper than 200 levels.
-inline nlohmann::ordered_json parse_json(std::string_view text, const std::string& file, const std::string& id) {
+inline nlohmann::ordered_json parse_json(std::string_view text, const std::string& file,
+                                         const std::string& id) {
   constexpr int max_depth = 200;
   // The text nlohmann reads, and where each non-finite word was replaced by "null": (offset in
   // the copy just after the replacement, bytes the copy is longer than the text up to there).
@@ -50,8 +51,10 @@ inline nlohmann::ordered_json parse_json(std::string_view text, const std::strin
     const char c = text[i];
     if (in_string) {
       copy += c;
-      if (c == '\\' && i + 1 < text.size()) copy += text[++i];
-      else if (c == '"') in_string = false;
+      if (c == '\\' && i + 1 < text.size())
+        copy += text[++i];
+      else if (c == '"')
+        in_string = false;
       continue;
     }
     if (c == '"') in_string = true;
@@ -81,7 +84,8 @@ inline nlohmann::ordered_json parse_json(std::string_view text, const std::strin
     std::ptrdiff_t back = 0;
     for (const auto& [at, s] : shifts)
       if (at <= in_copy) back = s;
-    const std::size_t offset = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(in_copy) - back);
+    const std::size_t offset =
+        static_cast<std::size_t>(static_cast<std::ptrdiff_t>(in_copy) - back);
     // nlohmann's what(): "[json.exception.parse_error.101] parse error at line 1, column 17:
     // syntax error while parsing value - ..."; its reason is what follows the place.
     std::string why = e.what();
@@ -93,7 +97,8 @@ inline nlohmann::ordered_json parse_json(std::string_view text, const std::strin
     // Another refusal of the parser (a number beyond double's range): its reason, without
     // nlohmann's "[json.exception...] " tag; nlohmann gives no place.
     std::string why = e.what();
-    if (const std::size_t tag = why.find("] "); why.rfind("[json.exception.", 0) == 0 && tag != std::string::npos)
+    if (const std::size_t tag = why.find("] ");
+        why.rfind("[json.exception.", 0) == 0 && tag != std::string::npos)
       why = why.substr(tag + 2);
     RAYPROBE_THROW(parse_error(id, "malformed JSON: " + why, location{file, 0, 0, 0, false}));
   }
@@ -102,20 +107,28 @@ inline nlohmann::ordered_json parse_json(std::string_view text, const std::strin
 /// The kind of a JSON value, for messages: "null", "a boolean", "a number", ...
 inline const char* describe(const nlohmann::ordered_json& v) {
   switch (v.type()) {
-    case nlohmann::ordered_json::value_t::null: return "null";
-    case nlohmann::ordered_json::value_t::boolean: return "a boolean";
+    case nlohmann::ordered_json::value_t::null:
+      return "null";
+    case nlohmann::ordered_json::value_t::boolean:
+      return "a boolean";
     case nlohmann::ordered_json::value_t::number_integer:
     case nlohmann::ordered_json::value_t::number_unsigned:
-    case nlohmann::ordered_json::value_t::number_float: return "a number";
-    case nlohmann::ordered_json::value_t::string: return "a string";
-    case nlohmann::ordered_json::value_t::array: return "an array";
-    case nlohmann::ordered_json::value_t::object: return "an object";
-    default: return "a binary value";
+    case nlohmann::ordered_json::value_t::number_float:
+      return "a number";
+    case nlohmann::ordered_json::value_t::string:
+      return "a string";
+    case nlohmann::ordered_json::value_t::array:
+      return "an array";
+    case nlohmann::ordered_json::value_t::object:
+      return "an object";
+    default:
+      return "a binary value";
   }
 }
 
 /// The member `key` of the object `obj`, or nullptr (also when `obj` is no object).
-inline const nlohmann::ordered_json* member_of(const nlohmann::ordered_json& obj, std::string_view key) {
+inline const nlohmann::ordered_json* member_of(const nlohmann::ordered_json& obj,
+                                               std::string_view key) {
   if (!obj.is_object()) return nullptr;
   const auto it = obj.find(std::string(key));
   return it == obj.end() ? nullptr : &*it;

@@ -28,11 +28,20 @@ inline std::string label_escape(std::string_view s) {
   o.reserve(s.size());
   for (char c : s) {
     switch (c) {
-      case '%': o += "%25"; break;
-      case '|': o += "%7C"; break;
-      case '\n': o += "%0A"; break;
-      case '\r': o += "%0D"; break;
-      default: o += c;
+      case '%':
+        o += "%25";
+        break;
+      case '|':
+        o += "%7C";
+        break;
+      case '\n':
+        o += "%0A";
+        break;
+      case '\r':
+        o += "%0D";
+        break;
+      default:
+        o += c;
     }
   }
   return o;
@@ -47,11 +56,16 @@ inline bool label_unescape(std::string_view s, std::string& o) {
       continue;
     }
     const std::string_view code = s.substr(i + 1, 2);
-    if (code == "25") o += '%';
-    else if (code == "7C") o += '|';
-    else if (code == "0A") o += '\n';
-    else if (code == "0D") o += '\r';
-    else return false;
+    if (code == "25")
+      o += '%';
+    else if (code == "7C")
+      o += '|';
+    else if (code == "0A")
+      o += '\n';
+    else if (code == "0D")
+      o += '\r';
+    else
+      return false;
     i += 2;
   }
   return true;
@@ -63,7 +77,8 @@ inline std::vector<std::string_view> label_items(std::string_view label) {
   std::size_t start = 0;
   for (;;) {
     const std::size_t p = label.find(label_separator, start);
-    items.push_back(label.substr(start, p == std::string_view::npos ? std::string_view::npos : p - start));
+    items.push_back(
+        label.substr(start, p == std::string_view::npos ? std::string_view::npos : p - start));
     if (p == std::string_view::npos) break;
     start = p + label_separator.size();
   }

@@ -36,8 +36,10 @@ class json_writer {
   json_writer& value(const char* s) { return value(std::string_view(s)); }
   json_writer& value(double v) {
     separate();
-    if (std::isfinite(v)) out_ << number::shortest(v);
-    else out_ << "null";  // JSON has no NaN or infinity
+    if (std::isfinite(v))
+      out_ << number::shortest(v);
+    else
+      out_ << "null";  // JSON has no NaN or infinity
     return *this;
   }
   json_writer& value(std::uint64_t v) {
@@ -95,11 +97,21 @@ class json_writer {
     out_ << '"';
     for (unsigned char c : s) {
       switch (c) {
-        case '"': out_ << "\\\""; break;
-        case '\\': out_ << "\\\\"; break;
-        case '\n': out_ << "\\n"; break;
-        case '\r': out_ << "\\r"; break;
-        case '\t': out_ << "\\t"; break;
+        case '"':
+          out_ << "\\\"";
+          break;
+        case '\\':
+          out_ << "\\\\";
+          break;
+        case '\n':
+          out_ << "\\n";
+          break;
+        case '\r':
+          out_ << "\\r";
+          break;
+        case '\t':
+          out_ << "\\t";
+          break;
         default:
           if (c < 0x20) {
             const char* hex = "0123456789abcdef";

@@ -46,14 +46,20 @@ inline constexpr int bvh_stack_size = bvh_median_depth + 40;
 class bvh_builder {
  public:
   bvh_builder(const scene::prepared_scene& s, const bvh_build_options& opt)
-      : s_(s), opt_(opt), nb_(std::max(2, opt.bins)), bins_(nb_), right_area_(nb_), right_count_(nb_) {}
+      : s_(s),
+        opt_(opt),
+        nb_(std::max(2, opt.bins)),
+        bins_(nb_),
+        right_area_(nb_),
+        right_count_(nb_) {}
 
   bvh_arrays build() {
     const std::size_t n = s_.size();
     out_.refs.resize(n);
     for (std::size_t i = 0; i < n; ++i) out_.refs[i] = static_cast<std::uint32_t>(i);
     centroid_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) centroid_[i] = s_.bounds(static_cast<std::uint32_t>(i)).centroid();
+    for (std::size_t i = 0; i < n; ++i)
+      centroid_[i] = s_.bounds(static_cast<std::uint32_t>(i)).centroid();
     out_.nodes.reserve(n == 0 ? 1 : 2 * n - 1);
     out_.nodes.push_back(bvh_node{});
     if (n == 0) {  // one empty leaf with an empty box
@@ -158,8 +164,10 @@ class bvh_builder {
       cnt += bins_[k - 1].count;
       if (cnt == 0 || right_count_[k] == 0) continue;
       const double cost =
-          area > 0 ? opt_.ct + opt_.ci * (acc.surface_area() * cnt + right_area_[k] * right_count_[k]) / area
-                   : opt_.ct + opt_.ci * count;
+          area > 0
+              ? opt_.ct +
+                    opt_.ci * (acc.surface_area() * cnt + right_area_[k] * right_count_[k]) / area
+              : opt_.ct + opt_.ci * count;
       if (best.axis < 0 || cost < best.cost) best = {axis, k, cost};
     }
   }
@@ -170,8 +178,9 @@ class bvh_builder {
     const double scale = nb_ * (1 - 1e-6) / (cbox.hi[c.axis] - lo);
     std::uint32_t* refs = out_.refs.data();
     return static_cast<std::uint32_t>(
-        std::partition(refs + t.begin, refs + t.end,
-                       [&](std::uint32_t id) { return bin_of(centroid_[id][c.axis], lo, scale) < c.split; }) -
+        std::partition(
+            refs + t.begin, refs + t.end,
+            [&](std::uint32_t id) { return bin_of(centroid_[id][c.axis], lo, scale) < c.split; }) -
         refs);
   }
 
@@ -182,9 +191,10 @@ class bvh_builder {
     const int a = axis;
     const std::uint32_t mid = t.begin + (t.end - t.begin) / 2;
     std::uint32_t* refs = out_.refs.data();
-    std::nth_element(refs + t.begin, refs + mid, refs + t.end, [&](std::uint32_t x, std::uint32_t y) {
-      return centroid_[x][a] < centroid_[y][a] || (centroid_[x][a] == centroid_[y][a] && x < y);
-    });
+    std::nth_element(
+        refs + t.begin, refs + mid, refs + t.end, [&](std::uint32_t x, std::uint32_t y) {
+          return centroid_[x][a] < centroid_[y][a] || (centroid_[x][a] == centroid_[y][a] && x < y);
+        });
     return mid;
   }
 

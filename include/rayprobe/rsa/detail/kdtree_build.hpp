@@ -110,7 +110,8 @@ class kd_builder {
     if (shapes_) {
       const scene::shape_kind k = s_.kind(id);
       if (k == scene::shape_kind::sphere || k == scene::shape_kind::cone)
-        if (const scene::shape* g = shapes_(id)) return kd_curved_extent(*g, s_.bounds(id), box, grow_);
+        if (const scene::shape* g = shapes_(id))
+          return kd_curved_extent(*g, s_.bounds(id), box, grow_);
     }
     return scene::intersection(s_.bounds(id), box);
   }
@@ -322,9 +323,7 @@ class kd_builder {
       } else if (ev.type == kd_start && ev.pos >= p) {
         side_[ev.obj] = right_;
       } else if (ev.type == kd_planar) {
-        side_[ev.obj] = ev.pos < p   ? left_
-                        : ev.pos > p ? right_
-                                     : (planar_left ? left_ : right_);
+        side_[ev.obj] = ev.pos < p ? left_ : ev.pos > p ? right_ : (planar_left ? left_ : right_);
       }
     }
   }

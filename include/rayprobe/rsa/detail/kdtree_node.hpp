@@ -29,7 +29,8 @@ struct kd_params {
   int max_depth = 24;   ///< no node deeper than this becomes an inner node
   bool perfect = true;  ///< clip polygons to the node ("perfect splits"); else box ∩ node
   std::size_t bin_above = 1024;  ///< nodes of more objects choose their plane by binning
-  bool clip_curved = false;  ///< clip spheres and cones to the node too (rsa/detail/kdtree_clip.hpp)
+  bool clip_curved =
+      false;  ///< clip spheres and cones to the node too (rsa/detail/kdtree_clip.hpp)
 };
 
 /// Bins per axis of the binned plane choice (rsa/detail/kdtree_bins.hpp).

@@ -22,7 +22,6 @@
 
 namespace rayprobe::scene::detail {
 
-
 /// An image loader that decodes nothing: rayprobe ignores textures.
 inline bool gltf_skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, int,
                             const unsigned char*, int, void*) {
@@ -76,7 +75,8 @@ inline std::string gltf_join_lines(const std::string& text) {
 /// The file at `path` as a tinygltf model (.gltf or .glb told apart by the binary magic, else the
 /// extension); tinygltf's warnings go to `warn` one line each; a parse_error for what it cannot
 /// load or for a required extension rayprobe cannot decode.
-inline tinygltf::Model gltf_load_model(const std::string& path, const std::function<void(const std::string&)>& warn) {
+inline tinygltf::Model gltf_load_model(const std::string& path,
+                                       const std::function<void(const std::string&)>& warn) {
   const std::vector<unsigned char> bytes = detail::gltf_read_bytes(path);
   if (bytes.size() > std::numeric_limits<unsigned int>::max())
     gltf_fail(path, "file is larger than 4 GiB, which tinygltf cannot read");

@@ -128,13 +128,18 @@ class gltf_walk {
  public:
   gltf_walk(const tinygltf::Model& model, const std::string& path, scene& out,
             const std::function<void(const std::string&)>& warn)
-      : model_(model), path_(path), out_(out), warn_(warn), meshes_(model.meshes.size()),
+      : model_(model),
+        path_(path),
+        out_(out),
+        warn_(warn),
+        meshes_(model.meshes.size()),
         visited_(model.nodes.size(), 0) {}
 
   /// Walks the trees under `roots`, then warns of what it skipped.
   void run(const std::vector<int>& roots) {
     std::vector<pending> stack;
-    for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.push_back({*it, glm::dmat4(1.0)});
+    for (auto it = roots.rbegin(); it != roots.rend(); ++it)
+      stack.push_back({*it, glm::dmat4(1.0)});
     while (!stack.empty()) {
       const pending cur = stack.back();
       stack.pop_back();
@@ -171,9 +176,11 @@ class gltf_walk {
   /// One node: its world transform, and what it carries (camera, light, mesh).
   glm::dmat4 visit(const pending& cur) {
     if (cur.node < 0 || static_cast<std::size_t>(cur.node) >= model_.nodes.size())
-      fail(cur.node, " does not exist (the file has " + std::to_string(model_.nodes.size()) + " nodes)");
+      fail(cur.node,
+           " does not exist (the file has " + std::to_string(model_.nodes.size()) + " nodes)");
     const auto ni = static_cast<std::size_t>(cur.node);
-    if (visited_[ni]) fail(cur.node, " is reached twice from the scene (the node hierarchy must be a tree)");
+    if (visited_[ni])
+      fail(cur.node, " is reached twice from the scene (the node hierarchy must be a tree)");
     visited_[ni] = 1;
     const tinygltf::Node& node = model_.nodes[ni];
     const glm::dmat4 world = cur.parent * gltf_local_transform(node, cur.node, path_);
@@ -218,7 +225,8 @@ class gltf_walk {
   /// Mesh `mesh` (decoded once) under the transform `world`.
   void add_mesh(int node, int mesh, const glm::dmat4& world) {
     const auto mi = static_cast<std::size_t>(mesh);
-    if (mi >= model_.meshes.size()) fail(node, ": mesh " + std::to_string(mesh) + " does not exist");
+    if (mi >= model_.meshes.size())
+      fail(node, ": mesh " + std::to_string(mesh) + " does not exist");
     if (!meshes_[mi]) meshes_[mi] = gltf_decode_mesh(model_, mi, path_, warn_);
     for (const gltf_primitive& prim : meshes_[mi]->primitives) add_primitive(node, prim, world);
   }
@@ -236,7 +244,8 @@ class gltf_walk {
     }
     const std::uint32_t mat = material_of(prim.material);
     const std::size_t needed = out_.objects.size() + prim.triangles.size();
-    if (out_.objects.capacity() < needed) out_.objects.reserve(std::max(needed, 2 * out_.objects.capacity()));
+    if (out_.objects.capacity() < needed)
+      out_.objects.reserve(std::max(needed, 2 * out_.objects.capacity()));
     for (const auto& t : prim.triangles) {
       std::array<std::uint32_t, 3> v = t;
       if (mirror) std::swap(v[1], v[2]);
@@ -246,7 +255,8 @@ class gltf_walk {
 
   /// One triangle: skipped when degenerate, a patch when it has usable normals, else a polygon.
   void add_triangle(const std::vector<vec3>& pos, const std::vector<vec3>& prim_normals,
-                    const glm::dmat3& nmat, const std::array<std::uint32_t, 3>& v, std::uint32_t mat) {
+                    const glm::dmat3& nmat, const std::array<std::uint32_t, 3>& v,
+                    std::uint32_t mat) {
     const vec3 a = pos[v[0]], b = pos[v[1]], c = pos[v[2]];
     const vec3 diag = glm::max(a, glm::max(b, c)) - glm::min(a, glm::min(b, c));
     if (!(glm::length(glm::cross(b - a, c - a)) > 1e-12 * glm::dot(diag, diag))) {

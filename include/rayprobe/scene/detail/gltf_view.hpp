@@ -24,7 +24,8 @@ namespace rayprobe::scene::detail {
 /// `box` when there is none or it cannot be used.
 inline void gltf_set_view(scene& out, const tinygltf::Model& model,
                           const std::optional<std::pair<int, glm::dmat4>>& camera,
-                          const gltf_box& box, const std::function<void(const std::string&)>& warn) {
+                          const gltf_box& box,
+                          const std::function<void(const std::string&)>& warn) {
   const vec3 center = box.center();
   const double radius = box.radius();
   bool have_view = false;

@@ -12,8 +12,8 @@
 #include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
 
-#include "../ray.hpp"
 #include "../intersect_math.hpp"
+#include "../ray.hpp"
 
 namespace rayprobe::scene::detail {
 
@@ -242,7 +242,8 @@ bool cone_test_conditioned(const prepared_cone& c, const ray& r, hit* out, doubl
   const vec3 om = cr.q.origin - (c.base + (0.5 * c.height) * c.axis);
   const double size = c.height + c.r0 + std::abs(c.k) * c.height;
   if (!(glm::dot(om, om) <= size * size)) return false;
-  return first_root_in<Any>(cr, r, out, [&](const ray& q, hit* h) { return cone_test<false>(c, q, h); });
+  return first_root_in<Any>(cr, r, out,
+                            [&](const ray& q, hit* h) { return cone_test<false>(c, q, h); });
 }
 
 /// Watertight ray-triangle test (Woop, Benthin and Wald, JCGT 2013) in double precision, for

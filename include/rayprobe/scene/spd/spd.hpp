@@ -36,11 +36,11 @@ struct entry {
 /// The SPD scenes, in the order balls gears jacks lattice mount rings sombrero teapot tetra tree.
 inline const std::vector<entry>& catalogue() {
   static const std::vector<entry> table = {
-      {"balls", &balls, 4, 7382, 7},         {"gears", &gears, 4, 9345, 61},
-      {"jacks", &jacks, 4, 5265, 8},         {"lattice", &lattice, 12, 8281, 202},
-      {"mount", &mount, 6, 8196, 11},        {"rings", &rings, 7, 8401, 118},
-      {"sombrero", &sombrero, 2, 7938, 8},   {"teapot", &teapot, 12, 9264, 718},
-      {"tetra", &tetra, 6, 4096, 12},        {"tree", &tree, 11, 8191, 23},
+      {"balls", &balls, 4, 7382, 7},       {"gears", &gears, 4, 9345, 61},
+      {"jacks", &jacks, 4, 5265, 8},       {"lattice", &lattice, 12, 8281, 202},
+      {"mount", &mount, 6, 8196, 11},      {"rings", &rings, 7, 8401, 118},
+      {"sombrero", &sombrero, 2, 7938, 8}, {"teapot", &teapot, 12, 9264, 718},
+      {"tetra", &tetra, 6, 4096, 12},      {"tree", &tree, 11, 8191, 23},
   };
   return table;
 }
@@ -63,8 +63,8 @@ inline std::string names() {
 /// size the generator refuses.
 inline scene generate(std::string_view name, int size) {
   if (const entry* e = find(name)) return e->make(size);
-  RAYPROBE_THROW(usage_error(
-      "rayprobe.spd", "unknown SPD scene '" + std::string(name) + "'; valid scenes are " + names()));
+  RAYPROBE_THROW(usage_error("rayprobe.spd", "unknown SPD scene '" + std::string(name) +
+                                                 "'; valid scenes are " + names()));
 }
 
 /// A catalogue scene at a size factor, as "name" or "name:size" names it.
@@ -91,8 +91,8 @@ inline sized_name parse_sized_name(std::string_view text, const char* who = "ray
   const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), out.size);
   if (digits.empty() || ec != std::errc() || end != digits.data() + digits.size() || out.size < 1 ||
       out.size > out.scene->max_size)
-    RAYPROBE_THROW(usage_error(who, "the size '" + std::string(digits) + "' of '" + std::string(text) +
-                                        "' is not a whole number from 1 to " +
+    RAYPROBE_THROW(usage_error(who, "the size '" + std::string(digits) + "' of '" +
+                                        std::string(text) + "' is not a whole number from 1 to " +
                                         std::to_string(out.scene->max_size)));
   return out;
 }

@@ -33,8 +33,9 @@ inline double point_segment_distance2(const vec3& p, const vec3& a, const vec3& 
 /// point of the two lines (when it lies on both segments) and of the four end points' distances
 /// to the other segment (the minimum over the parameter square is inside it or on its border).
 inline double segment_distance2(const vec3& p0, const vec3& p1, const vec3& q0, const vec3& q1) {
-  double best = std::min({point_segment_distance2(p0, q0, q1), point_segment_distance2(p1, q0, q1),
-                          point_segment_distance2(q0, p0, p1), point_segment_distance2(q1, p0, p1)});
+  double best =
+      std::min({point_segment_distance2(p0, q0, q1), point_segment_distance2(p1, q0, q1),
+                point_segment_distance2(q0, p0, p1), point_segment_distance2(q1, p0, p1)});
   const vec3 u = p1 - p0, v = q1 - q0, w = p0 - q0;
   const double a = glm::dot(u, u), b = glm::dot(u, v), c = glm::dot(v, v);
   const double d = glm::dot(u, w), e = glm::dot(v, w);
@@ -63,8 +64,7 @@ inline bool inside_polygon(const vec3& q, const std::vector<vec3>& v, int drop) 
 /// to the face (where their foot lies inside it) and of the segment's distances to the edges.
 inline double segment_polygon_distance(const vec3& p0, const vec3& p1, const std::vector<vec3>& v) {
   if (v.size() < 3) return std::numeric_limits<double>::infinity();
-  const vec3 n = scene::normalized_or(scene::newell_normal(v.data(), v.size()),
-                                              vec3(0, 0, 1));
+  const vec3 n = scene::normalized_or(scene::newell_normal(v.data(), v.size()), vec3(0, 0, 1));
   const int drop = scene::dominant_axis(n);
   const double off = glm::dot(n, v[0]);
   const double s0 = glm::dot(n, p0) - off, s1 = glm::dot(n, p1) - off;
@@ -113,22 +113,27 @@ inline bool passes_near(const scene::shape& shape, const scene::aabb& box, const
   if (!scene::clip(grown, q, a, b) || !std::isfinite(a) || !std::isfinite(b)) return false;
   const vec3 p0 = q.origin + a * q.dir, p1 = q.origin + b * q.dir;
   double d = std::numeric_limits<double>::infinity();
-  if (const auto* sp = std::get_if<scene::sphere>(&shape)) d = segment_sphere_distance(p0, p1, *sp);
-  else if (const auto* pg = std::get_if<scene::polygon>(&shape)) d = segment_polygon_distance(p0, p1, pg->vertices);
-  else if (const auto* pp = std::get_if<scene::patch>(&shape)) d = segment_polygon_distance(p0, p1, pp->vertices);
+  if (const auto* sp = std::get_if<scene::sphere>(&shape))
+    d = segment_sphere_distance(p0, p1, *sp);
+  else if (const auto* pg = std::get_if<scene::polygon>(&shape))
+    d = segment_polygon_distance(p0, p1, pg->vertices);
+  else if (const auto* pp = std::get_if<scene::patch>(&shape))
+    d = segment_polygon_distance(p0, p1, pp->vertices);
   return d <= delta;
 }
 
 /// Whether the ray r lies in the plane of the polygon or patch `shape`, within the tolerance: the
 /// sine of its angle to the plane at most tol and its origin within delta of the plane. On such a
 /// ray a float test's distance is a ratio of two rounding errors (false for other shapes).
-inline bool in_face_plane(const scene::shape& shape, const scene::ray& r, double tol, double delta) {
+inline bool in_face_plane(const scene::shape& shape, const scene::ray& r, double tol,
+                          double delta) {
   const std::vector<vec3>* v = nullptr;
-  if (const auto* pg = std::get_if<scene::polygon>(&shape)) v = &pg->vertices;
-  else if (const auto* pp = std::get_if<scene::patch>(&shape)) v = &pp->vertices;
+  if (const auto* pg = std::get_if<scene::polygon>(&shape))
+    v = &pg->vertices;
+  else if (const auto* pp = std::get_if<scene::patch>(&shape))
+    v = &pp->vertices;
   if (!v || v->size() < 3) return false;
-  const vec3 n = scene::normalized_or(scene::newell_normal(v->data(), v->size()),
-                                              vec3(0, 0, 1));
+  const vec3 n = scene::normalized_or(scene::newell_normal(v->data(), v->size()), vec3(0, 0, 1));
   const double m = std::max({std::abs(r.dir.x), std::abs(r.dir.y), std::abs(r.dir.z)});
   if (!(m > 0) || !std::isfinite(m)) return false;
   const vec3 u = glm::normalize(r.dir / m);

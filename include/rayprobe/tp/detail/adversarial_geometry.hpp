@@ -35,16 +35,16 @@ struct adv_edge {
 
 /// The scene's features the generator draws from.
 struct adv_geometry {
-  scene::aabb box;                      ///< the scene box (a unit box for an empty scene)
-  double diagonal = 1;                  ///< its diagonal (1 for a flat or empty box)
-  std::vector<scene::sphere> spheres;   ///< every sphere
-  std::vector<scene::cone> cones;       ///< every cone and cylinder
-  std::vector<adv_face> faces;          ///< every polygon and patch
-  std::vector<adv_edge> shared_edges;   ///< edges of two or more faces (all edges if none is)
-  std::vector<vec3> shared_vertices;    ///< vertices of two or more faces (all if none is)
+  scene::aabb box;                            ///< the scene box (a unit box for an empty scene)
+  double diagonal = 1;                        ///< its diagonal (1 for a flat or empty box)
+  std::vector<scene::sphere> spheres;         ///< every sphere
+  std::vector<scene::cone> cones;             ///< every cone and cylinder
+  std::vector<adv_face> faces;                ///< every polygon and patch
+  std::vector<adv_edge> shared_edges;         ///< edges of two or more faces (all edges if none is)
+  std::vector<vec3> shared_vertices;          ///< vertices of two or more faces (all if none is)
   std::array<std::vector<double>, 3> planes;  ///< candidate split planes per axis
-  std::vector<vec3> points;             ///< a point on (or in) every object: a target to aim at
-  std::vector<scene::shape> shapes;     ///< every object's shape, by id (for the distance rule)
+  std::vector<vec3> points;          ///< a point on (or in) every object: a target to aim at
+  std::vector<scene::shape> shapes;  ///< every object's shape, by id (for the distance rule)
 };
 
 /// Lexicographic order of points (for the maps of edges and vertices).
@@ -115,8 +115,8 @@ inline adv_geometry read_geometry(const scene::scene& s, const scene::prepared_s
   };
   for (std::uint32_t n : {1u, 2u, 3u, 4u, 5u, 7u, 8u, 16u, 32u, 64u}) add_frame(g.box, {n, n, n});
   if (p.size() > 0) {
-    const rsa::grid_layout woo = rsa::resolve_layout(
-        rsa::grid_rule::woo, 1.0, p.scene_bounds(), p.size(), vec3(0));
+    const rsa::grid_layout woo =
+        rsa::resolve_layout(rsa::grid_rule::woo, 1.0, p.scene_bounds(), p.size(), vec3(0));
     if (!woo.box.empty()) add_frame(woo.box, woo.n);
   }
   for (std::uint32_t id = 0; id < p.size(); ++id) {

@@ -86,9 +86,9 @@ class adv_judge {
     // Each object naive hits before the RSA's answer could be missed by a moved ray, and the
     // object the RSA names is hit by the ray or a moved one: the RSA's own rounding, object by
     // object.
-    if (got.found() ? (real_hit(got.id, tol) || near_hit(got, dt, tol)) &&
-                          all_missable(got.hit.t - dt, tol)
-                    : all_missable(r_.tmax, tol))
+    if (got.found()
+            ? (real_hit(got.id, tol) || near_hit(got, dt, tol)) && all_missable(got.hit.t - dt, tol)
+            : all_missable(r_.tmax, tol))
       return adv_outcome::tie;
     // A face whose plane the ray lies in, which the ray passes within δ of before the first
     // object naive hits that no moved ray misses: the face may be met first, and a float test's
@@ -189,8 +189,8 @@ class adv_judge {
     return true;
   }
   double delta(double tol) const {
-    const double m = std::max({std::abs(r_.origin.x), std::abs(r_.origin.y),
-                               std::abs(r_.origin.z)});
+    const double m =
+        std::max({std::abs(r_.origin.x), std::abs(r_.origin.y), std::abs(r_.origin.z)});
     return tol * (diagonal_ + m);
   }
   double delta_t(double tol, const rsa::closest_hit& got) const {

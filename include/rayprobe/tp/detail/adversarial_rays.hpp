@@ -93,8 +93,10 @@ inline vec3 adv_surface_point(const adv_geometry& geo, adv_rng& g) {
   // A point of a fan triangle, or a vertex, or an edge midpoint.
   const std::size_t i = 1 + g.pick(f.v.size() - 2);
   switch (g.pick(4)) {
-    case 0: return f.v[g.pick(f.v.size())];
-    case 1: return 0.5 * (f.v[i] + f.v[i + 1]);
+    case 0:
+      return f.v[g.pick(f.v.size())];
+    case 1:
+      return 0.5 * (f.v[i] + f.v[i + 1]);
     default: {
       double u = g.uniform(), v = g.uniform();
       if (u + v > 1) {
@@ -113,8 +115,10 @@ inline scene::ray adv_through(const vec3& o, const vec3& p, adv_rng& g) {
   r.origin = o;
   r.dir = p - o;
   const double l = glm::length(r.dir);
-  if (!(l > 0)) r.dir = g.direction();
-  else if (g.coin()) r.dir /= l;
+  if (!(l > 0))
+    r.dir = g.direction();
+  else if (g.coin())
+    r.dir /= l;
   return r;
 }
 
@@ -131,9 +135,15 @@ inline scene::ray ray_axis(const adv_context& c, adv_rng& g) {
   if (two >= 0) r.dir[two] = g.uniform(-1, 1);
   vec3 p;
   switch (g.pick(3)) {
-    case 0: p = geo.points[g.pick(geo.points.size())]; break;
-    case 1: p = adv_surface_point(geo, g); break;
-    default: p = g.in_box(geo.box); break;
+    case 0:
+      p = geo.points[g.pick(geo.points.size())];
+      break;
+    case 1:
+      p = adv_surface_point(geo, g);
+      break;
+    default:
+      p = g.in_box(geo.box);
+      break;
   }
   const double back = g.uniform(0, 1.5) * geo.diagonal;
   r.origin = p - back * r.dir / glm::length(r.dir);
@@ -161,8 +171,12 @@ inline scene::ray ray_along_edge(const adv_context& c, adv_rng& g) {
   const vec3 a = flip ? e.b : e.a, b = flip ? e.a : e.b;
   r.dir = b - a;
   switch (g.pick(3)) {
-    case 0: r.origin = a - g.uniform(0.1, 2.0) * r.dir; break;
-    case 1: r.origin = a; break;
+    case 0:
+      r.origin = a - g.uniform(0.1, 2.0) * r.dir;
+      break;
+    case 1:
+      r.origin = a;
+      break;
     default:
       r.origin = a;
       r.tmax = 1;
@@ -214,8 +228,12 @@ inline scene::ray ray_graze_cone(const adv_context& c, adv_rng& g) {
   const vec3 ruling = glm::normalize(axis + (k.apex_radius - k.base_radius) * e);
   vec3 d;
   switch (g.pick(3)) {
-    case 0: d = across; break;
-    case 1: d = ruling; break;
+    case 0:
+      d = across;
+      break;
+    case 1:
+      d = ruling;
+      break;
     default: {
       const double phi = 6.283185307179586 * g.uniform();
       d = std::cos(phi) * across + std::sin(phi) * ruling;
@@ -254,8 +272,12 @@ inline scene::ray ray_on_plane(const adv_context& c, adv_rng& g) {
       r.dir = g.direction();
       r.dir[a] = g.zero();
       break;
-    case 1: r.dir = adv_through(r.origin, geo.points[g.pick(geo.points.size())], g).dir; break;
-    default: r.dir = g.direction(); break;
+    case 1:
+      r.dir = adv_through(r.origin, geo.points[g.pick(geo.points.size())], g).dir;
+      break;
+    default:
+      r.dir = g.direction();
+      break;
   }
   return r;
 }
@@ -308,11 +330,25 @@ inline scene::ray ray_short(const adv_context& c, adv_rng& g) {
   const double eps[] = {1e-3, 1e-9, 1e-15, 0.0};
   const double e = eps[g.pick(4)];
   switch (g.pick(5)) {
-    case 0: r.tmin = 1 - e; r.tmax = 1 + e; break;
-    case 1: r.tmin = r.tmax = 1; break;
-    case 2: r.tmin = 1; r.tmax = std::nextafter(1.0, 2.0); break;
-    case 3: r.tmin = 1; r.tmax = 1 - (e > 0 ? e : 1e-3); break;
-    default: r.tmin = 0; r.tmax = 1e-300; break;
+    case 0:
+      r.tmin = 1 - e;
+      r.tmax = 1 + e;
+      break;
+    case 1:
+      r.tmin = r.tmax = 1;
+      break;
+    case 2:
+      r.tmin = 1;
+      r.tmax = std::nextafter(1.0, 2.0);
+      break;
+    case 3:
+      r.tmin = 1;
+      r.tmax = 1 - (e > 0 ? e : 1e-3);
+      break;
+    default:
+      r.tmin = 0;
+      r.tmax = 1e-300;
+      break;
   }
   return r;
 }
@@ -378,12 +414,20 @@ inline scene::ray ray_invalid(const adv_context& c, adv_rng& g) {
   const double bad[] = {nan, scene::infinity, -scene::infinity};
   const int k = static_cast<int>(g.pick(3));
   switch (g.pick(5)) {
-    case 0: r.origin[k] = bad[g.pick(3)]; break;
-    case 1: r.dir[k] = bad[g.pick(3)]; break;
-    case 2: r.dir = vec3(g.zero(), g.zero(), g.zero()); break;
+    case 0:
+      r.origin[k] = bad[g.pick(3)];
+      break;
+    case 1:
+      r.dir[k] = bad[g.pick(3)];
+      break;
+    case 2:
+      r.dir = vec3(g.zero(), g.zero(), g.zero());
+      break;
     case 3:
-      if (g.coin()) r.tmin = nan;
-      else r.tmax = nan;
+      if (g.coin())
+        r.tmin = nan;
+      else
+        r.tmax = nan;
       break;
     default:
       r.origin = vec3(bad[g.pick(3)], bad[g.pick(3)], bad[g.pick(3)]);

@@ -43,9 +43,11 @@ inline void pool_identical_replays(const std::vector<scene_entry>& es) {
 /// The scene's invariants: the first exact RSA's, which every exact RSA must give (divergence_error
 /// otherwise: one of them is wrong). An RSA with float tests may differ on rare grazing rays: its
 /// row says so, and so does a line of `notes` ("<rsa>: …"). Without an exact RSA, the first one's.
-inline std::optional<ray_counts> check_invariants(const std::string& scene, const std::vector<scene_entry>& es,
+inline std::optional<ray_counts> check_invariants(const std::string& scene,
+                                                  const std::vector<scene_entry>& es,
                                                   std::vector<std::string>& notes) {
-  const auto exact = std::find_if(es.begin(), es.end(), [](const scene_entry& e) { return e.exact_tests; });
+  const auto exact =
+      std::find_if(es.begin(), es.end(), [](const scene_entry& e) { return e.exact_tests; });
   if (exact == es.end()) {
     if (es.empty()) return std::nullopt;
     return es.front().result->counted.counts;
@@ -56,11 +58,13 @@ inline std::optional<ray_counts> check_invariants(const std::string& scene, cons
     if (c == first) continue;
     minimum_test_output& row = e.result->row;
     if (e.exact_tests)
-      RAYPROBE_THROW(divergence_error("rayprobe.experiment", scene + ": " + row.rsa + " gives invariants " + c.str() +
-                                                                 ", the first exact RSA gave " + first.str() +
-                                                                 " — one of the RSAs is wrong"));
-    const std::string what = "invariants differ from the exact RSAs' (its float tests on grazing rays): " + c.str() +
-                             " against " + first.str();
+      RAYPROBE_THROW(
+          divergence_error("rayprobe.experiment", scene + ": " + row.rsa + " gives invariants " +
+                                                      c.str() + ", the first exact RSA gave " +
+                                                      first.str() + " — one of the RSAs is wrong"));
+    const std::string what =
+        "invariants differ from the exact RSAs' (its float tests on grazing rays): " + c.str() +
+        " against " + first.str();
     row.notes.push_back(what);
     notes.push_back(row.rsa + ": " + what);
   }
@@ -72,11 +76,13 @@ inline std::optional<ray_counts> check_invariants(const std::string& scene, cons
 inline replays_known compare_recordings(const std::vector<scene_entry>& es) {
   if (es.size() < 2) return replays_known::unknown;
   const std::uint64_t d = es.front().result->recording_digest;
-  const bool same = std::all_of(es.begin(), es.end(), [&](const scene_entry& e) { return e.result->recording_digest == d; });
+  const bool same = std::all_of(
+      es.begin(), es.end(), [&](const scene_entry& e) { return e.result->recording_digest == d; });
   if (same) return replays_known::same;
   for (const scene_entry& e : es)
     e.result->row.notes.push_back(
-        "the RSAs' recordings differ on this scene: their replays test other objects on some queries");
+        "the RSAs' recordings differ on this scene: their replays test other objects on some "
+        "queries");
   return replays_known::differ;
 }
 

@@ -1,9 +1,9 @@
 #pragma once
 /// \file tp/detail/whitted.hpp
 /// The ray tree of the SPD testing procedure for one work unit: Whitted ray tracing with the
-/// SPD's spawning rules (docs/method.md §6), issuing every query through rsa::shooter with the unit's
-/// keys in issue order: the closest-hit query of a ray, then its shadow rays (in light order),
-/// then its reflection tree, then its refraction tree.
+/// SPD's spawning rules (docs/method.md §6), issuing every query through rsa::shooter with the
+/// unit's keys in issue order: the closest-hit query of a ray, then its shadow rays (in light
+/// order), then its reflection tree, then its refraction tree.
 
 #include <cmath>
 #include <cstdint>

@@ -11,11 +11,11 @@
 /// `embree-bvh:quality=high,leaf=8,ct=1,ci=1`. A primitive split divides the object's box at the
 /// plane (a box, not a clip of the object: conservative). The tree is at most 64 levels deep.
 ///
-/// Counting, as for the reference BVH (the counting conventions of docs/method.md §2): the root's box is tested before the
-/// traversal starts (a ray that misses it takes no step); each node popped from the stack whose
-/// entry distance is not beyond the closest hit so far is one step, c.inner() for an inner node
-/// (its two child-box tests belong to it) and c.leaf(count) for a leaf; an entry beyond the
-/// closest hit is dropped unread (no step).
+/// Counting, as for the reference BVH (the counting conventions of docs/method.md §2): the root's
+/// box is tested before the traversal starts (a ray that misses it takes no step); each node popped
+/// from the stack whose entry distance is not beyond the closest hit so far is one step, c.inner()
+/// for an inner node (its two child-box tests belong to it) and c.leaf(count) for a leaf; an entry
+/// beyond the closest hit is dropped unread (no step).
 
 #include <cstdint>
 #include <memory>
@@ -83,8 +83,10 @@ class builder_bvh {
   static void* create_node(RTCThreadLocalAllocator a, unsigned children, void*);
   static void set_children(void* node, void** child, unsigned children, void*);
   static void set_bounds(void* node, const RTCBounds** bounds, unsigned children, void*);
-  static void* create_leaf(RTCThreadLocalAllocator a, const RTCBuildPrimitive* prims, std::size_t n, void*);
-  static void split(const RTCBuildPrimitive* prim, unsigned dim, float pos, RTCBounds* left, RTCBounds* right, void*);
+  static void* create_leaf(RTCThreadLocalAllocator a, const RTCBuildPrimitive* prims, std::size_t n,
+                           void*);
+  static void split(const RTCBuildPrimitive* prim, unsigned dim, float pos, RTCBounds* left,
+                    RTCBounds* right, void*);
   static void set_child(rsa::bvh_pair& p, int k, const RTCBounds& b);
   void lay_out(const build_node* root, const RTCBounds& root_box);
 
@@ -111,7 +113,8 @@ inline void builder_bvh::set_children(void* node, void** child, unsigned childre
   for (unsigned i = 0; i < children && i < 2; ++i) n->child[i] = static_cast<build_node*>(child[i]);
 }
 
-inline void builder_bvh::set_bounds(void* node, const RTCBounds** bounds, unsigned children, void*) {
+inline void builder_bvh::set_bounds(void* node, const RTCBounds** bounds, unsigned children,
+                                    void*) {
   auto* n = static_cast<build_inner*>(node);
   for (unsigned i = 0; i < children && i < 2; ++i) n->box[i] = *bounds[i];
 }
@@ -126,8 +129,8 @@ inline void* builder_bvh::create_leaf(RTCThreadLocalAllocator a, const RTCBuildP
   return l;
 }
 
-inline void builder_bvh::split(const RTCBuildPrimitive* prim, unsigned dim, float pos, RTCBounds* left,
-                               RTCBounds* right, void*) {
+inline void builder_bvh::split(const RTCBuildPrimitive* prim, unsigned dim, float pos,
+                               RTCBounds* left, RTCBounds* right, void*) {
   const RTCBounds b{prim->lower_x, prim->lower_y, prim->lower_z, 0,
                     prim->upper_x, prim->upper_y, prim->upper_z, 0};
   *left = *right = b;
@@ -143,10 +146,11 @@ inline void builder_bvh::set_child(rsa::bvh_pair& p, int k, const RTCBounds& b) 
   }
 }
 
-inline builder_bvh::builder_bvh(std::shared_ptr<const scene::prepared_scene> p, const rsa::settings& set,
-                                const std::string& device_config)
+inline builder_bvh::builder_bvh(std::shared_ptr<const scene::prepared_scene> p,
+                                const rsa::settings& set, const std::string& device_config)
     : keep_(std::move(p)), scene_(keep_.get()) {
-  if (!scene_) RAYPROBE_THROW(usage_error("rayprobe.embree", "embree-bvh: no prepared scene given"));
+  if (!scene_)
+    RAYPROBE_THROW(usage_error("rayprobe.embree", "embree-bvh: no prepared scene given"));
   const std::string quality = set.get_choice("quality", {"low", "medium", "high"}, "high");
   const int leaf = set.get_int("leaf", 8, 1, RTC_BUILD_MAX_PRIMITIVES_PER_LEAF);
   const double ct = set.get_double("ct", 1.0, 1e-6, 1e6);
@@ -173,7 +177,8 @@ inline builder_bvh::builder_bvh(std::shared_ptr<const scene::prepared_scene> p, 
     e.upper_z = rsa::round_up(b.hi.z);
     e.geomID = 0;
     e.primID = i;
-    const float lo[3] = {e.lower_x, e.lower_y, e.lower_z}, hi[3] = {e.upper_x, e.upper_y, e.upper_z};
+    const float lo[3] = {e.lower_x, e.lower_y, e.lower_z},
+                hi[3] = {e.upper_x, e.upper_y, e.upper_z};
     for (int a = 0; a < 3; ++a) {
       (&all.lower_x)[a] = i == 0 ? lo[a] : std::min((&all.lower_x)[a], lo[a]);
       (&all.upper_x)[a] = i == 0 ? hi[a] : std::max((&all.upper_x)[a], hi[a]);

@@ -18,13 +18,20 @@ namespace rayprobe::embree {
 /// Name of an Embree error code, e.g. "RTC_ERROR_INVALID_ARGUMENT".
 inline const char* error_name(RTCError e) {
   switch (e) {
-    case RTC_ERROR_NONE: return "RTC_ERROR_NONE";
-    case RTC_ERROR_UNKNOWN: return "RTC_ERROR_UNKNOWN";
-    case RTC_ERROR_INVALID_ARGUMENT: return "RTC_ERROR_INVALID_ARGUMENT";
-    case RTC_ERROR_INVALID_OPERATION: return "RTC_ERROR_INVALID_OPERATION";
-    case RTC_ERROR_OUT_OF_MEMORY: return "RTC_ERROR_OUT_OF_MEMORY";
-    case RTC_ERROR_UNSUPPORTED_CPU: return "RTC_ERROR_UNSUPPORTED_CPU";
-    case RTC_ERROR_CANCELLED: return "RTC_ERROR_CANCELLED";
+    case RTC_ERROR_NONE:
+      return "RTC_ERROR_NONE";
+    case RTC_ERROR_UNKNOWN:
+      return "RTC_ERROR_UNKNOWN";
+    case RTC_ERROR_INVALID_ARGUMENT:
+      return "RTC_ERROR_INVALID_ARGUMENT";
+    case RTC_ERROR_INVALID_OPERATION:
+      return "RTC_ERROR_INVALID_OPERATION";
+    case RTC_ERROR_OUT_OF_MEMORY:
+      return "RTC_ERROR_OUT_OF_MEMORY";
+    case RTC_ERROR_UNSUPPORTED_CPU:
+      return "RTC_ERROR_UNSUPPORTED_CPU";
+    case RTC_ERROR_CANCELLED:
+      return "RTC_ERROR_CANCELLED";
   }
   return "RTC_ERROR_?";
 }
@@ -39,8 +46,8 @@ class device {
     if (!d) {
       // No device, so no error callback: only the code is known.
       RAYPROBE_THROW(rayprobe::error(
-          "rayprobe.embree", "rtcNewDevice(\"" + config + "\") failed: " +
-                                 error_name(rtcGetDeviceError(nullptr))));
+          "rayprobe.embree",
+          "rtcNewDevice(\"" + config + "\") failed: " + error_name(rtcGetDeviceError(nullptr))));
     }
     state_->handle = d;
     rtcSetDeviceErrorFunction(d, &on_error, state_.get());
@@ -126,7 +133,8 @@ inline void* new_buffer(const device& d, RTCGeometry g, RTCBufferType type, RTCF
   if (!b) {
     rtcReleaseGeometry(g);
     d.check("rtcSetNewGeometryBuffer(" + what + ")");
-    RAYPROBE_THROW(rayprobe::error("rayprobe.embree", "rtcSetNewGeometryBuffer(" + what + ") gave no buffer"));
+    RAYPROBE_THROW(
+        rayprobe::error("rayprobe.embree", "rtcSetNewGeometryBuffer(" + what + ") gave no buffer"));
   }
   return b;
 }

@@ -11,14 +11,14 @@
 #include <optional>
 #include <string>
 
+#include <rayprobe/method/minimum_test_output.hpp>
 #include <rayprobe/probe/census.hpp>
 #include <rayprobe/probe/error.hpp>
-#include <rayprobe/method/minimum_test_output.hpp>
+#include <rayprobe/probe/timer.hpp>
 #include <rayprobe/rsa/settings.hpp>
 #include <rayprobe/rsa/shooter.hpp>
 #include <rayprobe/scene/prepared.hpp>
 #include <rayprobe/scene/scene.hpp>
-#include <rayprobe/probe/timer.hpp>
 
 #include "builder.hpp"
 #include "device.hpp"
@@ -68,7 +68,8 @@ inline std::vector<std::string> modes() { return {"embree", "embree-user", "embr
 /// the build). The build time is wall time around construction. parse_error for a bad setting,
 /// usage_error for an unknown mode, rayprobe::error("rayprobe.embree") for what Embree rejects.
 inline built build(const std::string& spec, const scene::scene& s,
-                   std::shared_ptr<const scene::prepared_scene> p, const std::string& device_config = "") {
+                   std::shared_ptr<const scene::prepared_scene> p,
+                   const std::string& device_config = "") {
   const rsa::settings set(spec);
   if (!p) RAYPROBE_THROW(usage_error("rayprobe.embree", "'" + spec + "': no prepared scene given"));
   built b;
@@ -92,8 +93,9 @@ inline built build(const std::string& spec, const scene::scene& s,
     b.tests_observable = true;
     b.steps_observable = true;
   } else {
-    RAYPROBE_THROW(usage_error("rayprobe.embree", "unknown Embree mode '" + set.name() +
-                                                      "'; valid modes are embree, embree-user, embree-bvh"));
+    RAYPROBE_THROW(
+        usage_error("rayprobe.embree", "unknown Embree mode '" + set.name() +
+                                           "'; valid modes are embree, embree-user, embree-bvh"));
   }
   return b;
 }

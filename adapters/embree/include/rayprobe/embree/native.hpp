@@ -72,7 +72,8 @@ class native {
   /// Sorts the scene's objects into Embree's geometries: triangles (polygons and patches split),
   /// sphere points and user primitives (cones); the float vertex data goes to `tri_vertices` and
   /// `sphere_points`.
-  void sort_objects(const scene::scene& s, std::vector<float>& tri_vertices, std::vector<float>& sphere_points);
+  void sort_objects(const scene::scene& s, std::vector<float>& tri_vertices,
+                    std::vector<float>& sphere_points);
   void add_polygon(std::uint32_t id, const std::vector<vec3>& v, const std::vector<vec3>* normals,
                    std::vector<float>& tri_vertices);
   /// Commits geometry g at build quality q and attaches it to the scene as kind k.
@@ -82,9 +83,12 @@ class native {
   void attach_user(RTCBuildQuality q);
   std::uint32_t object_of(unsigned geom, unsigned prim) const {
     switch (geom_of_[geom]) {
-      case geom_kind::triangles: return tri_object_[prim];
-      case geom_kind::spheres: return sphere_object_[prim];
-      default: return user_object_[prim];
+      case geom_kind::triangles:
+        return tri_object_[prim];
+      case geom_kind::spheres:
+        return sphere_object_[prim];
+      default:
+        return user_object_[prim];
     }
   }
 
@@ -92,13 +96,13 @@ class native {
   device device_;
   scene_handle scene_;
   std::string name_;
-  std::vector<geom_kind> geom_of_;            // by geomID
-  std::vector<std::uint32_t> tri_object_;     // triangle → object
-  std::vector<std::uint32_t> tri_shading_;    // triangle → its first vertex normal, or no_object
-  std::vector<vec3> shading_;                 // vertex normals of patch triangles, three each
-  std::vector<std::uint32_t> sphere_object_;  // sphere point → object
-  std::vector<std::uint32_t> user_object_;    // user primitive → object
-  std::vector<vec3> normal_;                  // object → geometric normal (polygons, patches)
+  std::vector<geom_kind> geom_of_;             // by geomID
+  std::vector<std::uint32_t> tri_object_;      // triangle → object
+  std::vector<std::uint32_t> tri_shading_;     // triangle → its first vertex normal, or no_object
+  std::vector<vec3> shading_;                  // vertex normals of patch triangles, three each
+  std::vector<std::uint32_t> sphere_object_;   // sphere point → object
+  std::vector<std::uint32_t> user_object_;     // user primitive → object
+  std::vector<vec3> normal_;                   // object → geometric normal (polygons, patches)
   std::vector<std::array<double, 4>> sphere_;  // object → centre and radius (spheres)
   detail::user_primitives user_;
   detail::ray_frame frame_;  ///< how queries are converted (detail::to_embree)
@@ -109,9 +113,9 @@ inline native::native(const scene::scene& s, std::shared_ptr<const scene::prepar
     : prepared_(std::move(p)), device_(device_config) {
   if (!prepared_) RAYPROBE_THROW(usage_error("rayprobe.embree", "embree: no prepared scene given"));
   if (prepared_->size() != s.objects.size())
-    RAYPROBE_THROW(usage_error("rayprobe.embree", "embree: the prepared scene has " +
-                                                      std::to_string(prepared_->size()) + " objects, the scene " +
-                                                      std::to_string(s.objects.size())));
+    RAYPROBE_THROW(usage_error(
+        "rayprobe.embree", "embree: the prepared scene has " + std::to_string(prepared_->size()) +
+                               " objects, the scene " + std::to_string(s.objects.size())));
   const std::string quality = set.get_choice("quality", {"low", "medium", "high"}, "high");
   const bool robust = set.get_int("robust", 1, 0, 1) != 0;
   set.check_unused();
@@ -152,7 +156,8 @@ inline void native::sort_objects(const scene::scene& s, std::vector<float>& tri_
 }
 
 inline void native::add_polygon(std::uint32_t id, const std::vector<vec3>& v,
-                                const std::vector<vec3>* normals, std::vector<float>& tri_vertices) {
+                                const std::vector<vec3>* normals,
+                                std::vector<float>& tri_vertices) {
   const vec3 nn = detail::newell(v);
   const double len = glm::length(nn);
   normal_[id] = len > 0 ? nn / len : vec3(0, 0, 1);
@@ -188,10 +193,10 @@ inline void native::attach_triangles(const std::vector<float>& tri_vertices, RTC
   const std::size_t m = tri_object_.size();
   RTCGeometry g = rtcNewGeometry(d, RTC_GEOMETRY_TYPE_TRIANGLE);
   device_.check("rtcNewGeometry(triangle)");
-  auto* vb = static_cast<float*>(
-      new_buffer(device_, g, RTC_BUFFER_TYPE_VERTEX, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 3 * m, "triangle"));
-  auto* ib = static_cast<unsigned*>(
-      new_buffer(device_, g, RTC_BUFFER_TYPE_INDEX, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), m, "triangle"));
+  auto* vb = static_cast<float*>(new_buffer(device_, g, RTC_BUFFER_TYPE_VERTEX, RTC_FORMAT_FLOAT3,
+                                            3 * sizeof(float), 3 * m, "triangle"));
+  auto* ib = static_cast<unsigned*>(new_buffer(device_, g, RTC_BUFFER_TYPE_INDEX, RTC_FORMAT_UINT3,
+                                               3 * sizeof(unsigned), m, "triangle"));
   std::copy(tri_vertices.begin(), tri_vertices.end(), vb);
   for (std::size_t i = 0; i < 3 * m; ++i) ib[i] = static_cast<unsigned>(i);
   rtcSetGeometryOccludedFilterFunction(g, &native::occlusion_filter);
@@ -204,8 +209,8 @@ inline void native::attach_spheres(const std::vector<float>& sphere_points, RTCB
   const std::size_t m = sphere_object_.size();
   RTCGeometry g = rtcNewGeometry(d, RTC_GEOMETRY_TYPE_SPHERE_POINT);
   device_.check("rtcNewGeometry(sphere point)");
-  auto* vb = static_cast<float*>(
-      new_buffer(device_, g, RTC_BUFFER_TYPE_VERTEX, RTC_FORMAT_FLOAT4, 4 * sizeof(float), m, "sphere point"));
+  auto* vb = static_cast<float*>(new_buffer(device_, g, RTC_BUFFER_TYPE_VERTEX, RTC_FORMAT_FLOAT4,
+                                            4 * sizeof(float), m, "sphere point"));
   std::copy(sphere_points.begin(), sphere_points.end(), vb);
   rtcSetGeometryOccludedFilterFunction(g, &native::occlusion_filter);
   rtcSetGeometryUserData(g, this);
@@ -288,7 +293,8 @@ std::uint32_t native::occluded(const ray& r, Counts&) const {
   rtcOccluded1(scene_.get(), &q.embree, &e);
   if (e.tfar != -std::numeric_limits<float>::infinity()) return no_object;
   if (q.any == no_object)
-    RAYPROBE_THROW(rayprobe::error("rayprobe.embree", "rtcOccluded1 reported an occlusion without naming a hit"));
+    RAYPROBE_THROW(rayprobe::error("rayprobe.embree",
+                                   "rtcOccluded1 reported an occlusion without naming a hit"));
   return q.any;
 }
 

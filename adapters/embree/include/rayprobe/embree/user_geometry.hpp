@@ -60,7 +60,8 @@ class user_geometry {
 inline user_geometry::user_geometry(std::shared_ptr<const scene::prepared_scene> p,
                                     const rsa::settings& set, const std::string& device_config)
     : prepared_(std::move(p)), device_(device_config) {
-  if (!prepared_) RAYPROBE_THROW(usage_error("rayprobe.embree", "embree-user: no prepared scene given"));
+  if (!prepared_)
+    RAYPROBE_THROW(usage_error("rayprobe.embree", "embree-user: no prepared scene given"));
   const std::string quality = set.get_choice("quality", {"low", "medium", "high"}, "high");
   const bool robust = set.get_int("robust", 1, 0, 1) != 0;
   set.check_unused();

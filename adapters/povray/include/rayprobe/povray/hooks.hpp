@@ -14,20 +14,22 @@
 ///       ... if (accepted) { h = ...; RAYPROBE_POV_MET(t, h.depth); } ...
 ///     }
 
+#include "query.hpp"
 #include "rayprobe/probe/config.hpp"
 #include "rayprobe/probe/counters.hpp"
-#include "query.hpp"
 
 #if RAYPROBE_ENABLE
 /// The query site, first in the scene's closest-hit routine: while a phase is open the probe
 /// answers the query — by `call` (the routine called again, which then skips this line) or by
 /// the last argument, `test(object)`: one test of a top-level object that updates the routine's
 /// hit when closer.
-#define RAYPROBE_POV_SHOOT(origin, direction, call, ...) \
-  if (::rayprobe::povray::site_open())                   \
-  return ::rayprobe::povray::shoot((origin), (direction), [&] { return static_cast<bool>(call); }, __VA_ARGS__)
+#define RAYPROBE_POV_SHOOT(origin, direction, call, ...)                                           \
+  if (::rayprobe::povray::site_open())                                                             \
+  return ::rayprobe::povray::shoot((origin), (direction), [&] { return static_cast<bool>(call); }, \
+                                   __VA_ARGS__)
 /// Opens the per-object test `name` (a local) of `object`; see test_scope.
-#define RAYPROBE_POV_TEST(name, object) ::rayprobe::povray::test_scope name(static_cast<const void*>(object))
+#define RAYPROBE_POV_TEST(name, object) \
+  ::rayprobe::povray::test_scope name(static_cast<const void*>(object))
 /// The test `name` accepted an intersection at `depth`.
 #define RAYPROBE_POV_MET(name, depth) name.met(depth)
 /// A traversal step into a generic node of the open query.
@@ -37,7 +39,8 @@
 /// A spawn site: the next query is of rayprobe::query_kind::<kind>.
 #define RAYPROBE_POV_SPAWN(kind) ::rayprobe::povray::next_query(::rayprobe::query_kind::kind)
 /// Takes the kind a spawn site named into the local `name` (at the start of a ray's trace).
-#define RAYPROBE_POV_TAKE_SPAWN(name) const ::rayprobe::query_kind name = ::rayprobe::povray::take_spawn_kind()
+#define RAYPROBE_POV_TAKE_SPAWN(name) \
+  const ::rayprobe::query_kind name = ::rayprobe::povray::take_spawn_kind()
 /// The next query is of the rayprobe::query_kind `kind_value` at ray-tree depth `depth`.
 #define RAYPROBE_POV_NEXT_QUERY(kind_value, depth) \
   ::rayprobe::povray::next_query((kind_value), static_cast<std::uint32_t>(depth))
@@ -47,15 +50,18 @@
 /// direction) at ray-tree depth `depth` without the structure; the last argument,
 /// `test(object)`, repeats it.
 #define RAYPROBE_POV_CACHE_HIT(object, origin, direction, depth, ...) \
-  ::rayprobe::povray::cache_answered((object), (origin), (direction), static_cast<std::uint32_t>(depth), __VA_ARGS__)
+  ::rayprobe::povray::cache_answered((object), (origin), (direction), \
+                                     static_cast<std::uint32_t>(depth), __VA_ARGS__)
 /// Times the build (a local `name`) over `objects`; opens the render window when it ends.
-#define RAYPROBE_POV_BUILD(name, objects, method) ::rayprobe::povray::build_scope name((objects), (method))
+#define RAYPROBE_POV_BUILD(name, objects, method) \
+  ::rayprobe::povray::build_scope name((objects), (method))
 /// The census of the structure just built (a rayprobe::census).
 #define RAYPROBE_POV_CENSUS(c) ::rayprobe::povray::set_census(c)
 /// The render has ended (TR).
 #define RAYPROBE_POV_RENDER_DONE() ::rayprobe::povray::session::instance().render_done()
 /// The image at path `image` is written: the run's report (and recording) with its pixels' hash.
-#define RAYPROBE_POV_WRITE_OUTPUT(image) ((void)::rayprobe::povray::session::instance().finish_with_image(image))
+#define RAYPROBE_POV_WRITE_OUTPUT(image) \
+  ((void)::rayprobe::povray::session::instance().finish_with_image(image))
 #else
 #define RAYPROBE_POV_SHOOT(origin, direction, call, ...) ((void)0)
 #define RAYPROBE_POV_TEST(name, object) ((void)0)

@@ -135,15 +135,18 @@ inline void arm_test() {
 /// probe whose answer is `cached`, at ray-tree depth `depth`; `test(object)` repeats the cache's
 /// test (the replay's one test).
 template <class Object, class Origin, class Direction, class Test>
-void cache_answered(const Object* cached, const Origin& origin, const Direction& direction, std::uint32_t depth,
-                    const Test& test) {
+void cache_answered(const Object* cached, const Origin& origin, const Direction& direction,
+                    std::uint32_t depth, const Test& test) {
   if (!site_open()) return;
   detail::tls.armed = false;
   next_query(query_kind::shadow, depth);
-  (void)shoot(origin, direction, [&] {
-    detail::tls.best = cached;
-    return true;
-  }, test);
+  (void)shoot(
+      origin, direction,
+      [&] {
+        detail::tls.best = cached;
+        return true;
+      },
+      test);
 }
 
 /// Counts a traversal step into a generic node of the open query.
@@ -204,7 +207,8 @@ class test_scope {
 template <class Object, class Method>
 class build_scope {
  public:
-  build_scope(const std::vector<Object*>& objects, const Method& method) : objects_(objects), method_(method) {
+  build_scope(const std::vector<Object*>& objects, const Method& method)
+      : objects_(objects), method_(method) {
     detail::census_now() = census{};
     set_hooks_active(false);
   }
@@ -213,7 +217,8 @@ class build_scope {
     set_hooks_active(true);
     const char* names[] = {"none", "bbox", "bsp"};
     const int m = static_cast<int>(method_);
-    session::instance().built(objects_, m >= 0 && m <= 2 ? names[m] : "other", seconds, detail::census_now());
+    session::instance().built(objects_, m >= 0 && m <= 2 ? names[m] : "other", seconds,
+                              detail::census_now());
   }
   build_scope(const build_scope&) = delete;
   build_scope& operator=(const build_scope&) = delete;

@@ -26,12 +26,12 @@
 #include <unordered_map>
 #include <vector>
 
+#include "rayprobe/method/process.hpp"
 #include "rayprobe/probe/census.hpp"
 #include "rayprobe/probe/clock.hpp"
-#include "rayprobe/probe/hash.hpp"
 #include "rayprobe/probe/error.hpp"
+#include "rayprobe/probe/hash.hpp"
 #include "rayprobe/probe/probe.hpp"
-#include "rayprobe/method/process.hpp"
 #include "rayprobe/probe/recording.hpp"
 
 namespace rayprobe::povray {
@@ -62,7 +62,8 @@ struct fingerprint_of {
 }  // namespace detail
 
 /// The probe of a POV-Ray-style tracer: one per process.
-using probe_type = rayprobe::probe<query, answer, detail::object_of, detail::test_of, detail::fingerprint_of>;
+using probe_type =
+    rayprobe::probe<query, answer, detail::object_of, detail::test_of, detail::fingerprint_of>;
 
 /// The process-wide session (see the file comment).
 class session {
@@ -89,10 +90,12 @@ class session {
   /// The structure over `objects` was built in `seconds` (process CPU) with census `c` (none:
   /// no structure): every top-level object gets its index as id, and the render window opens.
   template <class Object>
-  void built(const std::vector<Object*>& objects, const std::string& structure, double seconds, const census& c) {
+  void built(const std::vector<Object*>& objects, const std::string& structure, double seconds,
+             const census& c) {
     table_.assign(objects.begin(), objects.end());
     ids_.clear();
-    for (std::size_t i = 0; i < table_.size(); ++i) ids_.emplace(table_[i], static_cast<std::int32_t>(i));
+    for (std::size_t i = 0; i < table_.size(); ++i)
+      ids_.emplace(table_[i], static_cast<std::int32_t>(i));
     structure_ = structure;
     census_ = c;
     owner_ = std::thread::id{};
@@ -101,7 +104,8 @@ class session {
     run_.set_objects(table_.size());
     run_.set_names(scene_, rsa());
     run_.set_info(info());
-    run_.set_retimable(false);  // a query's test is the site's own, valid only while the site is open
+    run_.set_retimable(
+        false);  // a query's test is the site's own, valid only while the site is open
     run_.begin();
   }
   /// The render has ended (first call only): TR.
@@ -131,7 +135,9 @@ class session {
   }
   /// The object of an id, or nullptr for no_id or an id out of range.
   const void* object_at(std::int32_t id) const {
-    return id >= 0 && static_cast<std::size_t>(id) < table_.size() ? table_[static_cast<std::size_t>(id)] : nullptr;
+    return id >= 0 && static_cast<std::size_t>(id) < table_.size()
+               ? table_[static_cast<std::size_t>(id)]
+               : nullptr;
   }
   /// The census of the last build.
   const census& census_of() const { return census_; }
@@ -152,7 +158,8 @@ class session {
       return true;
     }
     if (me == owner_) return true;
-    run_.fail("queries from more than one render thread: record and replay need one (POV-Ray: +WT1)");
+    run_.fail(
+        "queries from more than one render thread: record and replay need one (POV-Ray: +WT1)");
     return false;
   }
 
@@ -185,7 +192,8 @@ class session {
       }
       ++i;  // the one whitespace after maxval
     }
-    return rayprobe::hash::fnv1a64(i < b.size() ? b.data() + i : nullptr, i < b.size() ? b.size() - i : 0);
+    return rayprobe::hash::fnv1a64(i < b.size() ? b.data() + i : nullptr,
+                                   i < b.size() ? b.size() - i : 0);
   }
 
  private:

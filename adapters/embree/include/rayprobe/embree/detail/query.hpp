@@ -72,11 +72,11 @@ inline constexpr double largest_component = 1.8e18;
 inline void check_range(const scene::vec3& origin, const scene::vec3& dir) {
   for (int k = 0; k < 3; ++k)
     if (!(std::fabs(origin[k]) <= largest_component) || !(std::fabs(dir[k]) <= largest_component))
-      RAYPROBE_THROW(usage_error("rayprobe.embree", "a ray with a component beyond 1.8e18 (origin " +
-                                                        std::to_string(origin[k]) + ", direction " +
-                                                        std::to_string(dir[k]) +
-                                                        " on axis " + std::to_string(k) +
-                                                        "): Embree's float traversal cannot take it"));
+      RAYPROBE_THROW(usage_error("rayprobe.embree",
+                                 "a ray with a component beyond 1.8e18 (origin " +
+                                     std::to_string(origin[k]) + ", direction " +
+                                     std::to_string(dir[k]) + " on axis " + std::to_string(k) +
+                                     "): Embree's float traversal cannot take it"));
 }
 
 /// A scene's size for the adapter's tolerances: its diagonal, or its largest coordinate when it
@@ -165,7 +165,8 @@ inline embree_ray to_embree(const ray& r, const ray_frame& frame) {
     e.dir_y = static_cast<float>(r.dir.y);
     e.dir_z = static_cast<float>(r.dir.z);
     e.tnear = std::max(0.0f, rsa::round_down(r.tmin));
-    e.tfar = rsa::round_up(std::min(r.tmax, static_cast<double>(std::numeric_limits<float>::max())));
+    e.tfar =
+        rsa::round_up(std::min(r.tmax, static_cast<double>(std::numeric_limits<float>::max())));
     if (r.tmax == scene::infinity) e.tfar = std::numeric_limits<float>::infinity();
     return q;
   }
@@ -177,7 +178,7 @@ inline embree_ray to_embree(const ray& r, const ray_frame& frame) {
   for (int k = 1; k < 3; ++k)
     if (std::fabs(r.dir[k]) > std::fabs(r.dir[i])) i = k;
   const double m = std::fabs(r.dir[i]);
-  if (!(m > 0)) return q;  // a zero direction meets nothing
+  if (!(m > 0)) return q;            // a zero direction meets nothing
   const scene::vec3 dn = r.dir / m;  // dn[i] = ±1
   const double ln = std::sqrt(glm::dot(dn, dn));
   const scene::vec3 unit = dn / ln;
@@ -196,9 +197,11 @@ inline embree_ray to_embree(const ray& r, const ray_frame& frame) {
   } else {
     p[i] = c;
     for (int j = 0; j < 3; ++j)
-      if (j != i) p[j] = dn[i] * (difference_of_products(r.origin[j], dn[i], r.origin[i], dn[j]) + c * dn[j]);
+      if (j != i)
+        p[j] = dn[i] * (difference_of_products(r.origin[j], dn[i], r.origin[i], dn[j]) + c * dn[j]);
   }
-  if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || !std::isfinite(t_p)) return q;
+  if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || !std::isfinite(t_p))
+    return q;
   // Clip the line (p, unit) to the box, then to the ray's interval in the same parameter.
   ray local;
   local.origin = p;
@@ -212,7 +215,8 @@ inline embree_ray to_embree(const ray& r, const ray_frame& frame) {
   s0 = std::max(s0, s_lo);
   s1 = std::min(s1, s_hi);
   // Hits whose distance would be beyond double's range are none (as for the exact tests).
-  if (len < 1) s1 = std::min(s1, std::numeric_limits<double>::max() * len * (1 - 1e-12) - t_p * len);
+  if (len < 1)
+    s1 = std::min(s1, std::numeric_limits<double>::max() * len * (1 - 1e-12) - t_p * len);
   if (!(s0 <= s1)) return q;
   // Embree's origin: where the line enters, less half the padding for the rounding of a moved
   // point; an origin near the box that the interval starts at is not moved (its distance from
@@ -225,7 +229,8 @@ inline embree_ray to_embree(const ray& r, const ray_frame& frame) {
   q.map.scale = len;
   // Distances near the ray's t are spaced by its ulp; coarser than a tenth of the padding, the
   // mapping of hits to t' cannot be trusted.
-  const double ulp = std::ldexp(std::numeric_limits<double>::epsilon(), std::ilogb(std::fabs(q.map.shift) + 1e-300));
+  const double ulp = std::ldexp(std::numeric_limits<double>::epsilon(),
+                                std::ilogb(std::fabs(q.map.shift) + 1e-300));
   q.map.coarse = !(4 * ulp * len <= 0.1 * frame.pad);
   e.org_x = static_cast<float>(o.x);
   e.org_y = static_cast<float>(o.y);
@@ -278,7 +283,8 @@ inline void user_intersect(const RTCIntersectFunctionNArguments* a) {
   if (q.best.found() && !(h.t < q.best.hit.t || (h.t == q.best.hit.t && id < q.best.id))) return;
   q.best.id = id;
   q.best.hit = h;
-  if (!q.map.coarse) RTCRayN_tfar(er, a->N, 0) = std::min(RTCRayN_tfar(er, a->N, 0), q.map.embree_t_up(h.t));
+  if (!q.map.coarse)
+    RTCRayN_tfar(er, a->N, 0) = std::min(RTCRayN_tfar(er, a->N, 0), q.map.embree_t_up(h.t));
   RTCHitN* eh = RTCRayHitN_HitN(a->rayhit, a->N);
   RTCHitN_Ng_x(eh, a->N, 0) = static_cast<float>(h.geometric_normal.x);
   RTCHitN_Ng_y(eh, a->N, 0) = static_cast<float>(h.geometric_normal.y);
@@ -303,6 +309,5 @@ inline void user_occluded(const RTCOccludedFunctionNArguments* a) {
   q.any = id;
   RTCRayN_tfar(a->ray, a->N, 0) = -std::numeric_limits<float>::infinity();
 }
-
 
 }  // namespace rayprobe::embree::detail

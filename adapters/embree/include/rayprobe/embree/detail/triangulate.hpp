@@ -34,8 +34,8 @@ inline std::vector<std::array<std::uint32_t, 3>> triangulate(const std::vector<v
   if (n < 3) return out;
   const vec3 nn = newell(v);
   const int drop = std::abs(nn.x) >= std::abs(nn.y) && std::abs(nn.x) >= std::abs(nn.z) ? 0
-                   : std::abs(nn.y) >= std::abs(nn.z)                                 ? 1
-                                                                                      : 2;
+                   : std::abs(nn.y) >= std::abs(nn.z)                                   ? 1
+                                                                                        : 2;
   const int a0 = drop == 0 ? 1 : 0, a1 = drop == 2 ? 1 : 2;
   // Orientation of the polygon in the (a0, a1) plane: the sign of the dropped normal component.
   const double orient = nn[drop] >= 0 ? 1.0 : -1.0;
