@@ -444,6 +444,16 @@ inline experiment_result run_spd_experiment(const scene::scene& s,
   return detail::spd_experiment(s, std::move(prepared), st).run(build);
 }
 
+/// The RSA `spec` of the registry built over `prepared` (its source scene `s`), with its census.
+inline rsa_under_test registry_rsa(const scene::scene& s,
+                                   const std::shared_ptr<const scene::prepared_scene>& prepared,
+                                   const std::string& spec) {
+  rsa_under_test u;
+  u.built = rsa::build(spec, prepared, &s);
+  u.census = u.built.census;
+  return u;
+}
+
 /// Runs the experiment for one scene and one RSA spec of the registry (e.g. "kdtree",
 /// "grid:rule=woo,D=1").
 inline experiment_result run_spd_experiment(const scene::scene& s,
@@ -451,14 +461,7 @@ inline experiment_result run_spd_experiment(const scene::scene& s,
                                             const std::string& rsa_spec,
                                             const experiment_settings& st = {}) {
   return run_spd_experiment(
-      s, prepared,
-      [&]() -> rsa_under_test {
-        rsa_under_test u;
-        u.built = rsa::build(rsa_spec, prepared, &s);
-        u.census = u.built.census;
-        return u;
-      },
-      st);
+      s, prepared, [&]() { return registry_rsa(s, prepared, rsa_spec); }, st);
 }
 
 }  // namespace rayprobe::tp

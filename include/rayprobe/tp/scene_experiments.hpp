@@ -154,13 +154,7 @@ inline scene_result run_scene_experiments(const scene::scene& s,
                                           const std::vector<std::string>& specs,
                                           const scene_settings& st = {}) {
   return run_scene_experiments(
-      s, prepared, specs,
-      [&](const std::string& spec) {
-        rsa_under_test u;
-        u.built = rsa::build(spec, prepared, &s);
-        u.census = u.built.census;
-        return u;
-      },
+      s, prepared, specs, [&](const std::string& spec) { return registry_rsa(s, prepared, spec); },
       st);
 }
 
