@@ -147,7 +147,10 @@ TEST_CASE(
   CHECK(tit[rayprobe::counter::tests] == 0);
   CHECK(tit.queries() == 0);
   CHECK(tit[rayprobe::counter::timed_tests] + tit[rayprobe::counter::paired_tests] > 0);
-  CHECK(rayprobe::test_time_seconds(tit, static_cast<double>(counted[rayprobe::counter::tests])) >
+  // Both kinds of interval were timed, so T_IT has an estimate (-1 otherwise); its size is a
+  // measurement of this machine's moment (0 when the read cost swamps these tiny tests), not a
+  // fact to test.
+  CHECK(rayprobe::test_time_seconds(tit, static_cast<double>(counted[rayprobe::counter::tests])) >=
         0);
   CHECK(rayprobe::hooks_active());  // end() leaves the hooks on
 }
