@@ -151,8 +151,9 @@ class kdtree {
     if (clip == "polygons" && !verts)
       set.fail(
           "clip=polygons needs the polygons' vertices: build the kdtree with its source scene");
-    params_.perfect = clip != "box";
-    params_.clip_curved = clip == "perfect";
+    params_.clip = clip == "perfect"    ? detail::kd_clip::perfect
+                   : clip == "polygons" ? detail::kd_clip::polygons
+                                        : detail::kd_clip::box;
     mailbox_ = set.get_int("mb", 1, 0, 1) == 1;
     params_.bin_above =
         static_cast<std::size_t>(set.get_int("bin", 1024, 0, std::numeric_limits<int>::max()));

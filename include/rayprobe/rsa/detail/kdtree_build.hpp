@@ -57,7 +57,7 @@ class kd_builder {
  public:
   kd_builder(const scene::prepared_scene& s, const kd_params& p, const kd_vertex_source& v,
              const kd_shape_source& shapes = {})
-      : s_(s), p_(p), shapes_(p.clip_curved ? shapes : kd_shape_source{}) {
+      : s_(s), p_(p), shapes_(p.clip == kd_clip::perfect ? shapes : kd_shape_source{}) {
     const scene::aabb& sb = s.scene_bounds();
     if (!sb.empty()) {
       double size = sb.diagonal();
@@ -69,7 +69,7 @@ class kd_builder {
     std::vector<scene::vec3> tmp;
     for (std::size_t i = 0; i < n; ++i) {
       tmp.clear();
-      if (p_.perfect && v && v(static_cast<std::uint32_t>(i), tmp) && tmp.size() >= 3)
+      if (p_.clip != kd_clip::box && v && v(static_cast<std::uint32_t>(i), tmp) && tmp.size() >= 3)
         vall_.insert(vall_.end(), tmp.begin(), tmp.end());
       vfirst_[i + 1] = vall_.size();
     }

@@ -21,16 +21,19 @@ struct kd_node {
   std::uint32_t count() const { return word >> 2; }
 };
 
+/// An object's extent in a node: its box ∩ the node's (box); polygons clipped to the node, the
+/// rest by box (polygons); every kind clipped to the node, spheres and cones too (perfect,
+/// rsa/detail/kdtree_clip.hpp).
+enum class kd_clip : std::uint8_t { box, polygons, perfect };
+
 /// Cost model and limits of the build (Wald & Havran 2006, section 4).
 struct kd_params {
-  double ct = 1;        ///< cost of a traversal step
-  double ci = 1;        ///< cost of a ray-object test
-  double eb = 0.9;      ///< factor λ on the cost of a split with an empty child (≤ 1)
-  int max_depth = 24;   ///< no node deeper than this becomes an inner node
-  bool perfect = true;  ///< clip polygons to the node ("perfect splits"); else box ∩ node
+  double ct = 1;                 ///< cost of a traversal step
+  double ci = 1;                 ///< cost of a ray-object test
+  double eb = 0.9;               ///< factor λ on the cost of a split with an empty child (≤ 1)
+  int max_depth = 24;            ///< no node deeper than this becomes an inner node
   std::size_t bin_above = 1024;  ///< nodes of more objects choose their plane by binning
-  bool clip_curved =
-      false;  ///< clip spheres and cones to the node too (rsa/detail/kdtree_clip.hpp)
+  kd_clip clip = kd_clip::polygons;  ///< how an object's extent in a node is found
 };
 
 /// Bins per axis of the binned plane choice (rsa/detail/kdtree_bins.hpp).

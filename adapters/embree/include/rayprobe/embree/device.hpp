@@ -125,6 +125,13 @@ inline RTCBuildQuality build_quality(const std::string& q) {
   return RTC_BUILD_QUALITY_HIGH;
 }
 
+/// A new geometry of `type` on device `d`; the error names `what` ("triangle", "user").
+inline RTCGeometry new_geometry(const device& d, RTCGeometryType type, const std::string& what) {
+  RTCGeometry g = rtcNewGeometry(d.get(), type);
+  d.check("rtcNewGeometry(" + what + ")");
+  return g;
+}
+
 /// A new buffer of `count` elements of `stride` bytes for geometry `g`; where Embree gives none,
 /// `g` is released and the error names `what` ("triangle", "sphere point").
 inline void* new_buffer(const device& d, RTCGeometry g, RTCBufferType type, RTCFormat format,

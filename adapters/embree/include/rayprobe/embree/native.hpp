@@ -189,10 +189,8 @@ inline void native::attach(RTCGeometry g, geom_kind k, RTCBuildQuality q) {
 }
 
 inline void native::attach_triangles(const std::vector<float>& tri_vertices, RTCBuildQuality q) {
-  RTCDevice d = device_.get();
   const std::size_t m = tri_object_.size();
-  RTCGeometry g = rtcNewGeometry(d, RTC_GEOMETRY_TYPE_TRIANGLE);
-  device_.check("rtcNewGeometry(triangle)");
+  RTCGeometry g = new_geometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE, "triangle");
   auto* vb = static_cast<float*>(new_buffer(device_, g, RTC_BUFFER_TYPE_VERTEX, RTC_FORMAT_FLOAT3,
                                             3 * sizeof(float), 3 * m, "triangle"));
   auto* ib = static_cast<unsigned*>(new_buffer(device_, g, RTC_BUFFER_TYPE_INDEX, RTC_FORMAT_UINT3,
@@ -205,10 +203,8 @@ inline void native::attach_triangles(const std::vector<float>& tri_vertices, RTC
 }
 
 inline void native::attach_spheres(const std::vector<float>& sphere_points, RTCBuildQuality q) {
-  RTCDevice d = device_.get();
   const std::size_t m = sphere_object_.size();
-  RTCGeometry g = rtcNewGeometry(d, RTC_GEOMETRY_TYPE_SPHERE_POINT);
-  device_.check("rtcNewGeometry(sphere point)");
+  RTCGeometry g = new_geometry(device_, RTC_GEOMETRY_TYPE_SPHERE_POINT, "sphere point");
   auto* vb = static_cast<float*>(new_buffer(device_, g, RTC_BUFFER_TYPE_VERTEX, RTC_FORMAT_FLOAT4,
                                             4 * sizeof(float), m, "sphere point"));
   std::copy(sphere_points.begin(), sphere_points.end(), vb);
@@ -218,12 +214,10 @@ inline void native::attach_spheres(const std::vector<float>& sphere_points, RTCB
 }
 
 inline void native::attach_user(RTCBuildQuality q) {
-  RTCDevice d = device_.get();
   user_.scene = prepared_.get();
   user_.ids = user_object_.data();
   user_.pad = detail::user_padding(*prepared_);
-  RTCGeometry g = rtcNewGeometry(d, RTC_GEOMETRY_TYPE_USER);
-  device_.check("rtcNewGeometry(user)");
+  RTCGeometry g = new_geometry(device_, RTC_GEOMETRY_TYPE_USER, "user");
   rtcSetGeometryUserPrimitiveCount(g, static_cast<unsigned>(user_object_.size()));
   rtcSetGeometryUserData(g, &user_);
   rtcSetGeometryBoundsFunction(g, &detail::user_bounds, nullptr);

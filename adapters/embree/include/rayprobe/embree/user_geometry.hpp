@@ -73,8 +73,7 @@ inline user_geometry::user_geometry(std::shared_ptr<const scene::prepared_scene>
   const RTCBuildQuality q = build_quality(quality);
   scene_ = new_scene(device_, q, robust);
   if (prepared_->size() != 0) {
-    RTCGeometry g = rtcNewGeometry(device_.get(), RTC_GEOMETRY_TYPE_USER);
-    device_.check("rtcNewGeometry(user)");
+    RTCGeometry g = new_geometry(device_, RTC_GEOMETRY_TYPE_USER, "user");
     rtcSetGeometryUserPrimitiveCount(g, static_cast<unsigned>(prepared_->size()));
     rtcSetGeometryUserData(g, &user_);
     rtcSetGeometryBoundsFunction(g, &detail::user_bounds, nullptr);
