@@ -8,6 +8,9 @@ From RUN.json (the main table run):
   yrun.png           YRUN per scene and RSA, log scale (hatched: flagged as too uncertain to rank)
   decomposition.png  TR split into intersection tests (YRAT*(TR-TAPP)), traversal
                      ((1-YRAT)*(TR-TAPP)) and application (TAPP), as shares of TR, per scene and RSA
+  model.png          the performance model: each scene's TR - TAPP predicted from the other scenes
+                     against the measured, log-log, one colour per RSA, the +-10% band drawn (only
+                     when the file holds a "performance_model")
 From --study (examples/estimator_study --json):
   estimators.png     overhead against |error| of TMIN_RSA, log-log, one point per estimator and regime
 From --settings (one run of several settings of each RSA):
@@ -376,6 +379,43 @@ def scaling_chart(path, out):
     plt.close(fig)
 
 
+def model_chart(doc, out):
+    """Predicted (held out) against measured TR - TAPP, one point per scene and RSA."""
+    models = [m for m in doc.get("performance_model", []) if m.get("scenes")]
+    if not models:
+        return False
+    fig, ax = plt.subplots(figsize=(6, 5.4))
+    lo, hi = math.inf, 0.0
+    for k, m in enumerate(models):
+        xs = [p["measured"] for p in m["scenes"]]
+        ys = [p["predicted"] for p in m["scenes"]]
+        lo, hi = min(lo, *xs, *ys), max(hi, *xs, *ys)
+        terms = " + ".join(["T_IT"] if m.get("measured_tests") else []) + "".join(
+            (" + " if (i or m.get("measured_tests")) else "") + t for i, t in enumerate(m["terms"]))
+        label = f"{short(m['rsa'])}: {terms} (rms {100 * m['rms_error']:.1f}%, max {100 * m['max_abs_error']:.1f}%)"
+        ax.scatter(xs, ys, color=f"C{k}", label=label, s=22)
+        worst = max(m["scenes"], key=lambda p: abs(p["error"]))
+        ax.annotate(f"{worst['scene']} {100 * worst['error']:+.0f}%", (worst["measured"], worst["predicted"]),
+                    fontsize=7, color=f"C{k}", xytext=(4, -10), textcoords="offset points")
+    lo, hi = lo / 1.5, hi * 1.5
+    line = [lo, hi]
+    ax.plot(line, line, color="black", linewidth=0.8)
+    ax.fill_between(line, [v * 0.9 for v in line], [v * 1.1 for v in line], color="grey", alpha=0.2,
+                    label="within 10%")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlim(lo, hi)
+    ax.set_ylim(lo, hi)
+    ax.set_xlabel("TR - TAPP measured [s]")
+    ax.set_ylabel("TR - TAPP predicted from the other scenes [s]")
+    ax.set_title("Performance model: each scene held out of the fit")
+    ax.legend(fontsize=7, loc="upper left")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "model.png"), dpi=110)
+    plt.close(fig)
+    return True
+
+
 def main():
     ap = argparse.ArgumentParser(description="charts of rayprobe run --json files and the estimator study")
     ap.add_argument("run", help="rayprobe run --json file (the main table run)")
@@ -384,11 +424,13 @@ def main():
     ap.add_argument("--settings", help="rayprobe run --json file over several settings of each RSA")
     ap.add_argument("--scaling", help="rayprobe run --json file over SPD size factors")
     a = ap.parse_args()
-    _, rows = load(a.run)
+    doc, rows = load(a.run)
     os.makedirs(a.out, exist_ok=True)
     written = ["yrun.png", "decomposition.png"]
     yrun_chart(rows, a.out)
     decomposition_chart(rows, a.out)
+    if model_chart(doc, a.out):
+        written.append("model.png")
     if a.study:
         estimators_chart(a.study, a.out)
         written.append("estimators.png")

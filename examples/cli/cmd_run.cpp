@@ -96,34 +96,52 @@ void print_invariants(const std::vector<std::pair<std::string, tp::ray_counts>>&
   rayprobe::render_text(g, out);
 }
 
-/// The fitted costs of the performance model and how well they predict TR.
-void print_fit(const cost_fit& f, std::ostream& out) {
-  if (!f.valid()) {
-    out << "Performance model: no fit (" << f.why_not << ")\n";
+/// The performance model of one RSA's rows (explain_times): each scene's TR − TAPP predicted
+/// from costs fitted on the other scenes, the error, and the terms that were needed.
+void print_model(const std::string& rsa, const scene_model& m, std::ostream& out) {
+  if (!m.valid()) {
+    out << "Performance model (docs/method.md §3): none (" << m.why_not << ")\n";
     return;
   }
-  char buf[256];
-  if (f.model == "eq. 1")
-    std::snprintf(buf, sizeof buf,
-                  "Performance model (docs/method.md §3, eq. 1): C_IT = %.2f ns per test, C_TS = "
-                  "%.2f ns per step",
-                  f.C_IT * 1e9, f.C_TS * 1e9);
-  else
-    std::snprintf(buf, sizeof buf,
-                  "Performance model (docs/method.md §3, eq. 2; eq. 1 erred beyond the noise): "
-                  "C_succ = %.2f ns, "
-                  "C_fail = %.2f ns per test, C_TS = %.2f ns per step",
-                  f.C_succ * 1e9, f.C_fail * 1e9, f.C_TS * 1e9);
-  out << buf << "\n";
+  rayprobe::text_table g;
+  std::string terms = m.measured_tests ? "T_IT as measured" : "";
+  for (std::size_t k = 0; k < m.terms.size(); ++k) {
+    const double c = m.costs.empty() ? std::nan("") : m.costs[k];
+    terms += (terms.empty() ? "" : " + ") + std::string(name(m.terms[k])) + " × " +
+             number::fixed(c * 1e9, 2) + " ns";
+  }
+  g.title = "Performance model (docs/method.md §3) of " + rsa + ": TR − TAPP = " + terms +
+            " (per query; costs fitted on all scenes)";
+  g.header = {"scene", "TR-TAPP[s]", "predicted[s]", "of which T_IT[s]", "error", "error of TR"};
+  g.left = {true, false, false, false, false, false};
   std::size_t worst = 0;
-  for (std::size_t i = 0; i < f.error.size(); ++i)
-    if (std::fabs(f.error[i]) > std::fabs(f.error[worst])) worst = i;
+  for (std::size_t i = 0; i < m.scenes.size(); ++i) {
+    const scene_prediction& s = m.scenes[i];
+    if (std::fabs(s.error) > std::fabs(m.scenes[worst].error)) worst = i;
+    char e[32], te[32];
+    std::snprintf(e, sizeof e, "%+.1f%%", s.error * 100);
+    std::snprintf(te, sizeof te, "%+.1f%%", s.tr_error * 100);
+    g.rows.push_back({s.scene, number::significant(s.measured, 3),
+                      number::significant(s.predicted, 3),
+                      m.measured_tests ? number::significant(s.tests, 3) : "-", e, te});
+  }
+  char buf[320];
   std::snprintf(buf, sizeof buf,
-                "  TR predicted within %.1f%% (largest on %s: %+.1f%%); run-to-run noise (median "
-                "CV of TR) %.1f%%",
-                f.max_abs_error * 100, f.scenes[worst].c_str(), f.error[worst] * 100,
-                f.noise * 100);
-  out << buf << "\n";
+                "each scene predicted with the costs fitted on the other scenes: rms error %.1f%%, "
+                "largest %+.1f%% (%s); noise (median CV of TR − TAPP) %.1f%%",
+                m.rms_error * 100, m.scenes[worst].error * 100, m.scenes[worst].scene.c_str(),
+                m.noise * 100);
+  g.footnotes.push_back(buf);
+  std::string tried =
+      "terms tried (held-out rms error; a term is kept only where it lowers it by "
+      "more than the noise, at least 1%):";
+  for (const auto& [t, e] : m.tried)
+    tried += " " + t +
+             (std::isnan(e) ? " no fit without a negative cost;"
+                            : " " + number::fixed(e * 100, 1) + "%;");
+  tried.pop_back();
+  g.footnotes.push_back(tried);
+  rayprobe::render_text(g, out);
 }
 
 /// The options of `rayprobe run`.
@@ -260,6 +278,7 @@ void create_directory(const std::string& dir, const char* what) {
 struct run_tables {
   std::map<std::string, result_table> by_rsa;  // key: the spec as given
   result_table all{"Minimum test output", {}, {}};
+  rsa_models models;  // the performance model of each RSA's rows
   std::vector<std::pair<std::string, tp::ray_counts>> invariants;
   std::vector<std::string> same_recordings,
       other_recordings;  // scenes, by whether the RSAs' recordings agree
@@ -333,7 +352,9 @@ void print_tables(const run_options& o, const run_plan& p, run_tables& t) {
     x.title = "Minimum test output: " + (x.rows.empty() ? spec : x.rows.front().rsa);
     x.settings = t.all.settings;
     render(std::cout, x, fmt);
-    print_fit(fit_costs(x.rows), std::cout);
+    const scene_model m = explain_times(x.rows);
+    print_model(x.rows.empty() ? spec : x.rows.front().rsa, m, std::cout);
+    t.models.push_back({x.rows.empty() ? spec : x.rows.front().rsa, m});
     std::cout << "\n";
   }
   print_invariants(t.invariants, std::cout);
@@ -376,7 +397,7 @@ int run_run(const run_options& o) {
   std::printf("\n%zu experiments in %.1f s\n", o.scenes.size() * o.rsas.size(), elapsed);
   write_outputs(o.out, [&](std::ostream& out, output_format f) {
     if (f == output_format::json || f == output_format::csv) {
-      render(out, t.all, f);
+      render(out, t.all, f, t.models);
       return;
     }
     for (const std::string& spec : o.rsas) {

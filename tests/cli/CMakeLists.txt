@@ -115,6 +115,12 @@ rayprobe_cli_test(run_small EXIT 0 THREADS
   REMOVE ${cli_out}/run.json FILE_EXISTS ${cli_out}/run.json
   FILE_REGEX "\"scene\": \"balls:1\".*\"rsa\": \"naive\".*\"YRUN\": [0-9].*\"YRUN_estimator\": \"batch\".*\"invariants\": .*\"primary\": .*\"issued\": 289"
   SETUP cli_run_json)
+# The performance model: each scene predicted from the others, in the text and in the JSON.
+rayprobe_cli_test(run_model EXIT 0
+  ARGS run --scenes tetra:1,balls:1,gears:1 --rsa bvh --repeats 2 --resolution 16 --json ${cli_out}/model.json
+  STDOUT "Performance model .* of bvh.*: TR .* TAPP = T_IT as measured \\+ steps × [0-9.]+ ns.*tetra:1 .*balls:1 .*gears:1 .*each scene predicted with the costs fitted on the other scenes: rms error [0-9.]+%.*terms tried"
+  REMOVE ${cli_out}/model.json FILE_EXISTS ${cli_out}/model.json
+  FILE_REGEX "\"performance_model\": .[ \n]*{[ \n]*\"rsa\": \"bvh[^\n]*\n[^}]*\"terms\": .[ \n]*\"steps\"[^}]*\"scenes\": .[ \n]*{[ \n]*\"scene\": \"tetra:1\",[ \n]*\"measured\": [0-9]")
 rayprobe_cli_test(run_unknown_scene EXIT 2 ARGS run --scenes nosuch:2 STDERR "--scenes: unknown SPD scene 'nosuch'")
 rayprobe_cli_test(run_unknown_rsa EXIT 1 ARGS run --scenes tetra:1 --rsa octree --resolution 8 --repeats 1
   STDERR "\\[rayprobe.rsa\\].*octree")

@@ -72,3 +72,102 @@ TEST_CASE("a fit with a negative cost is refused") {
   CHECK_FALSE(f.valid());
   CHECK(f.why_not.find("negative") != std::string::npos);
 }
+
+namespace {
+// A row for explain_times: per query nts steps (nets of them elementary), a measured test time tit
+// per query, and a true cost of c_ts per step and c_q per query; NRAYS n, TAPP 0.5 s.
+rayprobe::minimum_test_output timed_row(const char* scene, double nts, double nets, double tit,
+                                        double c_ts, double c_q, double n = 1e6) {
+  rayprobe::minimum_test_output r;
+  r.scene = scene;
+  r.NRAYS = rayprobe::figure::of(n);
+  r.rSI = rayprobe::figure::of(0.5);
+  r.rITM = rayprobe::figure::of(tit / 10e-9 / 0.5);  // N̄IT = tit / 10 ns
+  r.NTS = rayprobe::figure::of(nts);
+  r.NETS = rayprobe::figure::of(nets);
+  r.NEETS = rayprobe::figure::of(nets / 4);
+  r.NG = rayprobe::figure::of(1000);
+  r.NE = rayprobe::figure::of(1001);
+  const double y = tit + nts * c_ts + c_q;
+  r.TAPP = rayprobe::figure::of(0.5);
+  r.TR = rayprobe::figure::of(y * n + 0.5);
+  r.TR.with_spread({0, 0, 0.002, 5});
+  r.YRAT = rayprobe::figure::of(tit / y);
+  return r;
+}
+}  // namespace
+
+TEST_CASE("explain_times: eq. 1 with the measured test time predicts each scene from the others") {
+  std::vector<rayprobe::minimum_test_output> rows{
+      timed_row("a", 20, 3, 40e-9, 5e-9, 0), timed_row("b", 12, 2, 90e-9, 5e-9, 0),
+      timed_row("c", 40, 9, 30e-9, 5e-9, 0), timed_row("d", 25, 4, 60e-9, 5e-9, 0)};
+  const rayprobe::scene_model m = rayprobe::explain_times(rows);
+  REQUIRE(m.valid());
+  CHECK(m.measured_tests);
+  REQUIRE(m.terms == std::vector<rayprobe::model_term>{rayprobe::model_term::steps});
+  CHECK(m.costs[0] == Approx(5e-9).epsilon(1e-6));
+  REQUIRE(m.scenes.size() == 4);
+  CHECK(m.scenes[1].scene == "b");
+  CHECK(m.scenes[1].measured == Approx((90e-9 + 60e-9) * 1e6));
+  CHECK(m.scenes[1].tests == Approx(90e-9 * 1e6));
+  CHECK(m.max_abs_error < 1e-6);
+  // The noise is the CV of TR − TAPP: TR's CV scaled by TR / (TR − TAPP), the median of the rows'
+  // (here scene b's: TR 0.65 s, TR − TAPP 0.15 s).
+  CHECK(m.noise == Approx(0.002 * 0.65 / 0.15));
+}
+
+TEST_CASE("explain_times: a term is added where it lowers the held-out error beyond the noise") {
+  // A fixed 30 ns per query that steps alone cannot explain.
+  std::vector<rayprobe::minimum_test_output> rows{
+      timed_row("a", 20, 3, 40e-9, 5e-9, 30e-9), timed_row("b", 6, 2, 20e-9, 5e-9, 30e-9),
+      timed_row("c", 40, 9, 30e-9, 5e-9, 30e-9), timed_row("d", 25, 4, 60e-9, 5e-9, 30e-9),
+      timed_row("e", 3, 1, 10e-9, 5e-9, 30e-9)};
+  const rayprobe::scene_model m = rayprobe::explain_times(rows);
+  REQUIRE(m.valid());
+  REQUIRE(m.terms.size() == 2);
+  CHECK(m.terms[1] == rayprobe::model_term::per_query);
+  CHECK(m.costs[0] == Approx(5e-9).epsilon(1e-6));
+  CHECK(m.costs[1] == Approx(30e-9).epsilon(1e-6));
+  CHECK(m.max_abs_error < 1e-6);
+  // The first set tried was steps alone, and it erred beyond the noise.
+  REQUIRE(!m.tried.empty());
+  CHECK(m.tried[0].first == "measured T_IT + steps");
+  CHECK(m.tried[0].second > 0.05);
+}
+
+TEST_CASE("explain_times: a scene's error is a prediction from the other scenes, not a residual") {
+  std::vector<rayprobe::minimum_test_output> rows{
+      timed_row("a", 20, 3, 40e-9, 5e-9, 0), timed_row("b", 12, 2, 90e-9, 5e-9, 0),
+      timed_row("c", 40, 9, 30e-9, 5e-9, 0), timed_row("d", 25, 4, 60e-9, 5e-9, 0),
+      timed_row("slow", 30, 5, 50e-9, 10e-9, 0)};  // its steps cost twice as much
+  const rayprobe::scene_model m = rayprobe::explain_times(rows);
+  REQUIRE(m.valid());
+  REQUIRE(m.scenes.size() == 5);
+  // Predicted at 5 ns per step: (50 + 150) / (50 + 300) − 1 = −43%.
+  CHECK(m.scenes[4].error == Approx(200.0 / 350.0 - 1).margin(0.02));
+  CHECK(m.max_abs_error == Approx(std::fabs(m.scenes[4].error)));
+  // The other scenes are predicted with the slow scene among the fitted ones: they err too.
+  CHECK(m.scenes[0].error > 0.01);
+}
+
+TEST_CASE(
+    "explain_times: without a measured T_IT the test cost is fitted, and too few rows give none") {
+  std::vector<rayprobe::minimum_test_output> rows{
+      timed_row("a", 20, 3, 40e-9, 5e-9, 0), timed_row("b", 12, 2, 90e-9, 5e-9, 0),
+      timed_row("c", 40, 9, 30e-9, 5e-9, 0), timed_row("d", 25, 4, 60e-9, 5e-9, 0)};
+  for (auto& r : rows) r.YRAT = rayprobe::figure::not_observable("no timers");
+  const rayprobe::scene_model m = rayprobe::explain_times(rows);
+  REQUIRE(m.valid());
+  CHECK_FALSE(m.measured_tests);
+  REQUIRE(m.terms.size() >= 2);
+  CHECK(m.terms[0] == rayprobe::model_term::tests);
+  CHECK(m.terms[1] == rayprobe::model_term::steps);
+  CHECK(m.costs[0] == Approx(10e-9).epsilon(1e-6));
+  CHECK(m.costs[1] == Approx(5e-9).epsilon(1e-6));
+  CHECK(m.scenes[0].tests == Approx(40e-9 * 1e6));
+
+  rows.resize(2);
+  const rayprobe::scene_model few = rayprobe::explain_times(rows);
+  CHECK_FALSE(few.valid());
+  CHECK(few.why_not.find("at least 3 rows") != std::string::npos);
+}

@@ -1,12 +1,19 @@
 #pragma once
 /// \file method/performance_model.hpp
-/// The performance model of docs/method.md §3: the costs of an intersection test and of a traversal
-/// step fitted to the rows of one RSA (eq. 1: TR − TAPP = (N̄IT·C_IT + N̄TS·C_TS)·NRAYS), and —
-/// only where eq. 1 explains the times worse than the run-to-run noise — eq. 2's split of the test
-/// cost into successful and failed tests. Each fit predicts TR back and reports its error.
+/// The performance model of docs/method.md §3, in two forms:
+///
+/// * fit_costs: the costs of an intersection test and of a traversal step fitted to the rows of
+///   one RSA (eq. 1: TR − TAPP = (N̄IT·C_IT + N̄TS·C_TS)·NRAYS), and — only where eq. 1 explains
+///   the times worse than the run-to-run noise — eq. 2's split of the test cost into successful
+///   and failed tests. Each fit predicts TR back and reports its error.
+/// * explain_times: eq. 1 scene by scene, with each scene's test time as measured (the row's T_IT,
+///   so C_IT is that scene's own mix of primitives) and the cost of a step fitted on the other
+///   scenes; further terms (docs/method.md §3) are added only where they lower the error on the
+///   held-out scenes by more than the noise. Its per-scene errors are predictions, not residuals.
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -156,6 +163,251 @@ inline cost_fit fit_costs(const std::vector<minimum_test_output>& rows) {
     }
   }
   return f;
+}
+
+/// A term of explain_times' model: what a scene's rows give per query, times a cost per unit.
+enum class model_term {
+  steps,        ///< N̄TS: every traversal step at one cost (eq. 1's C_TS)
+  leaf_steps,   ///< N̄ETS: what an elementary step costs beyond a generic one
+  empty_steps,  ///< N̄EETS: what an empty elementary step costs beyond another elementary one
+  per_query,    ///< 1: what a query costs before its first step (set-up, the root's clip)
+  memory,       ///< N̄TS·log2(NG + NE): steps that cost more as the structure outgrows the caches
+  tests         ///< N̄IT: eq. 1's C_IT, fitted (only where the rows lack a measured T_IT)
+};
+
+/// The term's name in reports: "steps", "leaf steps", "empty steps", "per query", "memory",
+/// "tests".
+inline const char* name(model_term t) {
+  switch (t) {
+    case model_term::steps:
+      return "steps";
+    case model_term::leaf_steps:
+      return "leaf steps";
+    case model_term::empty_steps:
+      return "empty steps";
+    case model_term::per_query:
+      return "per query";
+    case model_term::memory:
+      return "memory";
+    case model_term::tests:
+      return "tests";
+  }
+  return "?";
+}
+
+/// One scene's time as explain_times predicts it from the other scenes.
+struct scene_prediction {
+  std::string scene;
+  double measured = 0;   ///< TR − TAPP, seconds
+  double predicted = 0;  ///< TR − TAPP predicted with the costs fitted on the other scenes
+  double tests = 0;      ///< of predicted: the test time (measured T_IT, or N̄IT·C_IT·NRAYS)
+  double error = 0;      ///< (predicted − measured) / measured
+  double tr_error = 0;   ///< the same error relative to TR: (predicted − measured) / TR
+};
+
+/// explain_times' model of one RSA's rows.
+struct scene_model {
+  std::string why_not;            ///< why there is no model (too few rows, missing figures)
+  bool measured_tests = false;    ///< the test time is each row's measured T_IT (else fitted)
+  std::vector<model_term> terms;  ///< the terms kept, in the order they were added
+  std::vector<double> costs;      ///< their costs fitted on every scene, seconds per unit
+  std::vector<scene_prediction> scenes;  ///< held-out predictions, in the rows' order
+  double rms_error = 0;                  ///< root mean square of the scenes' errors
+  double max_abs_error = 0;              ///< largest |error|
+  double noise = 0;  ///< median over the rows of the coefficient of variation of TR − TAPP
+  /// Every set of terms tried, as "measured T_IT + steps + per query", with its held-out rms
+  /// error (NaN: some held-out fit was singular or had a negative cost).
+  std::vector<std::pair<std::string, double>> tried;
+  bool valid() const { return why_not.empty() && !scenes.empty(); }
+};
+
+namespace detail {
+
+struct model_point {
+  std::string scene;
+  double y = 0;      ///< (TR − TAPP) per query
+  double tests = 0;  ///< measured T_IT per query (measured_tests)
+  double nit = 0, nts = 0, nets = 0, neets = 0, nodes = 0, nrays = 0, tr = 0, cv = 0;
+  bool has_census = false;
+  double unit(model_term t) const {
+    switch (t) {
+      case model_term::steps:
+        return nts;
+      case model_term::leaf_steps:
+        return nets;
+      case model_term::empty_steps:
+        return neets;
+      case model_term::per_query:
+        return 1.0;
+      case model_term::memory:
+        return nts * std::log2(std::max(nodes, 2.0));
+      case model_term::tests:
+        return nit;
+    }
+    return 0;
+  }
+};
+
+/// Costs of the terms fitted to the points other than `skip` (all when skip is npos), by least
+/// squares on the relative errors (each point weighted by 1/y); false for a singular or a
+/// negative fit.
+inline bool fit_terms(const std::vector<model_point>& pts, const std::vector<model_term>& terms,
+                      bool measured_tests, std::size_t skip, std::vector<double>& x) {
+  std::vector<std::vector<double>> a;
+  std::vector<double> b;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    if (i == skip) continue;
+    const model_point& p = pts[i];
+    std::vector<double> row;
+    for (model_term t : terms) row.push_back(p.unit(t) / p.y);
+    a.push_back(row);
+    b.push_back((p.y - (measured_tests ? p.tests : 0.0)) / p.y);
+  }
+  if (a.size() < terms.size() + 1 || !least_squares(a, b, x)) return false;
+  return std::all_of(x.begin(), x.end(), [](double c) { return c >= 0 && std::isfinite(c); });
+}
+
+inline double predict(const model_point& p, const std::vector<model_term>& terms,
+                      const std::vector<double>& x, bool measured_tests) {
+  double y = measured_tests ? p.tests : 0.0;
+  for (std::size_t k = 0; k < terms.size(); ++k) y += x[k] * p.unit(terms[k]);
+  return y;
+}
+
+/// Each point predicted from the others; false when some fit fails.
+inline bool held_out(const std::vector<model_point>& pts, const std::vector<model_term>& terms,
+                     bool measured_tests, std::vector<double>& pred) {
+  pred.assign(pts.size(), 0);
+  std::vector<double> x;
+  for (std::size_t j = 0; j < pts.size(); ++j) {
+    if (!fit_terms(pts, terms, measured_tests, j, x)) return false;
+    pred[j] = predict(pts[j], terms, x, measured_tests);
+  }
+  return true;
+}
+
+inline double rms_relative(const std::vector<model_point>& pts, const std::vector<double>& pred) {
+  double s = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const double e = (pred[i] - pts[i].y) / pts[i].y;
+    s += e * e;
+  }
+  return std::sqrt(s / static_cast<double>(pts.size()));
+}
+
+inline std::string terms_text(const std::vector<model_term>& terms, bool measured_tests) {
+  std::string s = measured_tests ? "measured T_IT" : "";
+  for (model_term t : terms) s += (s.empty() ? "" : " + ") + std::string(name(t));
+  return s;
+}
+
+}  // namespace detail
+
+/// Eq. 1 scene by scene for one RSA's rows (one per scene): TR − TAPP = T_IT + N̄TS·C_TS·NRAYS,
+/// with T_IT as each row measured it and C_TS fitted on the other rows, so that every scene's
+/// error is a prediction. Then, greedily, the candidate term (leaf steps, empty steps, per
+/// query, memory) that lowers the held-out rms error most is added while it lowers it by more
+/// than the noise (the rows' median CV of TR − TAPP, at least 1%). Rows without a measured T_IT
+/// make the test cost a fitted term too (eq. 1 as fit_costs fits it). Costs are never negative:
+/// a set of terms whose fit has one is not used.
+inline scene_model explain_times(const std::vector<minimum_test_output>& rows) {
+  scene_model m;
+  std::vector<detail::model_point> pts;
+  bool all_tit = true, all_census = true;
+  for (const auto& r : rows) {
+    if (!r.NRAYS.has_value() || !r.NTS.has_value() || !r.NETS.has_value() || !r.NEETS.has_value() ||
+        !r.TR.has_value() || !r.TAPP.has_value() || r.NRAYS.value() <= 0 ||
+        !(r.TR.value() > r.TAPP.value()))
+      continue;
+    detail::model_point p;
+    p.scene = r.scene;
+    p.nrays = r.NRAYS.value();
+    p.tr = r.TR.value();
+    p.y = (r.TR.value() - r.TAPP.value()) / p.nrays;
+    p.nts = r.NTS.value();
+    p.nets = r.NETS.value();
+    p.neets = r.NEETS.value();
+    p.nit = r.rITM.has_value() && r.rSI.has_value() ? r.rITM.value() * r.rSI.value() : 0.0;
+    p.has_census = r.NG.has_value() && r.NE.has_value();
+    p.nodes = p.has_census ? r.NG.value() + r.NE.value() : 0.0;
+    all_census = all_census && p.has_census;
+    if (r.YRAT.has_value()) {
+      p.tests = r.YRAT.value() * p.y;
+    } else {
+      all_tit = false;
+    }
+    p.cv = r.TR.has_spread() ? r.TR.spread_of().cv * r.TR.value() / (r.TR.value() - r.TAPP.value())
+                             : 0.0;
+    pts.push_back(p);
+  }
+  if (pts.size() < 3) {
+    m.why_not = "needs at least 3 rows with N̄TS, N̄ETS, N̄EETS, TR > TAPP";
+    return m;
+  }
+  m.measured_tests = all_tit;
+  std::vector<double> cvs;
+  for (const auto& p : pts) cvs.push_back(p.cv);
+  std::sort(cvs.begin(), cvs.end());
+  m.noise = cvs[cvs.size() / 2];
+  const double step_needed = std::max(m.noise, 0.01);
+
+  std::vector<model_term> terms{model_term::steps};
+  if (!all_tit) terms.insert(terms.begin(), model_term::tests);
+  std::vector<double> pred;
+  if (!detail::held_out(pts, terms, all_tit, pred)) {
+    m.why_not = "no fit of " + detail::terms_text(terms, all_tit) +
+                " without a negative cost on every held-out scene";
+    return m;
+  }
+  double best = detail::rms_relative(pts, pred);
+  m.tried.push_back({detail::terms_text(terms, all_tit), best});
+  std::vector<model_term> candidates{model_term::leaf_steps, model_term::empty_steps,
+                                     model_term::per_query};
+  if (all_census) candidates.push_back(model_term::memory);
+  for (;;) {
+    std::size_t pick = candidates.size();
+    double pick_rms = best;
+    std::vector<double> pick_pred;
+    for (std::size_t c = 0; c < candidates.size(); ++c) {
+      std::vector<model_term> t = terms;
+      t.push_back(candidates[c]);
+      std::vector<double> p2;
+      if (t.size() + 2 > pts.size()) continue;
+      if (!detail::held_out(pts, t, all_tit, p2)) {
+        m.tried.push_back({detail::terms_text(t, all_tit), std::nan("")});  // no usable fit
+        continue;
+      }
+      const double e = detail::rms_relative(pts, p2);
+      m.tried.push_back({detail::terms_text(t, all_tit), e});
+      if (e < pick_rms) {
+        pick = c;
+        pick_rms = e;
+        pick_pred = p2;
+      }
+    }
+    if (pick == candidates.size() || best - pick_rms <= step_needed) break;
+    terms.push_back(candidates[pick]);
+    candidates.erase(candidates.begin() + static_cast<std::ptrdiff_t>(pick));
+    best = pick_rms;
+    pred = pick_pred;
+  }
+  m.terms = terms;
+  if (!detail::fit_terms(pts, terms, all_tit, static_cast<std::size_t>(-1), m.costs))
+    m.costs.assign(terms.size(), std::nan(""));
+  m.rms_error = best;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const detail::model_point& p = pts[i];
+    scene_prediction s;
+    s.scene = p.scene;
+    s.measured = p.y * p.nrays;
+    s.predicted = pred[i] * p.nrays;
+    s.tests = (all_tit ? p.tests : p.nit * m.costs[0]) * p.nrays;
+    s.error = (s.predicted - s.measured) / s.measured;
+    s.tr_error = (s.predicted - s.measured) / p.tr;
+    m.max_abs_error = std::max(m.max_abs_error, std::fabs(s.error));
+    m.scenes.push_back(s);
+  }
+  return m;
 }
 
 }  // namespace rayprobe

@@ -18,6 +18,7 @@
 #include "detail/json.hpp"
 #include "minimum_test_output.hpp"
 #include "number.hpp"
+#include "performance_model.hpp"
 #include "text_table.hpp"
 
 namespace rayprobe {
@@ -43,6 +44,9 @@ struct result_table {
   std::vector<std::pair<std::string, std::string>> settings;
   std::vector<minimum_test_output> rows;
 };
+
+/// The performance model (explain_times) of each RSA's rows, by RSA.
+using rsa_models = std::vector<std::pair<std::string, scene_model>>;
 
 /// Min, max, mean and sample variance of one column over the rows that have a value.
 struct column_summary {
@@ -337,7 +341,51 @@ inline void json_row(json_writer& w, const minimum_test_output& r) {
   w.end_object();
 }
 
-inline void render_json(const result_table& t, std::ostream& out) {
+inline void json_models(json_writer& w, const rsa_models& models) {
+  w.key("performance_model").begin_array();
+  for (const auto& [rsa, m] : models) {
+    w.begin_object();
+    w.key("rsa").value(rsa);
+    if (!m.valid()) {
+      w.key("why_not").value(m.why_not).end_object();
+      continue;
+    }
+    w.key("measured_tests").value(m.measured_tests);
+    w.key("terms").begin_array();
+    for (model_term k : m.terms) w.value(name(k));
+    w.end_array();
+    w.key("costs").begin_array();
+    for (double c : m.costs) w.value(c);
+    w.end_array();
+    w.key("rms_error").value(m.rms_error).key("max_abs_error").value(m.max_abs_error);
+    w.key("noise").value(m.noise);
+    w.key("scenes").begin_array();
+    for (const scene_prediction& p : m.scenes)
+      w.begin_object()
+          .key("scene")
+          .value(p.scene)
+          .key("measured")
+          .value(p.measured)
+          .key("predicted")
+          .value(p.predicted)
+          .key("tests")
+          .value(p.tests)
+          .key("error")
+          .value(p.error)
+          .key("tr_error")
+          .value(p.tr_error)
+          .end_object();
+    w.end_array();
+    w.key("tried").begin_array();
+    for (const auto& [terms, e] : m.tried)
+      w.begin_object().key("terms").value(terms).key("rms_error").value(e).end_object();
+    w.end_array();
+    w.end_object();
+  }
+  w.end_array();
+}
+
+inline void render_json(const result_table& t, std::ostream& out, const rsa_models& models = {}) {
   json_writer w(out);
   w.begin_object();
   w.key("title").value(t.title);
@@ -364,6 +412,7 @@ inline void render_json(const result_table& t, std::ostream& out) {
     w.end_object();
   }
   w.end_object();
+  if (!models.empty()) json_models(w, models);
   w.end_object();
   w.finish();
 }
@@ -389,10 +438,12 @@ inline void render_table(const text_table& g, output_format f, std::ostream& out
 
 }  // namespace detail
 
-/// Writes the table in the given format.
-inline void render(std::ostream& out, const result_table& t, output_format f) {
+/// Writes the table in the given format; JSON also holds the RSAs' performance models, when
+/// given, under "performance_model".
+inline void render(std::ostream& out, const result_table& t, output_format f,
+                   const rsa_models& models = {}) {
   if (f == output_format::json)
-    detail::render_json(t, out);
+    detail::render_json(t, out, models);
   else
     detail::render_table(detail::table_text(t), f, out);
 }
