@@ -6,6 +6,7 @@
 // same tables and files as `rayprobe run`.
 
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -190,6 +191,30 @@ std::string shell_words(const std::vector<std::string>& cmd) {
   return s;
 }
 
+#if RAYPROBE_CLI_HAVE_FORK
+// SIGINT, SIGTERM or SIGHUP during a measurement: the running process is sent the signal too;
+// when it has ended, the measurement stops (interrupted is thrown), its temporary directory is
+// removed, and the program ends by the same signal.
+volatile std::sig_atomic_t g_stop = 0;
+volatile pid_t g_child = 0;
+
+extern "C" void stop_measuring(int sig) {
+  g_stop = sig;
+  if (g_child > 0) kill(g_child, sig);
+}
+
+void catch_stop_signals() {
+  std::signal(SIGINT, stop_measuring);
+  std::signal(SIGTERM, stop_measuring);
+  std::signal(SIGHUP, stop_measuring);
+}
+#endif
+
+/// The measurement was stopped by signal `sig`.
+struct interrupted {
+  int sig;
+};
+
 /// Runs the renderer's processes (see the file comment).
 class runner {
  public:
@@ -204,6 +229,7 @@ class runner {
     std::fflush(stderr);
     const stopwatch<steady_clock> w;
 #if RAYPROBE_CLI_HAVE_FORK
+    if (g_stop) throw interrupted{g_stop};
     const pid_t pid = fork();
     if (pid < 0)
       RAYPROBE_THROW(io_error("rayprobe.measure",
@@ -237,8 +263,15 @@ class runner {
                    std::strerror(errno));
       _exit(127);
     }
+    g_child = pid;
+    if (g_stop) kill(pid, g_stop);  // the signal came between the fork and the line above
     int status = 0;
     while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    g_child = 0;
+    if (g_stop) {
+      std::fprintf(stderr, " stopped by signal %d\n", static_cast<int>(g_stop));
+      throw interrupted{g_stop};
     }
     std::fprintf(stderr, " %.2f s\n", w.seconds());
     std::optional<run_report> r;
@@ -515,9 +548,7 @@ result_table measurement_table(const measure_options& o, int cpu, const minimum_
   return t;
 }
 
-int run_measure(const measure_options& o) {
-  if (o.cmd.empty()) throw command_line_error("no command to measure: give it after '--'");
-  const int cpu = cpu_of(o.cpu);
+int measure_in_dir(const measure_options& o, int cpu) {
   work_dir dir(o.keep);
   runner r(o.cmd, dir, o.show_output, cpu);
   const stopwatch<steady_clock> total;
@@ -529,6 +560,21 @@ int run_measure(const measure_options& o) {
   render(std::cout, t, o.out.format);
   write_outputs(o.out, [&](std::ostream& out, output_format f) { render(out, t, f); });
   return 0;
+}
+
+int run_measure(const measure_options& o) {
+  if (o.cmd.empty()) throw command_line_error("no command to measure: give it after '--'");
+  const int cpu = cpu_of(o.cpu);
+#if RAYPROBE_CLI_HAVE_FORK
+  catch_stop_signals();
+#endif
+  try {
+    return measure_in_dir(o, cpu);
+  } catch (const interrupted& i) {  // the work directory is gone; end as the signal would
+    std::signal(i.sig, SIG_DFL);
+    std::raise(i.sig);
+    return 128 + i.sig;
+  }
 }
 
 }  // namespace
@@ -562,7 +608,10 @@ command add_measure(CLI::App& program) {
                   "an error naming it.\n"
                   "The runs' reports, logs and recording go to a temporary directory, removed at "
                   "the end (--keep DIR\n"
-                  "keeps them). Times are the process's CPU time over the build and the render.");
+                  "keeps them), and also when SIGINT, SIGTERM or SIGHUP stops the measurement (the "
+                  "running process\n"
+                  "is sent the signal too). Times are the process's CPU time over the build and "
+                  "the render.");
   add_repeat_options(*c, o->repeats);
   add_choice(*c, "-e,--estimator", o->estimator, parse_tmin_estimator, tmin_estimator_names(), "E",
              "TMIN_RSA estimator: batch (default: each checked replay's tests re-timed in CPU time "

@@ -41,4 +41,13 @@ if(TARGET rayprobe_cli AND TARGET rayprobe_povray_style)
     STDERR "timed run 1 .*wrote no report")
   rayprobe_program_test(povray/measure_no_command PROGRAM ${cli} EXIT 2 ARGS measure --repeats 2
     STDERR "no command to measure")
+  # SIGTERM during a run: the tracer is stopped, the temporary directory removed, and the program
+  # ends by the signal.
+  find_program(RAYPROBE_POVRAY_SH sh)
+  if(RAYPROBE_POVRAY_SH)
+    add_test(NAME povray/measure_interrupted_leaves_nothing
+      COMMAND ${RAYPROBE_POVRAY_SH} ${CMAKE_CURRENT_SOURCE_DIR}/measure_interrupt.sh ${cli} ${tracer}
+        ${out}/interrupt-tmp)
+    set_tests_properties(povray/measure_interrupted_leaves_nothing PROPERTIES TIMEOUT 120)
+  endif()
 endif()
