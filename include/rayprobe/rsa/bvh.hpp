@@ -1,28 +1,37 @@
 #pragma once
 /// \file rsa/bvh.hpp
-/// The BVH RSA: a binary bounding volume hierarchy built by binned SAH with SAH-terminated
-/// leaves, traversed with a stack in front-to-back order.
+/// The BVH RSA: a bounding volume hierarchy built by binned SAH with SAH-terminated leaves,
+/// traversed with a stack in front-to-back order; by default collapsed into a 4-wide tree whose
+/// four child boxes are tested at once in float (rsa/bvh_wide_node.hpp), or kept binary.
 ///
 /// Settings: ct (traversal cost, default 1), ci (intersection cost, default 1), leaf (most objects
-/// in a leaf, default 8), bins (SAH bins per axis, default 16), e.g. `bvh:ct=1,ci=1,leaf=8`.
+/// in a leaf, default 8), bins (SAH bins per axis, default 16), width (children per inner node:
+/// 4, the default, or 2 for the binary tree with its double slab tests), e.g.
+/// `bvh:ct=1,ci=1,leaf=8,bins=16,width=2`. Both widths have the same leaves; the 4-wide tree
+/// takes an inner binary node with up to two levels of its descendants (bvh_collapse.hpp).
 ///
 /// Counting (docs/method.md §2): the root's box is tested before the traversal starts (a ray that
 /// misses it takes no step); then every node entered — descended into, or popped from the stack
-/// and not culled — is one step: c.inner() for an inner node (whose two child-box tests belong to
-/// that step), c.leaf(count) for a leaf. A stack entry whose box entry distance lies beyond the
-/// current closest hit is dropped unread, so it is no step.
+/// and not culled — is one step: c.inner() for an inner node (whose two or four child-box tests
+/// belong to that step), c.leaf(count) for a leaf. A stack entry whose box entry distance lies
+/// beyond the current closest hit is dropped unread, so it is no step. In a 4-wide node the
+/// children met are entered nearest first (by entry distance, equal ones in slot order) and the
+/// others pushed so that they pop in that order.
 
 #include <cmath>
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "../probe/census.hpp"
 #include "../probe/error.hpp"
 #include "../scene/prepared.hpp"
 #include "bvh_node.hpp"
+#include "bvh_wide_node.hpp"
 #include "detail/bvh_build.hpp"
+#include "detail/bvh_collapse.hpp"
 #include "settings.hpp"
 #include "shooter.hpp"
 
@@ -31,7 +40,8 @@ namespace rayprobe::rsa {
 /// Bounding volume hierarchy over a prepared scene.
 class bvh {
  public:
-  /// Builds over the prepared scene (kept alive by the RSA) with the settings ct, ci, leaf, bins.
+  /// Builds over the prepared scene (kept alive by the RSA) with the settings ct, ci, leaf, bins,
+  /// width.
   explicit bvh(std::shared_ptr<const scene::prepared_scene> s, const settings& set = {});
 
   /// Nearest hit in [r.tmin, r.tmax]; of equal distances the lower id.
@@ -41,18 +51,24 @@ class bvh {
   template <class Counts>
   std::uint32_t occluded(const ray& r, Counts& c) const;
 
-  /// NG inner nodes, NE leaves (NE = NG + 1), NEE 0 (1 for an empty scene), NER = N.
+  /// NG inner nodes, NE leaves (NE = NG + 1 for width 2), NEE 0 (1 for an empty scene), NER = N.
   rayprobe::census census() const;
-  /// E.g. "bvh:ct=1,ci=1,leaf=8,bins=16".
+  /// E.g. "bvh:ct=1,ci=1,leaf=8,bins=16,width=4".
   std::string name() const { return name_; }
   /// The prepared scene.
   const scene::prepared_scene& scene() const { return *scene_; }
-  /// Depth of the deepest node (the root is 0).
+  /// Children per inner node: 2 or 4.
+  int width() const { return width_; }
+  /// Depth of the deepest inner node of the tree traversed (the root is 0).
   int depth() const { return depth_; }
-  /// The root as child 0 of a pair whose child 1 is an empty box (for tests and tools).
+  /// Width 2: the root as child 0 of a pair whose child 1 is an empty box (for tests and tools).
   const rsa::bvh_pair& root() const { return root_; }
-  /// The inner nodes, each with its two children (for tests and tools).
+  /// Width 2: the inner nodes, each with its two children (for tests and tools); empty for 4.
   const std::vector<rsa::bvh_pair>& pairs() const { return pairs_; }
+  /// Width 4: the root as slot 0 of a node whose other slots are empty (for tests and tools).
+  const rsa::bvh4_node& root4() const { return root4_; }
+  /// Width 4: the inner nodes (for tests and tools); empty for width 2.
+  const std::vector<rsa::bvh4_node>& nodes4() const { return nodes4_; }
   /// The object ids the leaves refer to.
   const std::vector<std::uint32_t>& refs() const { return refs_; }
 
@@ -62,14 +78,66 @@ class bvh {
     const double s = r.origin.x + r.origin.y + r.origin.z + r.dir.x + r.dir.y + r.dir.z;
     return !(s - s == 0) || !(r.tmin <= r.tmax);
   }
+  /// A stack entry: a child (as in bvh_pair and bvh4_node) and its box's entry distance.
+  struct item {
+    std::uint32_t child, count;
+    double entry;
+  };
+  /// Tests the leaf of refs[first, first + count) for the closest hit; q.tmax shrinks to it.
+  /// True when the closest hit changed.
+  template <class Counts>
+  bool closest_in_leaf(std::uint32_t first, std::uint32_t count, ray& q, closest_hit& best,
+                       Counts& c) const;
+  /// Tests the leaf of refs[first, first + count) for any hit: the object, or no_object.
+  template <class Counts>
+  std::uint32_t any_in_leaf(std::uint32_t first, std::uint32_t count, const ray& r,
+                            Counts& c) const;
+  template <class Counts>
+  closest_hit closest2(const ray& r, Counts& c) const;
+  template <class Counts>
+  std::uint32_t occluded2(const ray& r, Counts& c) const;
+  template <class Boxes, class Counts>
+  closest_hit closest4(const ray& r, const wide_ray& wr, Counts& c) const;
+  template <class Boxes, class Counts>
+  std::uint32_t occluded4(const ray& r, const wide_ray& wr, Counts& c) const;
+  /// Enters the children of a 4-wide node met (mask m, entry distances e): the nearest becomes
+  /// (cur, count), the others are pushed farthest first. False when none is met.
+  template <class Entry>
+  static bool enter4(const bvh4_node& n, unsigned m, const Entry* e, item* stack, int& sp,
+                     std::uint32_t& cur, std::uint32_t& count);
+  void link_pairs(const std::vector<rsa::bvh_node>& nodes);
 
   std::shared_ptr<const scene::prepared_scene> keep_;
   const scene::prepared_scene* scene_;
+  int width_ = 4;
   rsa::bvh_pair root_;
   std::vector<rsa::bvh_pair> pairs_;
+  rsa::bvh4_node root4_;
+  std::vector<rsa::bvh4_node> nodes4_;
+  bool boxes_fit_ = false;  // every box coordinate within ±wide_float_limit
   std::vector<std::uint32_t> refs_;
   int depth_ = 0;
   std::string name_;
+};
+
+/// The float slab test with its interval (bvh_wide_node.hpp), for bvh::closest4 and occluded4.
+struct bvh_float_boxes {
+  using entry_type = float;
+  const wide_ray& r;
+  float t0, t1;
+  bvh_float_boxes(const wide_ray& w, double tmin, double tmax)
+      : r(w), t0(wide_lower(tmin)), t1(wide_upper(tmax)) {}
+  unsigned test(const bvh4_node& n, float e[4]) const { return hit4_float(n, r, t0, t1, e); }
+  void set_far(double t) { t1 = wide_upper(t); }
+};
+/// The double slab test with its interval, for the rays the float test does not take.
+struct bvh_exact_boxes {
+  using entry_type = double;
+  const wide_ray& r;
+  double t0, t1;
+  bvh_exact_boxes(const wide_ray& w, double tmin, double tmax) : r(w), t0(tmin), t1(tmax) {}
+  unsigned test(const bvh4_node& n, double e[4]) const { return hit4_exact(n, r, t0, t1, e); }
+  void set_far(double t) { t1 = t; }
 };
 
 inline bvh::bvh(std::shared_ptr<const scene::prepared_scene> s, const settings& set)
@@ -80,15 +148,43 @@ inline bvh::bvh(std::shared_ptr<const scene::prepared_scene> s, const settings& 
   o.ci = set.get_double("ci", 1.0, 0.0, 1e30);
   o.max_leaf = set.get_int("leaf", 8, 1, 65535);
   o.bins = set.get_int("bins", 16, 2, 1024);
+  width_ = set.get_int("width", 4, 2, 4);
   if (!(o.ci > 0)) set.fail("ci must be > 0, got " + rayprobe::number::shortest(o.ci));
+  if (width_ == 3) set.fail("width must be 2 or 4, got 3");
   set.check_unused();
   name_ = set.canonical("bvh");
   detail::bvh_arrays a = detail::build_bvh(*scene_, o);
   refs_ = std::move(a.refs);
   depth_ = a.depth;
+  const scene::aabb& sb = scene_->scene_bounds();
+  boxes_fit_ = true;
+  for (int i = 0; i < 3; ++i)
+    boxes_fit_ = boxes_fit_ && std::abs(sb.lo[i]) <= wide_float_limit &&
+                 std::abs(sb.hi[i]) <= wide_float_limit;
+  rsa::set_empty_child(root_, 0);
+  rsa::set_empty_child(root_, 1);
+  for (int k = 0; k < 4; ++k) rsa::set_empty_slot(root4_, k);
+  if (refs_.empty()) return;  // an empty scene: nothing is ever entered
+  if (width_ == 2) {
+    link_pairs(a.nodes);
+    return;
+  }
+  rsa::set_slot_box(root4_, 0, a.nodes[0]);
+  if (a.nodes[0].leaf) {
+    root4_.child[0] = a.nodes[0].first;
+    root4_.count[0] = a.nodes[0].count;
+    depth_ = 0;
+    return;
+  }
+  detail::bvh4_arrays w = detail::collapse_bvh(a.nodes);
+  nodes4_ = std::move(w.nodes);
+  depth_ = w.depth;
+  root4_.child[0] = 0;
+  root4_.count[0] = 0;
+}
 
+inline void bvh::link_pairs(const std::vector<rsa::bvh_node>& nodes) {
   // Inner nodes keep their depth-first order; each becomes a pair holding its children.
-  const std::vector<rsa::bvh_node>& nodes = a.nodes;
   std::vector<std::uint32_t> index(nodes.size(), 0);
   std::uint32_t inner = 0;
   for (std::size_t i = 0; i < nodes.size(); ++i)
@@ -104,45 +200,72 @@ inline bvh::bvh(std::shared_ptr<const scene::prepared_scene> s, const settings& 
       link(pairs_[index[i]], 0, nodes[i].first);
       link(pairs_[index[i]], 1, nodes[i].first + 1);
     }
-  rsa::set_empty_child(root_, 1);
-  if (refs_.empty())
-    rsa::set_empty_child(root_, 0);  // an empty scene: nothing is ever entered
-  else
-    link(root_, 0, 0);
+  link(root_, 0, 0);
 }
 
 template <class Counts>
 closest_hit bvh::closest(const ray& r, Counts& c) const {
+  if (unusable(r)) return closest_hit{};
+  if (width_ == 2) return closest2(r, c);
+  const wide_ray wr(r, boxes_fit_);
+  return wr.use_float ? closest4<bvh_float_boxes>(r, wr, c) : closest4<bvh_exact_boxes>(r, wr, c);
+}
+
+template <class Counts>
+std::uint32_t bvh::occluded(const ray& r, Counts& c) const {
+  if (unusable(r)) return no_object;
+  if (width_ == 2) return occluded2(r, c);
+  const wide_ray wr(r, boxes_fit_);
+  return wr.use_float ? occluded4<bvh_float_boxes>(r, wr, c) : occluded4<bvh_exact_boxes>(r, wr, c);
+}
+
+template <class Counts>
+RAYPROBE_ALWAYS_INLINE bool bvh::closest_in_leaf(std::uint32_t first, std::uint32_t count, ray& q,
+                                                 closest_hit& best, Counts& c) const {
+  c.leaf(count);
+  bool changed = false;
+  for (std::uint32_t i = first, e = first + count; i < e; ++i) {
+    const std::uint32_t id = refs_[i];
+    scene::hit h;
+    const bool ok = scene_->intersect(id, q, h);
+    c.test(ok);
+    if (ok && (!best.found() || h.t < best.hit.t || (h.t == best.hit.t && id < best.id))) {
+      best.id = id;
+      best.hit = h;
+      q.tmax = h.t;
+      changed = true;
+    }
+  }
+  return changed;
+}
+
+template <class Counts>
+RAYPROBE_ALWAYS_INLINE std::uint32_t bvh::any_in_leaf(std::uint32_t first, std::uint32_t count,
+                                                      const ray& r, Counts& c) const {
+  c.leaf(count);
+  for (std::uint32_t i = first, e = first + count; i < e; ++i) {
+    const bool ok = scene_->occludes(refs_[i], r);
+    c.test(ok);
+    if (ok) return refs_[i];
+  }
+  return no_object;
+}
+
+template <class Counts>
+closest_hit bvh::closest2(const ray& r, Counts& c) const {
   closest_hit best;
-  if (unusable(r)) return best;
   const rsa::box_ray br(r);
   const rsa::bvh_pair* pairs = pairs_.data();
-  const std::uint32_t* refs = refs_.data();
   double entry[2];
   if (!(rsa::hit_pair(root_, br, r.tmin, r.tmax, entry) & 1u)) return best;
 
   ray q = r;  // q.tmax shrinks to the closest hit so far
-  struct item {
-    std::uint32_t child, count;
-    double entry;
-  };
   item stack[detail::bvh_stack_size];
   int sp = 0;
   std::uint32_t cur = root_.child[0], count = root_.count[0];
   for (;;) {
     if (count != 0) {
-      c.leaf(count);
-      for (std::uint32_t i = cur, e = cur + count; i < e; ++i) {
-        const std::uint32_t id = refs[i];
-        scene::hit h;
-        const bool ok = scene_->intersect(id, q, h);
-        c.test(ok);
-        if (ok && (!best.found() || h.t < best.hit.t || (h.t == best.hit.t && id < best.id))) {
-          best.id = id;
-          best.hit = h;
-          q.tmax = h.t;
-        }
-      }
+      closest_in_leaf(cur, count, q, best, c);
     } else {
       c.inner();
       const rsa::bvh_pair& p = pairs[cur];
@@ -173,34 +296,25 @@ closest_hit bvh::closest(const ray& r, Counts& c) const {
 }
 
 template <class Counts>
-std::uint32_t bvh::occluded(const ray& r, Counts& c) const {
-  if (unusable(r)) return no_object;
+std::uint32_t bvh::occluded2(const ray& r, Counts& c) const {
   const rsa::box_ray br(r);
   const rsa::bvh_pair* pairs = pairs_.data();
-  const std::uint32_t* refs = refs_.data();
   double entry[2];
   if (!(rsa::hit_pair(root_, br, r.tmin, r.tmax, entry) & 1u)) return no_object;
-  struct item {
-    std::uint32_t child, count;
-  };
   item stack[detail::bvh_stack_size];
   int sp = 0;
   std::uint32_t cur = root_.child[0], count = root_.count[0];
   for (;;) {
     if (count != 0) {
-      c.leaf(count);
-      for (std::uint32_t i = cur, e = cur + count; i < e; ++i) {
-        const bool ok = scene_->occludes(refs[i], r);
-        c.test(ok);
-        if (ok) return refs[i];
-      }
+      const std::uint32_t id = any_in_leaf(cur, count, r, c);
+      if (id != no_object) return id;
     } else {
       c.inner();
       const rsa::bvh_pair& p = pairs[cur];
       const unsigned m = rsa::hit_pair(p, br, r.tmin, r.tmax, entry);
       if (m == 3u) {
         const int k = entry[1] < entry[0];
-        stack[sp++] = {p.child[1 - k], p.count[1 - k]};
+        stack[sp++] = {p.child[1 - k], p.count[1 - k], 0.0};
         cur = p.child[k];
         count = p.count[k];
         continue;
@@ -219,17 +333,96 @@ std::uint32_t bvh::occluded(const ray& r, Counts& c) const {
   }
 }
 
+template <class Entry>
+RAYPROBE_ALWAYS_INLINE bool bvh::enter4(const bvh4_node& n, unsigned m, const Entry* e, item* stack,
+                                        int& sp, std::uint32_t& cur, std::uint32_t& count) {
+  if (m == 0) return false;
+  int s[4], h = 0;
+  for (int k = 0; k < 4; ++k)
+    if (m >> k & 1u) s[h++] = k;
+  // Insertion sort by entry distance; equal ones keep slot order.
+  for (int i = 1; i < h; ++i)
+    for (int j = i; j > 0 && e[s[j]] < e[s[j - 1]]; --j) std::swap(s[j], s[j - 1]);
+  for (int i = h - 1; i > 0; --i) stack[sp++] = {n.child[s[i]], n.count[s[i]], double(e[s[i]])};
+  cur = n.child[s[0]];
+  count = n.count[s[0]];
+  return true;
+}
+
+template <class Boxes, class Counts>
+closest_hit bvh::closest4(const ray& r, const wide_ray& wr, Counts& c) const {
+  closest_hit best;
+  Boxes boxes(wr, r.tmin, r.tmax);
+  typename Boxes::entry_type entry[4];
+  if (!(boxes.test(root4_, entry) & 1u)) return best;
+  const rsa::bvh4_node* nodes = nodes4_.data();
+  ray q = r;  // q.tmax shrinks to the closest hit so far
+  item stack[detail::bvh4_stack_size];
+  int sp = 0;
+  std::uint32_t cur = root4_.child[0], count = root4_.count[0];
+  for (;;) {
+    if (count != 0) {
+      if (closest_in_leaf(cur, count, q, best, c)) boxes.set_far(q.tmax);
+    } else {
+      c.inner();
+      const rsa::bvh4_node& n = nodes[cur];
+      if (enter4(n, boxes.test(n, entry), entry, stack, sp, cur, count)) continue;
+    }
+    // Next: the nearest stacked node not beyond the closest hit.
+    for (;;) {
+      if (sp == 0) return best;
+      --sp;
+      if (stack[sp].entry <= q.tmax) break;
+    }
+    cur = stack[sp].child;
+    count = stack[sp].count;
+  }
+}
+
+template <class Boxes, class Counts>
+std::uint32_t bvh::occluded4(const ray& r, const wide_ray& wr, Counts& c) const {
+  Boxes boxes(wr, r.tmin, r.tmax);
+  typename Boxes::entry_type entry[4];
+  if (!(boxes.test(root4_, entry) & 1u)) return no_object;
+  const rsa::bvh4_node* nodes = nodes4_.data();
+  item stack[detail::bvh4_stack_size];
+  int sp = 0;
+  std::uint32_t cur = root4_.child[0], count = root4_.count[0];
+  for (;;) {
+    if (count != 0) {
+      const std::uint32_t id = any_in_leaf(cur, count, r, c);
+      if (id != no_object) return id;
+    } else {
+      c.inner();
+      const rsa::bvh4_node& n = nodes[cur];
+      if (enter4(n, boxes.test(n, entry), entry, stack, sp, cur, count)) continue;
+    }
+    if (sp == 0) return no_object;
+    --sp;
+    cur = stack[sp].child;
+    count = stack[sp].count;
+  }
+}
+
 inline rayprobe::census bvh::census() const {
   rayprobe::census c;
   if (refs_.empty()) {
     c.add_elementary(0);
     return c;
   }
-  c.add_generic(pairs_.size());
-  if (root_.count[0] != 0) c.add_elementary(root_.count[0]);
-  for (const rsa::bvh_pair& p : pairs_)
-    for (int k = 0; k < 2; ++k)
-      if (p.count[k] != 0) c.add_elementary(p.count[k]);
+  if (width_ == 2) {
+    c.add_generic(pairs_.size());
+    if (root_.count[0] != 0) c.add_elementary(root_.count[0]);
+    for (const rsa::bvh_pair& p : pairs_)
+      for (int k = 0; k < 2; ++k)
+        if (p.count[k] != 0) c.add_elementary(p.count[k]);
+    return c;
+  }
+  c.add_generic(nodes4_.size());
+  if (root4_.count[0] != 0) c.add_elementary(root4_.count[0]);
+  for (const rsa::bvh4_node& n : nodes4_)
+    for (int k = 0; k < 4; ++k)
+      if (n.count[k] != 0) c.add_elementary(n.count[k]);
   return c;
 }
 

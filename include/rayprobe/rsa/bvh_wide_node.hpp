@@ -1,0 +1,191 @@
+#pragma once
+/// \file rsa/bvh_wide_node.hpp
+/// The 4-wide BVH's node (bvh4_node, two cache lines: the float boxes of its four children side
+/// by side per axis, then their links) and its slab tests of the four boxes at once: in float
+/// with SSE (hit4_float), or in double (hit4_exact) for the rays the float test cannot take.
+///
+/// Both tests are conservative: a box the exact double slab test meets is met, and the entry
+/// distance given is at most the exact one, so a hit an exact object test finds inside a box is
+/// never culled. The float test gets there by rounding: the origin is rounded toward the face
+/// (up for the faces a ray meets first along a positive direction, down for the others, and the
+/// other way round along a negative one), so each face difference comes out on the safe side
+/// before its own rounding; the entry and exit distances are then widened by 2^-21 of their
+/// size (above the three float roundings of a difference, a reciprocal and a product) and by
+/// 2^-126 (above any rounding in the subnormal range). That holds while nothing overflows, which
+/// wide_ray checks per ray: origin and box coordinates within ±2^60 and every direction
+/// component 0 or of magnitude in [2^-60, 2^60]; any other ray takes hit4_exact.
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+// RAYPROBE_BVH_SSE: test the four boxes with SSE (default where available); define it to 0 for
+// the portable scalar test.
+#ifndef RAYPROBE_BVH_SSE
+#if defined(__SSE2__) || defined(_M_X64)
+#define RAYPROBE_BVH_SSE 1
+#else
+#define RAYPROBE_BVH_SSE 0
+#endif
+#endif
+#if RAYPROBE_BVH_SSE
+#include <xmmintrin.h>
+#endif
+
+#include "../probe/config.hpp"
+#include "../scene/ray.hpp"
+#include "bvh_node.hpp"
+
+namespace rayprobe::rsa {
+
+/// An inner node of the 4-wide BVH. Slot k holds a child: an inner node (count 0, child the
+/// index of its bvh4_node), a leaf (count ≥ 1 references from refs[child]) or nothing (an empty
+/// box, lo +inf and hi -inf, which every ray misses; count 0 and child 0).
+struct alignas(64) bvh4_node {
+  /// box[axis][0][k]: the lo face of slot k along axis; box[axis][1][k]: its hi face.
+  float box[3][2][4];
+  std::uint32_t child[4];
+  std::uint32_t count[4];
+};
+static_assert(sizeof(bvh4_node) == 128, "bvh4_node is meant to be two cache lines");
+
+/// Makes slot k of a node empty.
+inline void set_empty_slot(bvh4_node& n, int k) {
+  for (int a = 0; a < 3; ++a) {
+    n.box[a][0][k] = std::numeric_limits<float>::infinity();
+    n.box[a][1][k] = -std::numeric_limits<float>::infinity();
+  }
+  n.child[k] = 0;
+  n.count[k] = 0;
+}
+
+/// Stores a built binary node's box in slot k.
+inline void set_slot_box(bvh4_node& n, int k, const bvh_node& b) {
+  for (int a = 0; a < 3; ++a) {
+    n.box[a][0][k] = b.box[a];
+    n.box[a][1][k] = b.box[3 + a];
+  }
+}
+
+/// Largest magnitude of an origin or box coordinate the float test takes, and the range of
+/// nonzero direction magnitudes.
+inline constexpr double wide_float_limit = 0x1p60;
+
+/// A ray prepared for the 4-wide slab tests: for the float test, per axis the origin rounded
+/// for the near faces and for the far faces and the reciprocal direction, each four times; for
+/// the exact test, origin and reciprocal in double. near[a] is the face (0 lo, 1 hi) the ray
+/// meets first along axis a; use_float tells whether the float test may take this ray.
+struct wide_ray {
+  alignas(16) float on[3][4];
+  alignas(16) float of[3][4];
+  alignas(16) float inv[3][4];
+  double o[3];
+  double invd[3];
+  int near[3];
+  bool use_float;
+
+  /// Prepares r; boxes_fit tells whether every box coordinate lies within ±wide_float_limit.
+  wide_ray(const scene::ray& r, bool boxes_fit) : use_float(boxes_fit) {
+    for (int a = 0; a < 3; ++a) {
+      const double d = r.dir[a];
+      const double inv_a = 1.0 / d;  // ±inf for a ±0 component
+      const bool neg = std::signbit(inv_a);
+      o[a] = r.origin[a];
+      invd[a] = inv_a;
+      near[a] = neg ? 1 : 0;
+      const double m = std::abs(d);
+      if (!(std::abs(r.origin[a]) <= wide_float_limit) ||
+          !(m == 0 || (m >= 1 / wide_float_limit && m <= wide_float_limit)))
+        use_float = false;
+      // The near face's distance (face - o)·inv comes out low when o is rounded up along a
+      // positive direction and down along a negative one; the far face's the other way round.
+      const float up = round_up(r.origin[a]), down = round_down(r.origin[a]);
+      const float fi = static_cast<float>(inv_a);
+      for (int k = 0; k < 4; ++k) {
+        on[a][k] = neg ? down : up;
+        of[a][k] = neg ? up : down;
+        inv[a][k] = fi;
+      }
+    }
+  }
+};
+
+/// A float interval bound for the float test: t rounded outward (down for a lower bound, up for
+/// an upper one) and clamped to ±2^125, beyond any distance the float test computes for a ray it
+/// takes (which keeps infinities out of the widening).
+inline float wide_lower(double t) {
+  return t < -0x1p125 ? -0x1p125f : (t > 0x1p125 ? 0x1p125f : round_down(t));
+}
+inline float wide_upper(double t) {
+  return t > 0x1p125 ? 0x1p125f : (t < -0x1p125 ? -0x1p125f : round_up(t));
+}
+
+/// Float slab test of a node's four boxes within [t0, t1] (bounds from wide_lower and
+/// wide_upper): bit k of the result is set when slot k is met, entry[k] is its entry distance
+/// (at most the exact one). An axis with a zero direction component gives ±inf or NaN (the
+/// origin on a face plane) per face, as in hit_pair: the operand order of max and min skips a
+/// NaN, so on the plane counts as inside.
+RAYPROBE_ALWAYS_INLINE unsigned hit4_float(const bvh4_node& n, const wide_ray& r, float t0,
+                                           float t1, float entry[4]) {
+  constexpr float rel = 0x1p-21f, abs_slack = 0x1p-126f;
+#if RAYPROBE_BVH_SSE
+  __m128 tn = _mm_set1_ps(t0), tf = _mm_set1_ps(t1);
+  for (int a = 0; a < 3; ++a) {
+    const __m128 nf = _mm_load_ps(n.box[a][r.near[a]]);
+    const __m128 ff = _mm_load_ps(n.box[a][1 - r.near[a]]);
+    const __m128 inv = _mm_load_ps(r.inv[a]);
+    const __m128 tna = _mm_mul_ps(_mm_sub_ps(nf, _mm_load_ps(r.on[a])), inv);
+    const __m128 tfa = _mm_mul_ps(_mm_sub_ps(ff, _mm_load_ps(r.of[a])), inv);
+    tn = _mm_max_ps(tna, tn);  // a NaN tna gives tn
+    tf = _mm_min_ps(tfa, tf);
+  }
+  // Widen: tn - (|tn|·rel + slack), tf + (|tf|·rel + slack). A slot missed along a zero
+  // direction component has tn = +inf or tf = -inf, which the widening turns into NaN: a miss.
+  const __m128 sign = _mm_set1_ps(-0.0f), vr = _mm_set1_ps(rel), vs = _mm_set1_ps(abs_slack);
+  tn = _mm_sub_ps(tn, _mm_add_ps(_mm_mul_ps(_mm_andnot_ps(sign, tn), vr), vs));
+  tf = _mm_add_ps(tf, _mm_add_ps(_mm_mul_ps(_mm_andnot_ps(sign, tf), vr), vs));
+  _mm_storeu_ps(entry, tn);
+  return static_cast<unsigned>(_mm_movemask_ps(_mm_cmple_ps(tn, tf)));
+#else
+  unsigned mask = 0;
+  for (int k = 0; k < 4; ++k) {
+    float tn = t0, tf = t1;
+    for (int a = 0; a < 3; ++a) {
+      const float x = (n.box[a][r.near[a]][k] - r.on[a][k]) * r.inv[a][k];
+      const float y = (n.box[a][1 - r.near[a]][k] - r.of[a][k]) * r.inv[a][k];
+      tn = x > tn ? x : tn;
+      tf = y < tf ? y : tf;
+    }
+    tn -= std::abs(tn) * rel + abs_slack;
+    tf += std::abs(tf) * rel + abs_slack;
+    entry[k] = tn;
+    mask |= static_cast<unsigned>(tn <= tf) << k;
+  }
+  return mask;
+#endif
+}
+
+/// Double slab test of a node's four boxes within [t0, t1], for any ray (hit_pair's arithmetic
+/// and widening, one slot at a time).
+inline unsigned hit4_exact(const bvh4_node& n, const wide_ray& r, double t0, double t1,
+                           double entry[4]) {
+  constexpr double down = 1.0 - 4.0 * std::numeric_limits<double>::epsilon();
+  constexpr double up = 1.0 + 4.0 * std::numeric_limits<double>::epsilon();
+  unsigned mask = 0;
+  for (int k = 0; k < 4; ++k) {
+    double tn = t0, tf = t1;
+    for (int a = 0; a < 3; ++a) {
+      const double x = (static_cast<double>(n.box[a][r.near[a]][k]) - r.o[a]) * r.invd[a];
+      const double y = (static_cast<double>(n.box[a][1 - r.near[a]][k]) - r.o[a]) * r.invd[a];
+      tn = x > tn ? x : tn;
+      tf = y < tf ? y : tf;
+    }
+    tn *= tn > 0 ? down : up;
+    tf *= tf > 0 ? up : down;
+    entry[k] = tn;
+    mask |= static_cast<unsigned>(tn <= tf) << k;
+  }
+  return mask;
+}
+
+}  // namespace rayprobe::rsa
