@@ -337,10 +337,26 @@ template <class Entry>
 RAYPROBE_ALWAYS_INLINE bool bvh::enter4(const bvh4_node& n, unsigned m, const Entry* e, item* stack,
                                         int& sp, std::uint32_t& cur, std::uint32_t& count) {
   if (m == 0) return false;
-  int s[4], h = 0;
-  for (int k = 0; k < 4; ++k)
-    if (m >> k & 1u) s[h++] = k;
-  // Insertion sort by entry distance; equal ones keep slot order.
+  const int a = lowest_slot(m);
+  m &= m - 1;
+  if (m == 0) {  // one child met
+    cur = n.child[a];
+    count = n.count[a];
+    return true;
+  }
+  const int b = lowest_slot(m);
+  m &= m - 1;
+  if (m == 0) {  // two: the nearer entered, the other pushed (a before b on equal entries)
+    const int nearer = e[b] < e[a] ? b : a, farther = a + b - nearer;
+    stack[sp++] = {n.child[farther], n.count[farther], double(e[farther])};
+    cur = n.child[nearer];
+    count = n.count[nearer];
+    return true;
+  }
+  // Three or four: insertion sort by entry distance, equal ones in slot order.
+  int s[4] = {a, b, lowest_slot(m), 0}, h = 3;
+  m &= m - 1;
+  if (m != 0) s[h++] = lowest_slot(m);
   for (int i = 1; i < h; ++i)
     for (int j = i; j > 0 && e[s[j]] < e[s[j - 1]]; --j) std::swap(s[j], s[j - 1]);
   for (int i = h - 1; i > 0; --i) stack[sp++] = {n.child[s[i]], n.count[s[i]], double(e[s[i]])};

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 
 // RAYPROBE_BVH_SSE2: test two boxes at once with SSE2 (default where available); define it to 0
@@ -50,17 +51,34 @@ struct alignas(64) bvh_pair {
 };
 static_assert(sizeof(bvh_pair) == 64, "bvh_pair is meant to be one cache line");
 
+/// The float after f toward -inf (f finite or +inf), as std::nextafter but without the call.
+inline float float_below(float f) {
+  if (f == 0) return -std::numeric_limits<float>::denorm_min();
+  std::uint32_t b;
+  std::memcpy(&b, &f, sizeof b);
+  b = f > 0 ? b - 1 : b + 1;
+  std::memcpy(&f, &b, sizeof b);
+  return f;
+}
+/// The float after f toward +inf (f finite or -inf).
+inline float float_above(float f) {
+  if (f == 0) return std::numeric_limits<float>::denorm_min();
+  std::uint32_t b;
+  std::memcpy(&b, &f, sizeof b);
+  b = f > 0 ? b + 1 : b - 1;
+  std::memcpy(&f, &b, sizeof b);
+  return f;
+}
+
 /// x rounded to a float not above it.
 inline float round_down(double x) {
-  float f = static_cast<float>(x);
-  if (static_cast<double>(f) > x) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
-  return f;
+  const float f = static_cast<float>(x);
+  return static_cast<double>(f) > x ? float_below(f) : f;
 }
 /// x rounded to a float not below it.
 inline float round_up(double x) {
-  float f = static_cast<float>(x);
-  if (static_cast<double>(f) < x) f = std::nextafter(f, std::numeric_limits<float>::infinity());
-  return f;
+  const float f = static_cast<float>(x);
+  return static_cast<double>(f) < x ? float_above(f) : f;
 }
 
 /// Stores box b in the node, rounded outward so that the float box holds the double one.

@@ -67,6 +67,15 @@ inline void set_slot_box(bvh4_node& n, int k, const bvh_node& b) {
   }
 }
 
+/// The lowest slot whose bit is set in a nonzero mask of four bits.
+RAYPROBE_ALWAYS_INLINE int lowest_slot(unsigned m) {
+#if defined(__GNUC__) || defined(__clang__)
+  return __builtin_ctz(m);
+#else
+  return (m & 1u) ? 0 : (m & 2u) ? 1 : (m & 4u) ? 2 : 3;
+#endif
+}
+
 /// Largest magnitude of an origin or box coordinate the float test takes, and the range of
 /// nonzero direction magnitudes.
 inline constexpr double wide_float_limit = 0x1p60;
