@@ -6,10 +6,10 @@
 ///
 /// Both tests are conservative: a box the exact double slab test meets is met, and the entry
 /// distance given is at most the exact one, so a hit an exact object test finds inside a box is
-/// never culled. The float test gets there by rounding: the origin is rounded toward the face
-/// (up for the faces a ray meets first along a positive direction, down for the others, and the
-/// other way round along a negative one), so each face difference comes out on the safe side
-/// before its own rounding; the entry and exit distances are then widened by 2^-21 of their
+/// never culled. The float test gets there by rounding: the origin is rounded past itself toward
+/// the face (up for the faces a ray meets first along a positive direction, down for the others,
+/// and the other way round along a negative one), so each face difference comes out on the safe
+/// side before its own rounding; the entry and exit distances are then widened by 2^-21 of their
 /// size (above the three float roundings of a difference, a reciprocal and a product) and by
 /// 2^-126 (above any rounding in the subnormal range). That holds while nothing overflows, which
 /// wide_ray checks per ray: origin and box coordinates within ±2^60 and every direction
@@ -94,28 +94,33 @@ struct wide_ray {
   bool use_float;
 
   /// Prepares r; boxes_fit tells whether every box coordinate lies within ±wide_float_limit.
-  wide_ray(const scene::ray& r, bool boxes_fit) : use_float(boxes_fit) {
+  wide_ray(const scene::ray& r, bool boxes_fit) {
+    bool fits = boxes_fit;
     for (int a = 0; a < 3; ++a) {
-      const double d = r.dir[a];
+      const double d = r.dir[a], x = r.origin[a];
       const double inv_a = 1.0 / d;  // ±inf for a ±0 component
       const bool neg = std::signbit(inv_a);
-      o[a] = r.origin[a];
+      o[a] = x;
       invd[a] = inv_a;
-      near[a] = neg ? 1 : 0;
+      near[a] = neg;
       const double m = std::abs(d);
-      if (!(std::abs(r.origin[a]) <= wide_float_limit) ||
-          !(m == 0 || (m >= 1 / wide_float_limit && m <= wide_float_limit)))
-        use_float = false;
+      fits = fits & (std::abs(x) <= wide_float_limit) &
+             ((m == 0) | ((m >= 1 / wide_float_limit) & (m <= wide_float_limit)));
       // The near face's distance (face - o)·inv comes out low when o is rounded up along a
       // positive direction and down along a negative one; the far face's the other way round.
-      const float up = round_up(r.origin[a]), down = round_down(r.origin[a]);
+      // x ± (|x|·2^-23 + 2^-149) lies a float spacing or more beyond x, so its nearest float
+      // is beyond x too.
+      const double step = std::abs(x) * 0x1p-23 + 0x1p-149;
+      const float up = static_cast<float>(x + step), down = static_cast<float>(x - step);
       const float fi = static_cast<float>(inv_a);
+      const float n = neg ? down : up, f = neg ? up : down;
       for (int k = 0; k < 4; ++k) {
-        on[a][k] = neg ? down : up;
-        of[a][k] = neg ? up : down;
+        on[a][k] = n;
+        of[a][k] = f;
         inv[a][k] = fi;
       }
     }
+    use_float = fits;
   }
 };
 
