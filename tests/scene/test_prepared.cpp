@@ -353,3 +353,67 @@ TEST_CASE("prepared_scene agrees with the reference on the SPD scenes at size 1"
     CHECK(all.boundary <= all.rays / 100);
   }
 }
+
+TEST_CASE("prepared_scene: a polygon's bands give the crossings test's answer over all edges",
+          "[prepared]") {
+  // Star-shaped and gear-like outlines (runs of edges at equal y, vertices on band limits), and
+  // points in and around them, on their vertices, edges and the lines through their vertices:
+  // the banded test walks one band and must toggle exactly as the walk over every edge.
+  random_source rnd(41);
+  std::size_t points = 0, inside = 0, differ = 0, banded = 0;
+  for (int shape = 0; shape < 60; ++shape) {
+    const int n = 16 + rnd.integer(0, 200);
+    std::vector<detail::vec2> v;
+    if (shape % 2) {
+      for (const vec3& p : star(rnd, vec3(0), vec3(1, 0, 0), vec3(0, 1, 0), n, 2.0))
+        v.emplace_back(p.x, p.y);
+    } else {
+      const int teeth = n / 4;  // a gear: four vertices per tooth, on two radii
+      for (int t = 0; t < teeth; ++t)
+        for (int k = 0; k < 4; ++k) {
+          const double a = 2 * M_PI * (t + k * 0.25) / teeth;
+          const double r = (k == 1 || k == 2) ? 2.0 : 1.6;
+          v.emplace_back(std::round(r * std::cos(a) * 64) / 64,
+                         std::round(r * std::sin(a) * 64) / 64);
+        }
+    }
+    detail::prepared_polygon g;
+    g.normal = vec3(0, 0, 1);
+    g.offset = 0;
+    g.first = 0;
+    g.count = static_cast<std::uint32_t>(v.size());
+    g.axis0 = 0;
+    g.axis1 = 1;
+    detail::polygon_bands b;
+    detail::add_polygon_bands(g, v.data(), b);
+    banded += g.bands > 0;
+    auto check = [&](double x, double y) {
+      ray r;
+      r.origin = vec3(x, y, 1);
+      r.dir = vec3(0, 0, -1);
+      double t, px, py;
+      const bool got = detail::polygon_test(g, v.data(), b, r, t, px, py);
+      const bool want = crossings_inside(
+          v.size(), [&](std::size_t i) { return v[i].x; }, [&](std::size_t i) { return v[i].y; }, x,
+          y);
+      ++points;
+      inside += want;
+      differ += got != want;
+    };
+    for (int i = 0; i < 400; ++i) check(rnd.uniform(-2.5, 2.5), rnd.uniform(-2.5, 2.5));
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const detail::vec2& p = v[i];
+      const detail::vec2& q = v[(i + 1) % v.size()];
+      check(p.x, p.y);
+      check(0.5 * (p.x + q.x), 0.5 * (p.y + q.y));
+      check(rnd.uniform(-2.5, 2.5), p.y);
+    }
+    const double lo = g.band_lo;
+    for (std::uint32_t k = 0; k <= g.bands; ++k)  // on the band limits
+      check(rnd.uniform(-2.5, 2.5), lo + k / g.band_scale);
+  }
+  INFO(points << " points, " << inside << " inside, " << differ << " differ");
+  CHECK(banded == 60);
+  CHECK(inside > points / 5);
+  CHECK(differ == 0);
+}

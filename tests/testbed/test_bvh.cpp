@@ -439,7 +439,7 @@ TEST_CASE("bvh: a 4-wide node enters the children it meets nearest first", "[bvh
   REQUIRE(wide.nodes4().size() > 4);
   for (int i = 0; i < 64; ++i) {
     scene::ray r;
-    r.origin = vec3(i * 3.0 - 1.5, 0, 0);
+    r.origin = vec3(i * 3.0 - 0.5, 0, 0);
     r.dir = vec3(i % 2 ? 1 : -1, 0, 0);
     query_counts c;
     const auto h = wide.closest(r, c);

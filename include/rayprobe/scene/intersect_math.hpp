@@ -71,14 +71,27 @@ inline vec3 newell_normal(const vec3* v, std::size_t n) {
   return s;
 }
 
+/// Whether the edge from (x0, y0) to (x1, y1), relative to a point and straddling the line
+/// through it (exactly one end with y >= 0), crosses that line strictly to the point's right:
+/// crossings_inside's decision for one edge.
+RAYPROBE_ALWAYS_INLINE bool crosses_right(double x0, double y0, double x1, double y1) {
+  // The edge meets the line at x = px + cross / (y1 - y0): right of the point when cross has
+  // the sign of y1 - y0 (positive for an upward edge, whose end is above). The products are
+  // taken with the smaller end (by x, then y) first, so the edge walked either way gives
+  // exactly opposite values even when the compiler fuses a multiply and a subtraction.
+  const bool swapped = x1 < x0 || (x1 == x0 && y1 < y0);
+  const double cross = swapped ? -(x1 * y0 - x0 * y1) : x0 * y1 - x1 * y0;
+  return cross != 0 && (cross > 0) == (y1 >= 0);
+}
+
 /// Crossings test (even-odd rule) of the point (px, py) against a 2D polygon of n vertices,
 /// vertex i being (x(i), y(i)).
 ///
 /// Each edge that straddles the line y = py (half-open: an end with y >= py counts as above)
 /// toggles the state when it crosses strictly to the right of px; the side is decided by the sign
-/// of a 2D cross product, with no division. The decision does not depend on the direction the edge
-/// is walked in, so two polygons sharing an edge in the same projection claim a point exactly on
-/// it exactly once.
+/// of a 2D cross product, with no division (crosses_right). The decision does not depend on the
+/// direction the edge is walked in, so two polygons sharing an edge in the same projection claim
+/// a point exactly on it exactly once.
 template <class X, class Y>
 RAYPROBE_ALWAYS_INLINE bool crossings_inside(std::size_t n, X x, Y y, double px, double py) {
   bool inside = false;
@@ -87,15 +100,7 @@ RAYPROBE_ALWAYS_INLINE bool crossings_inside(std::size_t n, X x, Y y, double px,
   for (std::size_t i = 0; i < n; ++i) {
     const double x1 = x(i) - px, y1 = y(i) - py;
     const bool above1 = y1 >= 0;
-    if (above0 != above1) {
-      // The edge meets the line at x = px + cross / (y1 - y0): right of the point when cross has
-      // the sign of y1 - y0 (positive for an upward edge, whose end is above). The products are
-      // taken with the smaller end (by x, then y) first, so the edge walked either way gives
-      // exactly opposite values even when the compiler fuses a multiply and a subtraction.
-      const bool swapped = x1 < x0 || (x1 == x0 && y1 < y0);
-      const double cross = swapped ? -(x1 * y0 - x0 * y1) : x0 * y1 - x1 * y0;
-      if (cross != 0 && (cross > 0) == above1) inside = !inside;
-    }
+    if (above0 != above1 && crosses_right(x0, y0, x1, y1)) inside = !inside;
     x0 = x1;
     y0 = y1;
     above0 = above1;

@@ -5,9 +5,11 @@
 ///
 /// Spheres keep centre and r²; cones their axis frame and slope; triangles (three-vertex polygons
 /// and patches) their vertices in lexicographic order and normal, for a watertight test; other
-/// polygons their plane, dominant axis and 2D vertices. An id maps to (kind, slot) through one
-/// 32-bit word. The tests agree with the reference intersect() (intersect.hpp) up to rounding,
-/// except on exact boundaries (a triangle's edges count as inside here, see intersect.hpp).
+/// polygons their plane, dominant axis and 2D vertices, and those of many vertices their edges
+/// sorted into bands of y (the crossings test walks one band; see prepared_polygon). An id maps to
+/// (kind, slot) through one 32-bit word. The tests agree with the reference intersect()
+/// (intersect.hpp) up to rounding, except on exact boundaries (a triangle's edges count as inside
+/// here, see intersect.hpp).
 
 #include <cassert>
 #include <cstddef>
@@ -83,6 +85,7 @@ class prepared_scene {
   std::vector<detail::prepared_polygon> polygons_;  // polygons and patches of more than 3 vertices
   std::vector<detail::vec2> points_;
   std::vector<vec3> normals_;
+  detail::polygon_bands bands_;  // of the polygons with many vertices
 };
 
 inline prepared_scene::prepared_scene(const scene& s) {
@@ -152,6 +155,7 @@ inline void prepared_scene::add_polygon(const std::vector<vec3>& v,
   g.count = static_cast<std::uint32_t>(v.size());
   g.normal_first = static_cast<std::uint32_t>(normals_.size());
   for (const vec3& p : v) points_.emplace_back(p[g.axis0], p[g.axis1]);
+  detail::add_polygon_bands(g, points_.data() + g.first, bands_);
   if (normals)
     for (const vec3& n : *normals) normals_.push_back(normalized_or(n, g.normal));
   if (points_.size() > 0xffffffffu || normals_.size() > 0xffffffffu)
@@ -195,7 +199,7 @@ RAYPROBE_ALWAYS_INLINE bool prepared_scene::test(std::uint32_t id, const ray& r,
     default: {
       const detail::prepared_polygon& g = polygons_[slot];
       double t, px, py;
-      if (!detail::polygon_test(g, points_.data(), r, t, px, py)) return false;
+      if (!detail::polygon_test(g, points_.data(), bands_, r, t, px, py)) return false;
       if constexpr (!Any) {
         out->t = t;
         out->geometric_normal = g.normal;

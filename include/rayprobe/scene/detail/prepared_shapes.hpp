@@ -5,9 +5,11 @@
 /// Each test is a template on `Any`: true answers "is there a hit in [tmin, tmax]" and skips the
 /// normals; false fills a hit record. None allocates, none is virtual, none returns NaN.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <utility>
+#include <vector>
 
 #include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
@@ -53,6 +55,14 @@ struct prepared_patch_triangle {
 /// A polygon of any vertex count: unit normal, plane offset (n·x = offset), the two kept axes of
 /// its projection, its 2D vertices points[first, first + count) and, for a patch, its vertex
 /// normals normals[normal_first, normal_first + count).
+///
+/// A polygon of many vertices also has bands: its projection's y range cut into `bands` equal
+/// bands from band_lo (band_scale bands per unit), band b listing the edges (edge e runs from
+/// vertex e - 1, or count - 1 for e = 0, to vertex e) whose y extent reaches into it, in
+/// band_edges[band_offsets[band_first + b], band_offsets[band_first + b + 1]). Only an edge
+/// straddling the line through a point can change the crossings test's answer, and each such
+/// edge is listed in the point's band, so the test need only walk that band. bands is 0 when
+/// the polygon has none.
 struct prepared_polygon {
   vec3 normal;
   double offset;
@@ -61,7 +71,59 @@ struct prepared_polygon {
   std::uint32_t normal_first;
   std::uint8_t axis0;
   std::uint8_t axis1;
+  std::uint32_t bands = 0;
+  std::uint32_t band_first = 0;
+  double band_lo = 0, band_scale = 0;
 };
+
+/// Polygons of at least this many vertices get bands, one per polygon_band_edges vertices.
+inline constexpr std::uint32_t polygon_band_min = 16, polygon_band_edges = 4;
+
+/// The band of a polygon holding y (the first or last for y outside the range); monotone in y.
+RAYPROBE_ALWAYS_INLINE std::uint32_t polygon_band(const prepared_polygon& g, double y) {
+  const double f = (y - g.band_lo) * g.band_scale;
+  if (!(f >= 1)) return 0;
+  if (!(f < static_cast<double>(g.bands))) return g.bands - 1;
+  return static_cast<std::uint32_t>(f);
+}
+
+/// Polygon bands: offsets per band (bands + 1 per polygon) and the edges listed.
+struct polygon_bands {
+  std::vector<std::uint32_t> offsets;
+  std::vector<std::uint32_t> edges;
+};
+
+/// Gives polygon g (its 2D vertices at v) bands, appended to b, when it has enough vertices.
+inline void add_polygon_bands(prepared_polygon& g, const vec2* v, polygon_bands& b) {
+  if (g.count < polygon_band_min) return;
+  double lo = v[0].y, hi = v[0].y;
+  for (std::uint32_t i = 1; i < g.count; ++i) {
+    lo = std::min(lo, v[i].y);
+    hi = std::max(hi, v[i].y);
+  }
+  if (!(hi > lo)) return;
+  g.bands = g.count / polygon_band_edges;
+  g.band_lo = lo;
+  g.band_scale = g.bands / (hi - lo);
+  if (!std::isfinite(g.band_scale)) {
+    g.bands = 0;
+    return;
+  }
+  g.band_first = static_cast<std::uint32_t>(b.offsets.size());
+  std::vector<std::vector<std::uint32_t>> lists(g.bands);
+  for (std::uint32_t e = 0; e < g.count; ++e) {
+    const vec2& p = v[e == 0 ? g.count - 1 : e - 1];
+    const vec2& q = v[e];
+    const std::uint32_t a = polygon_band(g, std::min(p.y, q.y));
+    const std::uint32_t z = polygon_band(g, std::max(p.y, q.y));
+    for (std::uint32_t k = a; k <= z; ++k) lists[k].push_back(e);
+  }
+  for (const auto& l : lists) {
+    b.offsets.push_back(static_cast<std::uint32_t>(b.edges.size()));
+    b.edges.insert(b.edges.end(), l.begin(), l.end());
+  }
+  b.offsets.push_back(static_cast<std::uint32_t>(b.edges.size()));
+}
 
 /// Lexicographic order of points, x first.
 inline bool lex_less(const vec3& p, const vec3& q) {
@@ -294,10 +356,12 @@ RAYPROBE_ALWAYS_INLINE bool triangle_test(const prepared_triangle& tri, const ra
   return triangle_test_axis<2>(tri, r, t, wa, wb, wc);
 }
 
-/// Polygon test: plane, then the crossings test in the stored 2D projection. On a hit, px and py
-/// are the projected hit point.
+/// Polygon test: plane, then the crossings test in the stored 2D projection, over the edges of
+/// the hit point's band when the polygon has bands (b), over all of them otherwise; the same
+/// answer either way. On a hit, px and py are the projected hit point.
 RAYPROBE_ALWAYS_INLINE bool polygon_test(const prepared_polygon& g, const vec2* points,
-                                         const ray& r, double& t, double& px, double& py) {
+                                         const polygon_bands& b, const ray& r, double& t,
+                                         double& px, double& py) {
   const double den = glm::dot(g.normal, r.dir);
   if (den == 0) return false;
   t = (g.offset - glm::dot(g.normal, r.origin)) / den;
@@ -305,9 +369,20 @@ RAYPROBE_ALWAYS_INLINE bool polygon_test(const prepared_polygon& g, const vec2* 
   px = r.origin[g.axis0] + t * r.dir[g.axis0];
   py = r.origin[g.axis1] + t * r.dir[g.axis1];
   const vec2* v = points + g.first;
-  return crossings_inside(
-      g.count, [v](std::size_t i) { return v[i].x; }, [v](std::size_t i) { return v[i].y; }, px,
-      py);
+  if (g.bands == 0)
+    return crossings_inside(
+        g.count, [v](std::size_t i) { return v[i].x; }, [v](std::size_t i) { return v[i].y; }, px,
+        py);
+  const std::uint32_t* o = b.offsets.data() + g.band_first + polygon_band(g, py);
+  bool inside = false;
+  for (std::uint32_t k = o[0]; k < o[1]; ++k) {
+    const std::uint32_t e = b.edges[k];
+    const vec2& p = v[e == 0 ? g.count - 1 : e - 1];
+    const vec2& q = v[e];
+    const double x0 = p.x - px, y0 = p.y - py, x1 = q.x - px, y1 = q.y - py;
+    if ((y0 >= 0) != (y1 >= 0) && crosses_right(x0, y0, x1, y1)) inside = !inside;
+  }
+  return inside;
 }
 
 /// Shading normal of a polygon patch at the projected point (px, py), interpolated over the fan
