@@ -151,9 +151,9 @@ TEST_CASE("bvh: settings change the tree, not the answers", "[bvh]") {
 
 TEST_CASE("bvh: name and settings errors", "[bvh]") {
   const auto tc = rsa_check::spd_case("tetra", 1);
-  CHECK(rsa::bvh(tc.prepared).name() == "bvh:ct=1,ci=1,leaf=8,bins=16,width=4");
+  CHECK(rsa::bvh(tc.prepared).name() == "bvh:width=4,ct=0.5,ci=1,leaf=8,bins=16");
   CHECK(rsa::bvh(tc.prepared, rsa::settings("bvh:leaf=4,ci=2,width=2")).name() ==
-        "bvh:ct=1,ci=2,leaf=4,bins=16,width=2");
+        "bvh:width=2,ct=1,ci=2,leaf=4,bins=16");
   CHECK_THROWS_WITH(rsa::bvh(tc.prepared, rsa::settings("bvh:width=3")),
                     Catch::Contains("width must be 2 or 4, got 3"));
   CHECK_THROWS_WITH(rsa::bvh(tc.prepared, rsa::settings("bvh:width=8")),
@@ -165,8 +165,8 @@ TEST_CASE("bvh: name and settings errors", "[bvh]") {
   CHECK_THROWS_WITH(rsa::bvh(tc.prepared, rsa::settings("bvh:ct=abc")),
                     Catch::Contains("expected a number for ct, got 'abc'"));
   CHECK_THROWS_WITH(rsa::bvh(tc.prepared, rsa::settings("bvh:depth=3")),
-                    "[rayprobe.rsa] 'bvh:depth=3': unknown key 'depth' for bvh (known: ct, ci, "
-                    "leaf, bins, width)");
+                    "[rayprobe.rsa] 'bvh:depth=3': unknown key 'depth' for bvh (known: width, ct, "
+                    "ci, leaf, bins)");
   CHECK_THROWS_AS(rsa::bvh(nullptr), usage_error);
 }
 

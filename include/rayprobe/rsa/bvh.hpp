@@ -4,11 +4,13 @@
 /// traversed with a stack in front-to-back order; by default collapsed into a 4-wide tree whose
 /// four child boxes are tested at once in float (rsa/bvh_wide_node.hpp), or kept binary.
 ///
-/// Settings: ct (traversal cost, default 1), ci (intersection cost, default 1), leaf (most objects
-/// in a leaf, default 8), bins (SAH bins per axis, default 16), width (children per inner node:
-/// 4, the default, or 2 for the binary tree with its double slab tests), e.g.
-/// `bvh:ct=1,ci=1,leaf=8,bins=16,width=2`. Both widths have the same leaves; the 4-wide tree
-/// takes an inner binary node with up to two levels of its descendants (bvh_collapse.hpp).
+/// Settings: width (children per inner node: 4, the default, or 2 for the binary tree with its
+/// double slab tests), ct (traversal cost of the SAH build, default 0.5 for width 4 and 1 for
+/// width 2: a 4-wide step is cheaper per box), ci (intersection cost, default 1), leaf (most
+/// objects in a leaf, default 8), bins (SAH bins per axis, default 16), e.g.
+/// `bvh:width=2,ct=1,ci=1,leaf=8,bins=16` (the binary BVH as it was before the 4-wide one). The
+/// 4-wide tree is the binary one built with the same settings, each node taking an inner binary
+/// node's children and, for up to four, grandchildren (detail/bvh_collapse.hpp): the same leaves.
 ///
 /// Counting (docs/method.md §2): the root's box is tested before the traversal starts (a ray that
 /// misses it takes no step); then every node entered — descended into, or popped from the stack
@@ -40,8 +42,8 @@ namespace rayprobe::rsa {
 /// Bounding volume hierarchy over a prepared scene.
 class bvh {
  public:
-  /// Builds over the prepared scene (kept alive by the RSA) with the settings ct, ci, leaf, bins,
-  /// width.
+  /// Builds over the prepared scene (kept alive by the RSA) with the settings width, ct, ci, leaf,
+  /// bins.
   explicit bvh(std::shared_ptr<const scene::prepared_scene> s, const settings& set = {});
 
   /// Nearest hit in [r.tmin, r.tmax]; of equal distances the lower id.
@@ -53,7 +55,7 @@ class bvh {
 
   /// NG inner nodes, NE leaves (NE = NG + 1 for width 2), NEE 0 (1 for an empty scene), NER = N.
   rayprobe::census census() const;
-  /// E.g. "bvh:ct=1,ci=1,leaf=8,bins=16,width=4".
+  /// E.g. "bvh:width=4,ct=0.5,ci=1,leaf=8,bins=16".
   std::string name() const { return name_; }
   /// The prepared scene.
   const scene::prepared_scene& scene() const { return *scene_; }
@@ -144,13 +146,13 @@ inline bvh::bvh(std::shared_ptr<const scene::prepared_scene> s, const settings& 
     : keep_(std::move(s)), scene_(keep_.get()) {
   if (!scene_) RAYPROBE_THROW(usage_error("rayprobe.rsa", "bvh: no prepared scene given"));
   detail::bvh_build_options o;
-  o.ct = set.get_double("ct", 1.0, 0.0, 1e30);
+  width_ = set.get_int("width", 4, 2, 4);
+  if (width_ == 3) set.fail("width must be 2 or 4, got 3");
+  o.ct = set.get_double("ct", width_ == 4 ? 0.5 : 1.0, 0.0, 1e30);
   o.ci = set.get_double("ci", 1.0, 0.0, 1e30);
   o.max_leaf = set.get_int("leaf", 8, 1, 65535);
   o.bins = set.get_int("bins", 16, 2, 1024);
-  width_ = set.get_int("width", 4, 2, 4);
   if (!(o.ci > 0)) set.fail("ci must be > 0, got " + rayprobe::number::shortest(o.ci));
-  if (width_ == 3) set.fail("width must be 2 or 4, got 3");
   set.check_unused();
   name_ = set.canonical("bvh");
   detail::bvh_arrays a = detail::build_bvh(*scene_, o);

@@ -29,7 +29,7 @@ namespace rayprobe::tp {
 
 /// The reference RSA settings the adversarial check covers by default: every grid rule,
 /// mailboxes and overlap test, the kd-tree by default and without its mailbox or clipping,
-/// the BVH with its default and its smallest leaves.
+/// the BVH by default (4-wide, float box tests), binary and with its smallest leaves.
 inline std::vector<std::string> adversarial_reference_specs() {
   return {"grid",
           "grid:rule=regular,mailbox=1",
@@ -37,6 +37,7 @@ inline std::vector<std::string> adversarial_reference_specs() {
           "kdtree",
           "kdtree:mb=0,clip=box",
           "bvh",
+          "bvh:width=2",
           "bvh:leaf=1,bins=4"};
 }
 
