@@ -418,7 +418,8 @@ command add_run(CLI::App& program) {
       "files.\n"
       "RSAs: " +
           rsa_names() +
-          "; with settings: grid:rule=woo,D=1 kdtree:ci=1,ct=1.\n"
+          "; with settings: grid:rule=woo,D=1 kdtree:ci=1,ct=1 bvh:width=2 (the binary BVH;\n"
+          "the default is 4-wide, docs/bvh.md).\n"
           "Estimators of TMIN_RSA: batch (default: the replayed tests re-timed in CPU time), "
           "per-call,\n"
           "sampled:K, difference (docs/estimators.md compares them). Estimators of T_IT (YRAT): "
