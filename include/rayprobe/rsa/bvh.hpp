@@ -16,9 +16,10 @@
 /// misses it takes no step); then every node entered — descended into, or popped from the stack
 /// and not culled — is one step: c.inner() for an inner node (whose two or four child-box tests
 /// belong to that step), c.leaf(count) for a leaf. A stack entry whose box entry distance lies
-/// beyond the current closest hit is dropped unread, so it is no step. In a 4-wide node the
-/// children met are entered nearest first (by entry distance, equal ones in slot order) and the
-/// others pushed so that they pop in that order.
+/// beyond the current closest hit is dropped unread, so it is no step. In a 4-wide node a
+/// closest-hit query enters the children met nearest first (by entry distance, equal ones in slot
+/// order) and pushes the others so that they pop in that order; an any-hit query, which any
+/// occluder ends, enters them in slot order, unsorted.
 
 #include <cmath>
 #include <cstdint>
@@ -102,6 +103,10 @@ class bvh {
   closest_hit closest4(const ray& r, const wide_ray& wr, Counts& c) const;
   template <class Boxes, class Counts>
   std::uint32_t occluded4(const ray& r, const wide_ray& wr, Counts& c) const;
+  /// Enters the children of a 4-wide node met (mask m) for an any-hit query: the first in slot
+  /// order becomes (cur, count), the others are pushed. False when none is met.
+  static bool enter4_any(const bvh4_node& n, unsigned m, item* stack, int& sp, std::uint32_t& cur,
+                         std::uint32_t& count);
   /// Enters the children of a 4-wide node met (mask m, entry distances e): the nearest becomes
   /// (cur, count), the others are pushed farthest first. False when none is met.
   template <class Entry>
@@ -367,6 +372,19 @@ RAYPROBE_ALWAYS_INLINE bool bvh::enter4(const bvh4_node& n, unsigned m, const En
   return true;
 }
 
+RAYPROBE_ALWAYS_INLINE bool bvh::enter4_any(const bvh4_node& n, unsigned m, item* stack, int& sp,
+                                            std::uint32_t& cur, std::uint32_t& count) {
+  if (m == 0) return false;
+  const int a = lowest_slot(m);
+  cur = n.child[a];
+  count = n.count[a];
+  for (m &= m - 1; m != 0; m &= m - 1) {
+    const int k = lowest_slot(m);
+    stack[sp++] = {n.child[k], n.count[k], 0.0};
+  }
+  return true;
+}
+
 template <class Boxes, class Counts>
 closest_hit bvh::closest4(const ray& r, const wide_ray& wr, Counts& c) const {
   closest_hit best;
@@ -413,7 +431,7 @@ std::uint32_t bvh::occluded4(const ray& r, const wide_ray& wr, Counts& c) const 
     } else {
       c.inner();
       const rsa::bvh4_node& n = nodes[cur];
-      if (enter4(n, boxes.test(n, entry), entry, stack, sp, cur, count)) continue;
+      if (enter4_any(n, boxes.test(n, entry), stack, sp, cur, count)) continue;
     }
     if (sp == 0) return no_object;
     --sp;
