@@ -112,6 +112,27 @@ class bvh {
   template <class Entry>
   static bool enter4(const bvh4_node& n, unsigned m, const Entry* e, item* stack, int& sp,
                      std::uint32_t& cur, std::uint32_t& count);
+  /// Pops the nearest stacked node whose entry is not beyond tmax (the closest hit so far) into
+  /// (cur, count), dropping the others unread; false when the stack runs out.
+  static bool pop_within(const item* stack, int& sp, double tmax, std::uint32_t& cur,
+                         std::uint32_t& count) {
+    for (;;) {
+      if (sp == 0) return false;
+      --sp;
+      if (stack[sp].entry <= tmax) break;
+    }
+    cur = stack[sp].child;
+    count = stack[sp].count;
+    return true;
+  }
+  /// Pops the top of the stack into (cur, count); false when it is empty.
+  static bool pop(const item* stack, int& sp, std::uint32_t& cur, std::uint32_t& count) {
+    if (sp == 0) return false;
+    --sp;
+    cur = stack[sp].child;
+    count = stack[sp].count;
+    return true;
+  }
   void link_pairs(const std::vector<rsa::bvh_node>& nodes);
 
   std::shared_ptr<const scene::prepared_scene> keep_;
@@ -291,14 +312,7 @@ closest_hit bvh::closest2(const ray& r, Counts& c) const {
         continue;
       }
     }
-    // Next: the nearest stacked node not beyond the closest hit.
-    for (;;) {
-      if (sp == 0) return best;
-      --sp;
-      if (stack[sp].entry <= q.tmax) break;
-    }
-    cur = stack[sp].child;
-    count = stack[sp].count;
+    if (!pop_within(stack, sp, q.tmax, cur, count)) return best;
   }
 }
 
@@ -333,10 +347,7 @@ std::uint32_t bvh::occluded2(const ray& r, Counts& c) const {
         continue;
       }
     }
-    if (sp == 0) return no_object;
-    --sp;
-    cur = stack[sp].child;
-    count = stack[sp].count;
+    if (!pop(stack, sp, cur, count)) return no_object;
   }
 }
 
@@ -404,14 +415,7 @@ closest_hit bvh::closest4(const ray& r, const wide_ray& wr, Counts& c) const {
       const rsa::bvh4_node& n = nodes[cur];
       if (enter4(n, boxes.test(n, entry), entry, stack, sp, cur, count)) continue;
     }
-    // Next: the nearest stacked node not beyond the closest hit.
-    for (;;) {
-      if (sp == 0) return best;
-      --sp;
-      if (stack[sp].entry <= q.tmax) break;
-    }
-    cur = stack[sp].child;
-    count = stack[sp].count;
+    if (!pop_within(stack, sp, q.tmax, cur, count)) return best;
   }
 }
 
@@ -433,10 +437,7 @@ std::uint32_t bvh::occluded4(const ray& r, const wide_ray& wr, Counts& c) const 
       const rsa::bvh4_node& n = nodes[cur];
       if (enter4_any(n, boxes.test(n, entry), stack, sp, cur, count)) continue;
     }
-    if (sp == 0) return no_object;
-    --sp;
-    cur = stack[sp].child;
-    count = stack[sp].count;
+    if (!pop(stack, sp, cur, count)) return no_object;
   }
 }
 

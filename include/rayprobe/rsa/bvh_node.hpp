@@ -124,6 +124,26 @@ struct box_ray {
   }
 };
 
+/// The scalar double slab test of one box, given per axis its face met first (nf) and its other
+/// face (ff), the origin and the reciprocal direction: whether it is met within [t0, t1], with
+/// its entry distance in entry; the operands and widening of hit_pair.
+RAYPROBE_ALWAYS_INLINE bool slab_exact(const double nf[3], const double ff[3], const double o[3],
+                                       const double inv[3], double t0, double t1, double& entry) {
+  constexpr double down = 1.0 - 4.0 * std::numeric_limits<double>::epsilon();
+  constexpr double up = 1.0 + 4.0 * std::numeric_limits<double>::epsilon();
+  double tn = t0, tf = t1;
+  for (int a = 0; a < 3; ++a) {
+    const double x = (nf[a] - o[a]) * inv[a];
+    const double y = (ff[a] - o[a]) * inv[a];
+    tn = x > tn ? x : tn;  // a NaN x gives tn
+    tf = y < tf ? y : tf;
+  }
+  tn *= tn > 0 ? down : up;
+  tf *= tf > 0 ? up : down;
+  entry = tn;
+  return tn <= tf;
+}
+
 /// Tests the ray against both child boxes of a pair within [t0, t1]: bit k of the result is set
 /// when child k is met, and entry[k] is its entry distance.
 ///
@@ -135,9 +155,9 @@ struct box_ray {
 /// rounding.
 RAYPROBE_ALWAYS_INLINE unsigned hit_pair(const bvh_pair& p, const box_ray& r, double t0, double t1,
                                          double entry[2]) {
+#if RAYPROBE_BVH_SSE2
   constexpr double down = 1.0 - 4.0 * std::numeric_limits<double>::epsilon();
   constexpr double up = 1.0 + 4.0 * std::numeric_limits<double>::epsilon();
-#if RAYPROBE_BVH_SSE2
   __m128d tn = _mm_set1_pd(t0), tf = _mm_set1_pd(t1);
   for (int a = 0; a < 3; ++a) {
     const float* f = p.box[a];
@@ -161,17 +181,14 @@ RAYPROBE_ALWAYS_INLINE unsigned hit_pair(const bvh_pair& p, const box_ray& r, do
 #else
   unsigned mask = 0;
   for (int k = 0; k < 2; ++k) {
-    double tn = t0, tf = t1;
+    double nf[3], ff[3], o[3], inv[3];
     for (int a = 0; a < 3; ++a) {
-      const double x = (static_cast<double>(p.box[a][r.near[a] + k]) - r.o[a][0]) * r.inv[a][0];
-      const double y = (static_cast<double>(p.box[a][2 - r.near[a] + k]) - r.o[a][0]) * r.inv[a][0];
-      tn = x > tn ? x : tn;
-      tf = y < tf ? y : tf;
+      nf[a] = p.box[a][r.near[a] + k];
+      ff[a] = p.box[a][2 - r.near[a] + k];
+      o[a] = r.o[a][0];
+      inv[a] = r.inv[a][0];
     }
-    tn *= tn > 0 ? down : up;
-    tf *= tf > 0 ? up : down;
-    entry[k] = tn;
-    mask |= static_cast<unsigned>(tn <= tf) << k;
+    mask |= static_cast<unsigned>(slab_exact(nf, ff, o, inv, t0, t1, entry[k])) << k;
   }
   return mask;
 #endif

@@ -179,25 +179,18 @@ RAYPROBE_ALWAYS_INLINE unsigned hit4_float(const bvh4_node& n, const wide_ray& r
 #endif
 }
 
-/// Double slab test of a node's four boxes within [t0, t1], for any ray (hit_pair's arithmetic
-/// and widening, one slot at a time).
+/// Double slab test of a node's four boxes within [t0, t1], for any ray (slab_exact: hit_pair's
+/// arithmetic and widening, one slot at a time).
 inline unsigned hit4_exact(const bvh4_node& n, const wide_ray& r, double t0, double t1,
                            double entry[4]) {
-  constexpr double down = 1.0 - 4.0 * std::numeric_limits<double>::epsilon();
-  constexpr double up = 1.0 + 4.0 * std::numeric_limits<double>::epsilon();
   unsigned mask = 0;
   for (int k = 0; k < 4; ++k) {
-    double tn = t0, tf = t1;
+    double nf[3], ff[3];
     for (int a = 0; a < 3; ++a) {
-      const double x = (static_cast<double>(n.box[a][r.near[a]][k]) - r.o[a]) * r.invd[a];
-      const double y = (static_cast<double>(n.box[a][1 - r.near[a]][k]) - r.o[a]) * r.invd[a];
-      tn = x > tn ? x : tn;
-      tf = y < tf ? y : tf;
+      nf[a] = n.box[a][r.near[a]][k];
+      ff[a] = n.box[a][1 - r.near[a]][k];
     }
-    tn *= tn > 0 ? down : up;
-    tf *= tf > 0 ? up : down;
-    entry[k] = tn;
-    mask |= static_cast<unsigned>(tn <= tf) << k;
+    mask |= static_cast<unsigned>(slab_exact(nf, ff, r.o, r.invd, t0, t1, entry[k])) << k;
   }
   return mask;
 }
