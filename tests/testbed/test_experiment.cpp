@@ -58,7 +58,9 @@ TEST_CASE("an SPD experiment gives every figure, replayed in lockstep") {
     if (r.YRUN.has_value()) CHECK(r.YRUN.estimator() == est);
     if (r.YRAT.has_value()) CHECK(r.YRAT.estimator() == "per-call");
     CHECK(r.TMIN_RSA.estimator() == est);
-    CHECK(r.NE.value() == r.NG.value() + 1);
+    // The 4-wide BVH: each inner node adds one to three leaves beyond a binary tree's NG + 1.
+    CHECK(r.NE.value() >= r.NG.value() + 1);
+    CHECK(r.NE.value() <= 3 * r.NG.value() + 1);
     REQUIRE(r.invariants);
     CHECK(r.invariants->issued(rayprobe::query_kind::primary) == 25u * 25u);
     CHECK(r.events.at("tir") == out.counted.counts.tir);

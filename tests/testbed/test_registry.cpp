@@ -109,8 +109,11 @@ TEST_CASE("registry: builds the known RSAs by spec, with census and build time",
   CHECK(n.name == "naive");
   CHECK(n.census == census{0, 1, 0, tc.prepared->size()});
   const auto b = rsa::build("bvh:leaf=2", tc.prepared);
-  CHECK(b.name == "bvh:ct=1,ci=1,leaf=2,bins=16");
-  CHECK(b.census.NE == b.census.NG + 1);
+  CHECK(b.name == "bvh:width=4,ct=0.5,ci=1,leaf=2,bins=16");
+  CHECK(b.census.NE > b.census.NG + 1);  // 4-wide: up to three more leaves per inner node
+  const auto b2 = rsa::build("bvh:leaf=2,width=2", tc.prepared);
+  CHECK(b2.name == "bvh:width=2,ct=1,ci=1,leaf=2,bins=16");
+  CHECK(b2.census.NE == b2.census.NG + 1);
 }
 
 TEST_CASE("registry: the counted shooter counts, the timed one does not", "[registry]") {
