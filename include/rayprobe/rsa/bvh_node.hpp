@@ -1,8 +1,9 @@
 #pragma once
 /// \file rsa/bvh_node.hpp
-/// The BVH's nodes — the binary tree the build makes (bvh_node, 32 bytes) and the form the
-/// traversal reads (bvh_pair, 64 bytes: an inner node holding both children's boxes) — and the
-/// ray-box slab test, in double precision on boxes stored as floats rounded outward.
+/// The BVH's nodes — the binary tree the build makes (bvh_node, 32 bytes) and the form the binary
+/// traversal (`bvh:width=2`) reads (bvh_pair, 64 bytes: an inner node holding both children's
+/// boxes) — and the ray-box slab test, in double precision on boxes stored as floats rounded
+/// outward (the 4-wide tree's node and tests: bvh_wide_node.hpp).
 
 #include <cmath>
 #include <cstdint>
