@@ -1,11 +1,13 @@
 #pragma once
 /// \file rsa/bvh_node.hpp
-/// The BVH's nodes — the binary tree the build makes (bvh_node, 32 bytes) and the form the
-/// traversal reads (bvh_pair, 64 bytes: an inner node holding both children's boxes) — and the
-/// ray-box slab test, in double precision on boxes stored as floats rounded outward.
+/// The BVH's nodes — the binary tree the build makes (bvh_node, 32 bytes) and the form the binary
+/// traversal (`bvh:width=2`) reads (bvh_pair, 64 bytes: an inner node holding both children's
+/// boxes) — and the ray-box slab test, in double precision on boxes stored as floats rounded
+/// outward (the 4-wide tree's node and tests: bvh_wide_node.hpp).
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 
 // RAYPROBE_BVH_SSE2: test two boxes at once with SSE2 (default where available); define it to 0
@@ -50,17 +52,34 @@ struct alignas(64) bvh_pair {
 };
 static_assert(sizeof(bvh_pair) == 64, "bvh_pair is meant to be one cache line");
 
+/// The float after f toward -inf (f finite or +inf), as std::nextafter but without the call.
+inline float float_below(float f) {
+  if (f == 0) return -std::numeric_limits<float>::denorm_min();
+  std::uint32_t b;
+  std::memcpy(&b, &f, sizeof b);
+  b = f > 0 ? b - 1 : b + 1;
+  std::memcpy(&f, &b, sizeof b);
+  return f;
+}
+/// The float after f toward +inf (f finite or -inf).
+inline float float_above(float f) {
+  if (f == 0) return std::numeric_limits<float>::denorm_min();
+  std::uint32_t b;
+  std::memcpy(&b, &f, sizeof b);
+  b = f > 0 ? b + 1 : b - 1;
+  std::memcpy(&f, &b, sizeof b);
+  return f;
+}
+
 /// x rounded to a float not above it.
 inline float round_down(double x) {
-  float f = static_cast<float>(x);
-  if (static_cast<double>(f) > x) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
-  return f;
+  const float f = static_cast<float>(x);
+  return static_cast<double>(f) > x ? float_below(f) : f;
 }
 /// x rounded to a float not below it.
 inline float round_up(double x) {
-  float f = static_cast<float>(x);
-  if (static_cast<double>(f) < x) f = std::nextafter(f, std::numeric_limits<float>::infinity());
-  return f;
+  const float f = static_cast<float>(x);
+  return static_cast<double>(f) < x ? float_above(f) : f;
 }
 
 /// Stores box b in the node, rounded outward so that the float box holds the double one.
@@ -106,6 +125,26 @@ struct box_ray {
   }
 };
 
+/// The scalar double slab test of one box, given per axis its face met first (nf) and its other
+/// face (ff), the origin and the reciprocal direction: whether it is met within [t0, t1], with
+/// its entry distance in entry; the operands and widening of hit_pair.
+RAYPROBE_ALWAYS_INLINE bool slab_exact(const double nf[3], const double ff[3], const double o[3],
+                                       const double inv[3], double t0, double t1, double& entry) {
+  constexpr double down = 1.0 - 4.0 * std::numeric_limits<double>::epsilon();
+  constexpr double up = 1.0 + 4.0 * std::numeric_limits<double>::epsilon();
+  double tn = t0, tf = t1;
+  for (int a = 0; a < 3; ++a) {
+    const double x = (nf[a] - o[a]) * inv[a];
+    const double y = (ff[a] - o[a]) * inv[a];
+    tn = x > tn ? x : tn;  // a NaN x gives tn
+    tf = y < tf ? y : tf;
+  }
+  tn *= tn > 0 ? down : up;
+  tf *= tf > 0 ? up : down;
+  entry = tn;
+  return tn <= tf;
+}
+
 /// Tests the ray against both child boxes of a pair within [t0, t1]: bit k of the result is set
 /// when child k is met, and entry[k] is its entry distance.
 ///
@@ -117,9 +156,9 @@ struct box_ray {
 /// rounding.
 RAYPROBE_ALWAYS_INLINE unsigned hit_pair(const bvh_pair& p, const box_ray& r, double t0, double t1,
                                          double entry[2]) {
+#if RAYPROBE_BVH_SSE2
   constexpr double down = 1.0 - 4.0 * std::numeric_limits<double>::epsilon();
   constexpr double up = 1.0 + 4.0 * std::numeric_limits<double>::epsilon();
-#if RAYPROBE_BVH_SSE2
   __m128d tn = _mm_set1_pd(t0), tf = _mm_set1_pd(t1);
   for (int a = 0; a < 3; ++a) {
     const float* f = p.box[a];
@@ -143,17 +182,14 @@ RAYPROBE_ALWAYS_INLINE unsigned hit_pair(const bvh_pair& p, const box_ray& r, do
 #else
   unsigned mask = 0;
   for (int k = 0; k < 2; ++k) {
-    double tn = t0, tf = t1;
+    double nf[3], ff[3], o[3], inv[3];
     for (int a = 0; a < 3; ++a) {
-      const double x = (static_cast<double>(p.box[a][r.near[a] + k]) - r.o[a][0]) * r.inv[a][0];
-      const double y = (static_cast<double>(p.box[a][2 - r.near[a] + k]) - r.o[a][0]) * r.inv[a][0];
-      tn = x > tn ? x : tn;
-      tf = y < tf ? y : tf;
+      nf[a] = p.box[a][r.near[a] + k];
+      ff[a] = p.box[a][2 - r.near[a] + k];
+      o[a] = r.o[a][0];
+      inv[a] = r.inv[a][0];
     }
-    tn *= tn > 0 ? down : up;
-    tf *= tf > 0 ? up : down;
-    entry[k] = tn;
-    mask |= static_cast<unsigned>(tn <= tf) << k;
+    mask |= static_cast<unsigned>(slab_exact(nf, ff, o, inv, t0, t1, entry[k])) << k;
   }
   return mask;
 #endif
