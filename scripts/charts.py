@@ -396,7 +396,7 @@ def model_chart(doc, out):
         ax.scatter(xs, ys, color=f"C{k}", label=label, s=22)
         worst = max(m["scenes"], key=lambda p: abs(p["error"]))
         ax.annotate(f"{worst['scene']} {100 * worst['error']:+.0f}%", (worst["measured"], worst["predicted"]),
-                    fontsize=7, color=f"C{k}", xytext=(4, -10), textcoords="offset points")
+                    fontsize=7, color=f"C{k}", xytext=(4, -10 - 9 * k), textcoords="offset points")
     lo, hi = lo / 1.5, hi * 1.5
     line = [lo, hi]
     ax.plot(line, line, color="black", linewidth=0.8)
