@@ -135,6 +135,28 @@ TEST_CASE("explain_times: a term is added where it lowers the held-out error bey
   CHECK(m.tried[0].second > 0.05);
 }
 
+TEST_CASE("explain_times: a cost per test beyond the measured T_IT is a term where it is needed") {
+  // 4 ns per test that the timers did not see (N̄IT = tit / 10 ns, see timed_row).
+  std::vector<rayprobe::minimum_test_output> rows;
+  const double tit[] = {40e-9, 90e-9, 30e-9, 60e-9, 150e-9};
+  const double nts[] = {20, 12, 40, 25, 8};
+  const char* names[] = {"a", "b", "c", "d", "e"};
+  for (int i = 0; i < 5; ++i) {
+    rows.push_back(timed_row(names[i], nts[i], 2, tit[i], 5e-9, 0));
+    const double y = tit[i] + nts[i] * 5e-9 + tit[i] / 10e-9 * 4e-9;  // the true TR − TAPP
+    rows.back().TR = rayprobe::figure::of(y * 1e6 + 0.5);
+    rows.back().TR.with_spread({0, 0, 0.002, 5});
+    rows.back().YRAT = rayprobe::figure::of(tit[i] / y);
+  }
+  const rayprobe::scene_model m = rayprobe::explain_times(rows);
+  REQUIRE(m.valid());
+  REQUIRE(m.terms.size() == 2);
+  CHECK(m.terms[1] == rayprobe::model_term::tests);
+  CHECK(m.costs[0] == Approx(5e-9).epsilon(1e-6));
+  CHECK(m.costs[1] == Approx(4e-9).epsilon(1e-6));
+  CHECK(m.max_abs_error < 1e-6);
+}
+
 TEST_CASE("explain_times: a scene's error is a prediction from the other scenes, not a residual") {
   std::vector<rayprobe::minimum_test_output> rows{
       timed_row("a", 20, 3, 40e-9, 5e-9, 0), timed_row("b", 12, 2, 90e-9, 5e-9, 0),

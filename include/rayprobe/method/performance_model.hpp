@@ -172,7 +172,8 @@ enum class model_term {
   empty_steps,  ///< N̄EETS: what an empty elementary step costs beyond another elementary one
   per_query,    ///< 1: what a query costs before its first step (set-up, the root's clip)
   memory,       ///< N̄TS·log2(NG + NE): steps that cost more as the structure outgrows the caches
-  tests         ///< N̄IT: eq. 1's C_IT, fitted (only where the rows lack a measured T_IT)
+  tests         ///< N̄IT: eq. 1's C_IT where the rows lack a measured T_IT; else what a test
+                ///< costs beyond the T_IT its timers measured (the loop and bookkeeping around it)
 };
 
 /// The term's name in reports: "steps", "leaf steps", "empty steps", "per query", "memory",
@@ -306,7 +307,8 @@ inline std::string terms_text(const std::vector<model_term>& terms, bool measure
 /// Eq. 1 scene by scene for one RSA's rows (one per scene): TR − TAPP = T_IT + N̄TS·C_TS·NRAYS,
 /// with T_IT as each row measured it and C_TS fitted on the other rows, so that every scene's
 /// error is a prediction. Then, greedily, the candidate term (leaf steps, empty steps, per
-/// query, memory) that lowers the held-out rms error most is added while it lowers it by more
+/// query, memory, tests: a cost per test beyond the measured T_IT) that lowers the held-out rms
+/// error most is added while it lowers it by more
 /// than the noise (the rows' median CV of TR − TAPP, at least 1%). Rows without a measured T_IT
 /// make the test cost a fitted term too (eq. 1 as fit_costs fits it). Costs are never negative:
 /// a set of terms whose fit has one is not used.
@@ -364,6 +366,7 @@ inline scene_model explain_times(const std::vector<minimum_test_output>& rows) {
   std::vector<model_term> candidates{model_term::leaf_steps, model_term::empty_steps,
                                      model_term::per_query};
   if (all_census) candidates.push_back(model_term::memory);
+  if (all_tit) candidates.push_back(model_term::tests);
   for (;;) {
     std::size_t pick = candidates.size();
     double pick_rms = best;
