@@ -75,9 +75,11 @@ TEST_CASE("a fit with a negative cost is refused") {
 
 namespace {
 // A row for explain_times: per query nts steps (nets of them elementary), a measured test time tit
-// per query, and a true cost of c_ts per step and c_q per query; NRAYS n, TAPP 0.5 s.
+// per query, and a true cost of c_ts per step, c_q per query and c_test per test beyond tit (N̄IT =
+// tit / 10 ns); NRAYS 10^6, TAPP 0.5 s.
 rayprobe::minimum_test_output timed_row(const char* scene, double nts, double nets, double tit,
-                                        double c_ts, double c_q, double n = 1e6) {
+                                        double c_ts, double c_q, double c_test = 0) {
+  const double n = 1e6;
   rayprobe::minimum_test_output r;
   r.scene = scene;
   r.NRAYS = rayprobe::figure::of(n);
@@ -88,7 +90,7 @@ rayprobe::minimum_test_output timed_row(const char* scene, double nts, double ne
   r.NEETS = rayprobe::figure::of(nets / 4);
   r.NG = rayprobe::figure::of(1000);
   r.NE = rayprobe::figure::of(1001);
-  const double y = tit + nts * c_ts + c_q;
+  const double y = tit + nts * c_ts + c_q + tit / 10e-9 * c_test;
   r.TAPP = rayprobe::figure::of(0.5);
   r.TR = rayprobe::figure::of(y * n + 0.5);
   r.TR.with_spread({0, 0, 0.002, 5});
@@ -136,18 +138,11 @@ TEST_CASE("explain_times: a term is added where it lowers the held-out error bey
 }
 
 TEST_CASE("explain_times: a cost per test beyond the measured T_IT is a term where it is needed") {
-  // 4 ns per test that the timers did not see (N̄IT = tit / 10 ns, see timed_row).
-  std::vector<rayprobe::minimum_test_output> rows;
-  const double tit[] = {40e-9, 90e-9, 30e-9, 60e-9, 150e-9};
-  const double nts[] = {20, 12, 40, 25, 8};
-  const char* names[] = {"a", "b", "c", "d", "e"};
-  for (int i = 0; i < 5; ++i) {
-    rows.push_back(timed_row(names[i], nts[i], 2, tit[i], 5e-9, 0));
-    const double y = tit[i] + nts[i] * 5e-9 + tit[i] / 10e-9 * 4e-9;  // the true TR − TAPP
-    rows.back().TR = rayprobe::figure::of(y * 1e6 + 0.5);
-    rows.back().TR.with_spread({0, 0, 0.002, 5});
-    rows.back().YRAT = rayprobe::figure::of(tit[i] / y);
-  }
+  // 4 ns per test that the timers did not see.
+  std::vector<rayprobe::minimum_test_output> rows{
+      timed_row("a", 20, 2, 40e-9, 5e-9, 0, 4e-9), timed_row("b", 12, 2, 90e-9, 5e-9, 0, 4e-9),
+      timed_row("c", 40, 2, 30e-9, 5e-9, 0, 4e-9), timed_row("d", 25, 2, 60e-9, 5e-9, 0, 4e-9),
+      timed_row("e", 8, 2, 150e-9, 5e-9, 0, 4e-9)};
   const rayprobe::scene_model m = rayprobe::explain_times(rows);
   REQUIRE(m.valid());
   REQUIRE(m.terms.size() == 2);

@@ -35,6 +35,7 @@
 #include "bvh_wide_node.hpp"
 #include "detail/bvh_build.hpp"
 #include "detail/bvh_collapse.hpp"
+#include "leaf_tests.hpp"
 #include "settings.hpp"
 #include "shooter.hpp"
 
@@ -86,15 +87,6 @@ class bvh {
     std::uint32_t child, count;
     double entry;
   };
-  /// Tests the leaf of refs[first, first + count) for the closest hit; q.tmax shrinks to it.
-  /// True when the closest hit changed.
-  template <class Counts>
-  bool closest_in_leaf(std::uint32_t first, std::uint32_t count, ray& q, closest_hit& best,
-                       Counts& c) const;
-  /// Tests the leaf of refs[first, first + count) for any hit: the object, or no_object.
-  template <class Counts>
-  std::uint32_t any_in_leaf(std::uint32_t first, std::uint32_t count, const ray& r,
-                            Counts& c) const;
   template <class Counts>
   closest_hit closest2(const ray& r, Counts& c) const;
   template <class Counts>
@@ -248,38 +240,6 @@ std::uint32_t bvh::occluded(const ray& r, Counts& c) const {
 }
 
 template <class Counts>
-RAYPROBE_ALWAYS_INLINE bool bvh::closest_in_leaf(std::uint32_t first, std::uint32_t count, ray& q,
-                                                 closest_hit& best, Counts& c) const {
-  c.leaf(count);
-  bool changed = false;
-  for (std::uint32_t i = first, e = first + count; i < e; ++i) {
-    const std::uint32_t id = refs_[i];
-    scene::hit h;
-    const bool ok = scene_->intersect(id, q, h);
-    c.test(ok);
-    if (ok && (!best.found() || h.t < best.hit.t || (h.t == best.hit.t && id < best.id))) {
-      best.id = id;
-      best.hit = h;
-      q.tmax = h.t;
-      changed = true;
-    }
-  }
-  return changed;
-}
-
-template <class Counts>
-RAYPROBE_ALWAYS_INLINE std::uint32_t bvh::any_in_leaf(std::uint32_t first, std::uint32_t count,
-                                                      const ray& r, Counts& c) const {
-  c.leaf(count);
-  for (std::uint32_t i = first, e = first + count; i < e; ++i) {
-    const bool ok = scene_->occludes(refs_[i], r);
-    c.test(ok);
-    if (ok) return refs_[i];
-  }
-  return no_object;
-}
-
-template <class Counts>
 closest_hit bvh::closest2(const ray& r, Counts& c) const {
   closest_hit best;
   const rsa::box_ray br(r);
@@ -293,7 +253,7 @@ closest_hit bvh::closest2(const ray& r, Counts& c) const {
   std::uint32_t cur = root_.child[0], count = root_.count[0];
   for (;;) {
     if (count != 0) {
-      closest_in_leaf(cur, count, q, best, c);
+      closest_in_leaf(*scene_, refs_.data() + cur, count, q, best, c);
     } else {
       c.inner();
       const rsa::bvh_pair& p = pairs[cur];
@@ -327,7 +287,7 @@ std::uint32_t bvh::occluded2(const ray& r, Counts& c) const {
   std::uint32_t cur = root_.child[0], count = root_.count[0];
   for (;;) {
     if (count != 0) {
-      const std::uint32_t id = any_in_leaf(cur, count, r, c);
+      const std::uint32_t id = any_in_leaf(*scene_, refs_.data() + cur, count, r, c);
       if (id != no_object) return id;
     } else {
       c.inner();
@@ -409,7 +369,7 @@ closest_hit bvh::closest4(const ray& r, const wide_ray& wr, Counts& c) const {
   std::uint32_t cur = root4_.child[0], count = root4_.count[0];
   for (;;) {
     if (count != 0) {
-      if (closest_in_leaf(cur, count, q, best, c)) boxes.set_far(q.tmax);
+      if (closest_in_leaf(*scene_, refs_.data() + cur, count, q, best, c)) boxes.set_far(q.tmax);
     } else {
       c.inner();
       const rsa::bvh4_node& n = nodes[cur];
@@ -430,7 +390,7 @@ std::uint32_t bvh::occluded4(const ray& r, const wide_ray& wr, Counts& c) const 
   std::uint32_t cur = root4_.child[0], count = root4_.count[0];
   for (;;) {
     if (count != 0) {
-      const std::uint32_t id = any_in_leaf(cur, count, r, c);
+      const std::uint32_t id = any_in_leaf(*scene_, refs_.data() + cur, count, r, c);
       if (id != no_object) return id;
     } else {
       c.inner();
@@ -442,25 +402,8 @@ std::uint32_t bvh::occluded4(const ray& r, const wide_ray& wr, Counts& c) const 
 }
 
 inline rayprobe::census bvh::census() const {
-  rayprobe::census c;
-  if (refs_.empty()) {
-    c.add_elementary(0);
-    return c;
-  }
-  if (width_ == 2) {
-    c.add_generic(pairs_.size());
-    if (root_.count[0] != 0) c.add_elementary(root_.count[0]);
-    for (const rsa::bvh_pair& p : pairs_)
-      for (int k = 0; k < 2; ++k)
-        if (p.count[k] != 0) c.add_elementary(p.count[k]);
-    return c;
-  }
-  c.add_generic(nodes4_.size());
-  if (root4_.count[0] != 0) c.add_elementary(root4_.count[0]);
-  for (const rsa::bvh4_node& n : nodes4_)
-    for (int k = 0; k < 4; ++k)
-      if (n.count[k] != 0) c.add_elementary(n.count[k]);
-  return c;
+  return width_ == 2 ? rsa::slot_census<2>(root_, pairs_, refs_.empty())
+                     : rsa::slot_census<4>(root4_, nodes4_, refs_.empty());
 }
 
 }  // namespace rayprobe::rsa

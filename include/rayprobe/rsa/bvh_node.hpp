@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <vector>
 
 // RAYPROBE_BVH_SSE2: test two boxes at once with SSE2 (default where available); define it to 0
 // for the portable scalar test.
@@ -23,6 +24,7 @@
 #include <emmintrin.h>
 #endif
 
+#include "../probe/census.hpp"
 #include "../probe/config.hpp"
 #include "../scene/aabb.hpp"
 #include "../scene/ray.hpp"
@@ -193,6 +195,24 @@ RAYPROBE_ALWAYS_INLINE unsigned hit_pair(const bvh_pair& p, const box_ray& r, do
   }
   return mask;
 #endif
+}
+
+/// The census of a BVH whose inner nodes hold K child slots (bvh_pair: K = 2, bvh4_node: 4), its
+/// root being slot 0 of `root`: NG the inner nodes, one elementary node per leaf slot with its
+/// references; a tree of no references (`empty`) is one empty elementary node.
+template <int K, class Node>
+rayprobe::census slot_census(const Node& root, const std::vector<Node>& inner, bool empty) {
+  rayprobe::census c;
+  if (empty) {
+    c.add_elementary(0);
+    return c;
+  }
+  c.add_generic(inner.size());
+  if (root.count[0] != 0) c.add_elementary(root.count[0]);
+  for (const Node& n : inner)
+    for (int k = 0; k < K; ++k)
+      if (n.count[k] != 0) c.add_elementary(n.count[k]);
+  return c;
 }
 
 }  // namespace rayprobe::rsa

@@ -27,6 +27,7 @@
 
 #include <rayprobe/probe/census.hpp>
 #include <rayprobe/rsa/bvh_node.hpp>
+#include <rayprobe/rsa/leaf_tests.hpp>
 #include <rayprobe/rsa/settings.hpp>
 #include <rayprobe/rsa/shooter.hpp>
 #include <rayprobe/scene/prepared.hpp>
@@ -279,18 +280,7 @@ closest_hit builder_bvh::closest(const ray& r, Counts& c) const {
     const pending e = stack[--top];
     if (e.entry > q.tmax) continue;  // beyond the closest hit: dropped unread
     if (e.count != 0) {
-      c.leaf(e.count);
-      for (std::uint32_t i = 0; i < e.count; ++i) {
-        const std::uint32_t id = refs_[e.node + i];
-        scene::hit h;
-        const bool ok = scene_->intersect(id, q, h);
-        c.test(ok);
-        if (ok && (!best.found() || h.t < best.hit.t || (h.t == best.hit.t && id < best.id))) {
-          best.id = id;
-          best.hit = h;
-          q.tmax = h.t;
-        }
-      }
+      rsa::closest_in_leaf(*scene_, refs_.data() + e.node, e.count, q, best, c);
       continue;
     }
     c.inner();
@@ -323,13 +313,8 @@ std::uint32_t builder_bvh::occluded(const ray& r, Counts& c) const {
   while (top > 0) {
     const pending e = stack[--top];
     if (e.count != 0) {
-      c.leaf(e.count);
-      for (std::uint32_t i = 0; i < e.count; ++i) {
-        const std::uint32_t id = refs_[e.node + i];
-        const bool ok = scene_->occludes(id, r);
-        c.test(ok);
-        if (ok) return id;
-      }
+      const std::uint32_t id = rsa::any_in_leaf(*scene_, refs_.data() + e.node, e.count, r, c);
+      if (id != rsa::no_object) return id;
       continue;
     }
     c.inner();
@@ -348,21 +333,7 @@ std::uint32_t builder_bvh::occluded(const ray& r, Counts& c) const {
 }
 
 inline rayprobe::census builder_bvh::census() const {
-  rayprobe::census c;
-  if (refs_.empty()) {
-    c.add_elementary(0);
-    return c;
-  }
-  c.add_generic(pairs_.size());
-  auto leaf = [&](const rsa::bvh_pair& p, int k) {
-    if (p.count[k] != 0) c.add_elementary(p.count[k]);
-  };
-  leaf(root_, 0);
-  for (const rsa::bvh_pair& p : pairs_) {
-    leaf(p, 0);
-    leaf(p, 1);
-  }
-  return c;
+  return rsa::slot_census<2>(root_, pairs_, refs_.empty());
 }
 
 }  // namespace rayprobe::embree
