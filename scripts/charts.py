@@ -52,10 +52,31 @@ def short(rsa):
     return rsa.split(":")[0]
 
 
+def undepthed(rsa):
+    """The kd-tree's canonical name without the depth it derives from each scene's size."""
+    return re.sub(r"(?<=[:,])depth=\d+,?", "", rsa).rstrip(",:")
+
+
+def differing_settings(rsa, rsas):
+    """The settings ("k=v") in which rsa differs from the other RSAs of its name among rsas."""
+    def settings(r):
+        return dict(kv.split("=", 1) for kv in r.partition(":")[2].split(",") if "=" in kv)
+    mine = settings(rsa)
+    others = [settings(r) for r in rsas if short(r) == short(rsa) and r != rsa]
+    return [f"{k}={v}" for k, v in mine.items() if any(o.get(k) != v for o in others)]
+
+
+def variant(rsa, rsas):
+    """A label for rsa among rsas: its name alone, or with the settings in which it differs from
+    the other RSAs of its name (kdtree:faces=0 beside kdtree:faces=1)."""
+    differ = differing_settings(rsa, rsas)
+    return short(rsa) + (":" + ",".join(differ) if differ else "")
+
+
 def grouped(rows, by_family=False):
     """Scenes, RSAs and a (scene, RSA) -> row table. With by_family, an RSA is its name without
-    settings when every scene has one row per name (the kd-tree's canonical name carries a depth
-    derived from each scene)."""
+    settings when every scene has one row per name, else its name without the kd-tree's depth
+    (derived from each scene); variant() names them on a chart."""
     def key(r):
         return r["rsa"]
 
@@ -69,6 +90,9 @@ def grouped(rows, by_family=False):
         if unique:
             def key(r):  # noqa: F811
                 return short(r["rsa"])
+        else:
+            def key(r):  # noqa: F811
+                return undepthed(r["rsa"])
     scenes, rsas = [], []
     for r in rows:
         if r["scene"] not in scenes:
@@ -106,7 +130,7 @@ def yrun_chart(rows, out):
             r = table.get((s, rsa))
             v = number(r, "YRUN")
             if v is None or v <= 0:
-                missing.append(f"{s}/{short(rsa)}")
+                missing.append(f"{s}/{variant(rsa, rsas)}")
                 continue
             xs.append(i + (k - (len(rsas) - 1) / 2) * width)
             ys.append(v)
@@ -114,7 +138,7 @@ def yrun_chart(rows, out):
         bars = ax.bar(xs, ys, width, color=f"C{k}")
         for b, h in zip(bars, hatch):
             b.set_hatch(h)
-        handles.append(Patch(facecolor=f"C{k}", label=short(rsa)))
+        handles.append(Patch(facecolor=f"C{k}", label=variant(rsa, rsas)))
     ax.set_yscale("log")
     ax.set_xticks(range(len(scenes)))
     ax.set_xticklabels(scenes, rotation=30, ha="right")
@@ -139,7 +163,7 @@ def decomposition_chart(rows, out):
             r = table.get((s, rsa))
             tr, tapp, yrat = number(r, "TR"), number(r, "TAPP"), number(r, "YRAT")
             if tr is None or tapp is None or yrat is None or tr <= 0:
-                missing.append(f"{s}/{short(rsa)}")
+                missing.append(f"{s}/{variant(rsa, rsas)}")
                 continue
             a = min(max(tapp / tr, 0.0), 1.0)
             f = min(max(yrat, 0.0), 1.0)
@@ -155,7 +179,7 @@ def decomposition_chart(rows, out):
             group = ax.bar(xs, heights, width, bottom=bottom, color=f"C{k}", alpha=alpha)
             for b, h in zip(group, hatch):
                 b.set_hatch(h)
-            handles.append(Patch(facecolor=f"C{k}", alpha=alpha, label=f"{short(rsa)}: {name}"))
+            handles.append(Patch(facecolor=f"C{k}", alpha=alpha, label=f"{variant(rsa, rsas)}: {name}"))
     ax.set_ylim(0, 1.0)
     ax.set_xticks(range(len(scenes)))
     ax.set_xticklabels(scenes, rotation=30, ha="right")
@@ -219,14 +243,6 @@ def estimators_chart(path, out):
     plt.close(fig)
 
 
-def setting_label(rsa):
-    """The settings that vary in the chart's runs, e.g. 'D=2' of 'grid:rule=woo,D=2,...'."""
-    name, _, rest = rsa.partition(":")
-    keep = {"grid": ("D",), "kdtree": ("ct", "ci", "depth"), "bvh": ("ct", "ci", "leaf")}.get(name, ())
-    parts = [kv for kv in rest.split(",") if kv.split("=")[0] in keep]
-    return parts
-
-
 def pareto(points):
     """The points no other point beats in both coordinates (smaller is better), sorted by x."""
     front = []
@@ -239,16 +255,8 @@ def pareto(points):
 def pareto_chart(path, out):
     _, rows = load(path)
     scenes, rsas, table = grouped(rows)
-    # drop settings equal in every row (defaults) from the labels
-    labels = {rsa: setting_label(rsa) for rsa in rsas}
-    for fam in {short(r) for r in rsas}:
-        members = [r for r in rsas if short(r) == fam]
-        if len(members) > 1:
-            common = set(labels[members[0]])
-            for r in members[1:]:
-                common &= set(labels[r])
-            for r in members:
-                labels[r] = [kv for kv in labels[r] if kv not in common]
+    # each point labelled by the settings in which it differs from the others of its RSA
+    labels = {rsa: differing_settings(rsa, rsas) for rsa in rsas}
     fams = []
     for r in rsas:
         if short(r) not in fams:
@@ -390,9 +398,8 @@ def model_chart(doc, out):
         xs = [p["measured"] for p in m["scenes"]]
         ys = [p["predicted"] for p in m["scenes"]]
         lo, hi = min(lo, *xs, *ys), max(hi, *xs, *ys)
-        terms = " + ".join(["T_IT"] if m.get("measured_tests") else []) + "".join(
-            (" + " if (i or m.get("measured_tests")) else "") + t for i, t in enumerate(m["terms"]))
-        label = f"{short(m['rsa'])}: {terms} (rms {100 * m['rms_error']:.1f}%, max {100 * m['max_abs_error']:.1f}%)"
+        terms = " + ".join((["T_IT"] if m.get("measured_tests") else []) + m["terms"])
+        label = f"{variant(undepthed(m['rsa']), [undepthed(x['rsa']) for x in models])}: {terms} (rms {100 * m['rms_error']:.1f}%, max {100 * m['max_abs_error']:.1f}%)"
         ax.scatter(xs, ys, color=f"C{k}", label=label, s=22)
         worst = max(m["scenes"], key=lambda p: abs(p["error"]))
         ax.annotate(f"{worst['scene']} {100 * worst['error']:+.0f}%", (worst["measured"], worst["predicted"]),

@@ -349,12 +349,13 @@ void print_tables(const run_options& o, const run_plan& p, run_tables& t) {
   const output_format fmt = o.out.format;
   for (const std::string& spec : o.rsas) {
     result_table& x = t.by_rsa[spec];
-    x.title = "Minimum test output: " + (x.rows.empty() ? spec : x.rows.front().rsa);
+    const std::string rsa = x.rows.empty() ? spec : x.rows.front().rsa;
+    x.title = "Minimum test output: " + rsa;
     x.settings = t.all.settings;
     render(std::cout, x, fmt);
     const scene_model m = explain_times(x.rows);
-    print_model(x.rows.empty() ? spec : x.rows.front().rsa, m, std::cout);
-    t.models.push_back({x.rows.empty() ? spec : x.rows.front().rsa, m});
+    print_model(rsa, m, std::cout);
+    t.models.push_back({rsa, m});
     std::cout << "\n";
   }
   print_invariants(t.invariants, std::cout);

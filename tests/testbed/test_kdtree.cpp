@@ -234,6 +234,47 @@ TEST_CASE("kdtree clips spheres and cones to the node", "[kdtree]") {
   const kdtree clipped(tc.prepared, settings("kdtree:clip=perfect"), tc.source);
   const kdtree boxed(tc.prepared, settings("kdtree:clip=polygons"), tc.source);
   CHECK(clipped.census().NER < boxed.census().NER);
+  // A slanted cone in small boxes along it: every point of its surface inside a box is inside
+  // the extent, and the extent is smaller than the cone's box cut by the node.
+  using rayprobe::rsa::detail::kd_cone_extent;
+  const rayprobe::scene::cone cn{vec3(-1, -0.8, -0.6), 0.2, vec3(1, 0.9, 0.7), 0.05};
+  const aabb cb = rayprobe::scene::bounds(rayprobe::scene::shape{cn});
+  const vec3 axis = cn.apex - cn.base;
+  vec3 u = glm::normalize(glm::cross(axis, vec3(0, 0, 1)));
+  vec3 v = glm::normalize(glm::cross(axis, u));
+  int inside = 0, tighter = 0;
+  for (int i = 0; i < 40; ++i) {
+    // Slabs across the axis, of a tenth of its length, alternately in z and in x.
+    const vec3 size = i % 2 ? vec3(1, 1, 0.13) : vec3(0.2, 1, 1);
+    const vec3 lo =
+        cn.base + g.uniform() * axis - size * vec3(g.uniform(), g.uniform(), g.uniform());
+    const aabb node{lo, lo + size};
+    const aabb ce = kd_cone_extent(cn, cb, node, 1e-12);
+    const aabb cut = rayprobe::scene::intersection(cb, node);
+    if (!ce.empty()) {
+      const vec3 e = ce.hi - ce.lo, f = cut.hi - cut.lo;
+      tighter += e.x * e.y * e.z < 0.99 * f.x * f.y * f.z;
+      CHECK(cut.contains(ce.lo));
+      CHECK(cut.contains(ce.hi));
+    }
+    for (int j = 0; j < 4000; ++j) {
+      const double t = g.uniform(), a = g.uniform(0, 6.283185307179586);
+      const double r = cn.base_radius + t * (cn.apex_radius - cn.base_radius);
+      const vec3 q = cn.base + t * axis + r * (std::cos(a) * u + std::sin(a) * v);
+      if (!node.contains(q)) continue;
+      ++inside;
+      INFO("box " << i << " point " << q.x << " " << q.y << " " << q.z);
+      REQUIRE_FALSE(ce.empty());
+      CHECK(ce.contains(q));
+    }
+  }
+  CHECK(inside > 1000);
+  CHECK(tighter > 5);
+  // On rings (slanted cylinders) the clipped cones make fewer references than their boxes.
+  const auto rc = rsa_check::spd_case("rings", 2);
+  const kdtree rclipped(rc.prepared, settings("kdtree:clip=perfect"), rc.source);
+  const kdtree rboxed(rc.prepared, settings("kdtree:clip=polygons"), rc.source);
+  CHECK(rclipped.census().NER < rboxed.census().NER);
 }
 
 TEST_CASE("kdtree: a ray through the corner of two split planes keeps the cell behind it",
@@ -288,15 +329,15 @@ TEST_CASE("kdtree with a mailbox answers alike with fewer tests", "[kdtree]") {
 TEST_CASE("kdtree settings and names", "[kdtree]") {
   const auto tc = rsa_check::spd_case("tetra", 2);
   const kdtree d(tc.prepared, settings("kdtree"), tc.source);
-  CHECK(d.name() == "kdtree:ci=1,ct=1,eb=0.9,depth=13,clip=perfect,mb=1,bin=1024");
+  CHECK(d.name() == "kdtree:ci=1,ct=1,eb=0.9,depth=13,clip=perfect,mb=1,bin=1024,faces=1");
   const kdtree b(tc.prepared, settings("kdtree:ci=2,depth=5,clip=box"), tc.source);
-  CHECK(b.name() == "kdtree:ci=2,ct=1,eb=0.9,depth=5,clip=box,mb=1,bin=1024");
+  CHECK(b.name() == "kdtree:ci=2,ct=1,eb=0.9,depth=5,clip=box,mb=1,bin=1024,faces=1");
   CHECK(b.depth() <= 5);
   // Without the source scene's vertices there is no perfect clipping, unless prepared_scene
   // provides the vertices itself.
   const kdtree p(tc.prepared);
   if constexpr (!rayprobe::rsa::detail::kd_has_vertices<rayprobe::scene::prepared_scene>::value) {
-    CHECK(p.name() == "kdtree:ci=1,ct=1,eb=0.9,depth=13,clip=box,mb=1,bin=1024");
+    CHECK(p.name() == "kdtree:ci=1,ct=1,eb=0.9,depth=13,clip=box,mb=1,bin=1024,faces=1");
     CHECK_THROWS_AS(kdtree(tc.prepared, settings("kdtree:clip=perfect")), rayprobe::parse_error);
     CHECK_THROWS_AS(kdtree(tc.prepared, settings("kdtree:clip=polygons")), rayprobe::parse_error);
   }
@@ -364,6 +405,88 @@ TEST_CASE("kdtree on tiny and degenerate scenes", "[kdtree]") {
     INFO(res.summary());
     CHECK(res.ok());
     CHECK(res.hits > 100);
+  }
+}
+
+TEST_CASE("kdtree puts flat objects on a face of the scene box into flat children", "[kdtree]") {
+  using namespace rayprobe::scene;
+  // A floor of 16 x 16 squares on the box's bottom face z = 0, a ceiling of 4 x 4 on its top
+  // face z = 4, balls between them: the squares belong in flat cells of their faces only, not
+  // in every cell above the floor or below the ceiling.
+  scene s;
+  builder b(s);
+  for (int i = 0; i < 16; ++i)
+    for (int j = 0; j < 16; ++j) {
+      const double x = i * 0.5 - 4, y = j * 0.5 - 4;
+      b.add(polygon{
+          {vec3(x, y, 0), vec3(x + 0.5, y, 0), vec3(x + 0.5, y + 0.5, 0), vec3(x, y + 0.5, 0)}});
+    }
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) {
+      const double x = i * 2.0 - 4, y = j * 2.0 - 4;
+      b.add(polygon{{vec3(x, y, 4), vec3(x, y + 2, 4), vec3(x + 2, y + 2, 4), vec3(x + 2, y, 4)}});
+    }
+  const std::uint32_t squares = 16 * 16 + 4 * 4;
+  rsa_check::rng g(17);
+  for (int i = 0; i < 300; ++i) {
+    const vec3 c(g.uniform(-3.5, 3.5), g.uniform(-3.5, 3.5), g.uniform(1, 3));
+    b.add(sphere{c, 0.15});
+  }
+  auto p = std::make_shared<const prepared_scene>(s);
+  // Rays between the faces, never reaching either, and random ones.
+  std::vector<ray> level;
+  for (int i = 0; i < 400; ++i) {
+    ray r;
+    r.origin = vec3(g.uniform(-4, 4), g.uniform(-4, 4), g.uniform(0.5, 3.5));
+    const double a = g.uniform(0, 6.283185307179586);
+    r.dir = vec3(std::cos(a), std::sin(a), g.uniform(-0.05, 0.05));
+    r.tmax = 8;
+    level.push_back(r);
+  }
+  std::vector<ray> rays = rsa_check::random_rays(p->scene_bounds(), 400, 21);
+  const auto ap = axis_parallel_rays(p->scene_bounds(), 300, 22);
+  rays.insert(rays.end(), ap.begin(), ap.end());
+  rays.insert(rays.end(), level.begin(), level.end());
+  // The exact sweep throughout, and binned planes above 64 objects (the face planes of both).
+  for (const char* spec :
+       {"kdtree:bin=1000000000", "kdtree:bin=64", "kdtree:bin=64,mb=0", "kdtree:faces=0"}) {
+    const kdtree t(p, settings(spec), s);
+    const bool faces = t.params().faces;
+    INFO(t.name());
+    check_census(t, p->size());
+    const auto res = rsa_check::check_against_naive(*p, t, rays);
+    INFO(res.summary());
+    CHECK(res.ok());
+    CHECK(res.hits > 100);
+    // Every reference to a square is in a leaf flat on z, the square's face: walked from the
+    // scene box down through the split planes.
+    std::size_t square_refs = 0, in_flat = 0;
+    std::vector<std::pair<std::uint32_t, aabb>> stack{{0u, p->scene_bounds()}};
+    while (!stack.empty()) {
+      const auto [i, box] = stack.back();
+      stack.pop_back();
+      const auto& nd = t.nodes()[i];
+      if (!nd.leaf()) {
+        aabb l = box, r = box;
+        l.hi[nd.axis()] = nd.split;
+        r.lo[nd.axis()] = nd.split;
+        stack.push_back({i + 1, l});
+        stack.push_back({nd.right(), r});
+        continue;
+      }
+      for (std::uint32_t j = 0; j < nd.count(); ++j)
+        if (t.references()[nd.first + j] < squares) {
+          ++square_refs;
+          in_flat += box.lo.z == box.hi.z;
+        }
+    }
+    CHECK(square_refs >= squares);
+    if (!faces)  // without face planes the squares sit in the cells above and below the faces
+      CHECK(in_flat < square_refs / 2);
+    else if (t.params().bin_above < p->size())  // the binned root takes the face planes first
+      CHECK(in_flat == square_refs);
+    else  // the exact sweep takes them where they pay: all but the squares under a ball or two
+      CHECK(in_flat * 10 >= square_refs * 9);
   }
 }
 

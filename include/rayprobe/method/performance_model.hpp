@@ -65,6 +65,13 @@ inline bool least_squares(const std::vector<std::vector<double>>& a, const std::
   return true;
 }
 
+/// The run-to-run noise of some rows: the median of their coefficients of variation (the upper
+/// one of an even count).
+inline double median_noise(std::vector<double> cvs) {
+  std::sort(cvs.begin(), cvs.end());
+  return cvs[cvs.size() / 2];
+}
+
 }  // namespace detail
 
 /// Fits eq. 1 to the rows (one RSA, several scenes), and eq. 2 when eq. 1's largest TR error
@@ -107,8 +114,7 @@ inline cost_fit fit_costs(const std::vector<minimum_test_output>& rows) {
   }
   std::vector<double> cvs;
   for (const auto& p : pts) cvs.push_back(p.cv);
-  std::sort(cvs.begin(), cvs.end());
-  f.noise = cvs[cvs.size() / 2];
+  f.noise = detail::median_noise(cvs);
 
   auto evaluate = [&](auto predict) {
     f.scenes.clear();
@@ -229,7 +235,6 @@ struct model_point {
   double y = 0;      ///< (TR − TAPP) per query
   double tests = 0;  ///< measured T_IT per query (measured_tests)
   double nit = 0, nts = 0, nets = 0, neets = 0, nodes = 0, nrays = 0, tr = 0, cv = 0;
-  bool has_census = false;
   double unit(model_term t) const {
     switch (t) {
       case model_term::steps:
@@ -330,9 +335,9 @@ inline scene_model explain_times(const std::vector<minimum_test_output>& rows) {
     p.nets = r.NETS.value();
     p.neets = r.NEETS.value();
     p.nit = r.rITM.has_value() && r.rSI.has_value() ? r.rITM.value() * r.rSI.value() : 0.0;
-    p.has_census = r.NG.has_value() && r.NE.has_value();
-    p.nodes = p.has_census ? r.NG.value() + r.NE.value() : 0.0;
-    all_census = all_census && p.has_census;
+    const bool census = r.NG.has_value() && r.NE.has_value();
+    p.nodes = census ? r.NG.value() + r.NE.value() : 0.0;
+    all_census = all_census && census;
     if (r.YRAT.has_value()) {
       p.tests = r.YRAT.value() * p.y;
     } else {
@@ -349,8 +354,7 @@ inline scene_model explain_times(const std::vector<minimum_test_output>& rows) {
   m.measured_tests = all_tit;
   std::vector<double> cvs;
   for (const auto& p : pts) cvs.push_back(p.cv);
-  std::sort(cvs.begin(), cvs.end());
-  m.noise = cvs[cvs.size() / 2];
+  m.noise = detail::median_noise(cvs);
   const double step_needed = std::max(m.noise, 0.01);
 
   std::vector<model_term> terms{model_term::steps};

@@ -4,8 +4,9 @@
 /// (2006) — binned planes in the large nodes, the exact event sweep in the small ones — with
 /// split clipping of every kind of object, traversed front to back with a stack and a mailbox.
 ///
-/// Settings (`kdtree:ci=1,ct=1,eb=0.9,depth=25,clip=perfect,mb=1,bin=1024`) — SAH costs, empty
-/// bonus, depth, mailbox, clipping, binning — and the traversal's rules: docs/kdtree.md.
+/// Settings (`kdtree:ci=1,ct=1,eb=0.9,depth=25,clip=perfect,mb=1,bin=1024,faces=1`) — SAH
+/// costs, empty bonus, depth, mailbox, clipping, binning, face planes — and the traversal's
+/// rules: docs/kdtree.md.
 
 #include <algorithm>
 #include <cmath>
@@ -71,7 +72,8 @@ inline kd_vertex_source kd_vertices_of_source(const scene::scene& src) {
 /// SAH kd-tree (Wald–Havran O(N log N) build, perfect splits, front-to-back stack traversal).
 class kdtree {
  public:
-  /// Over a prepared scene (kept alive by the RSA), with settings ct, ci, eb, depth, clip, mb, bin.
+  /// Over a prepared scene (kept alive by the RSA), with settings ct, ci, eb, depth, clip, mb,
+  /// bin, faces.
   explicit kdtree(std::shared_ptr<const scene::prepared_scene> s, const settings& set = {})
       : keep_(std::move(s)) {
     if (!keep_) RAYPROBE_THROW(usage_error("rayprobe.rsa", "kdtree: no prepared scene given"));
@@ -110,7 +112,7 @@ class kdtree {
   /// NG inner nodes, NE leaves (NG + 1), NEE empty leaves, NER references.
   rayprobe::census census() const { return census_; }
   /// "kdtree:" with every setting's value, e.g.
-  /// "kdtree:ci=1,ct=1,eb=0.9,depth=25,clip=perfect,mb=1,bin=1024".
+  /// "kdtree:ci=1,ct=1,eb=0.9,depth=25,clip=perfect,mb=1,bin=1024,faces=1".
   std::string name() const { return name_; }
   /// The prepared scene.
   const scene::prepared_scene& scene() const { return *keep_; }
@@ -157,6 +159,7 @@ class kdtree {
     mailbox_ = set.get_int("mb", 1, 0, 1) == 1;
     params_.bin_above =
         static_cast<std::size_t>(set.get_int("bin", 1024, 0, std::numeric_limits<int>::max()));
+    params_.faces = set.get_int("faces", 1, 0, 1) == 1;
     set.check_unused();
     name_ = set.canonical("kdtree");
 

@@ -8,8 +8,10 @@
 ///
 /// An object's extent in a node is its clipped polygon's box for polygons and patches ("perfect
 /// splits", Sutherland–Hodgman, scene/clip.hpp) and its box intersected with the node's box for
-/// spheres and cones. Planes on the node's boundary are not candidates: they would make a child
-/// of zero volume, which the empty-space factor could otherwise prefer for ever.
+/// spheres and cones. A plane on the node's boundary is a candidate only for the flat objects
+/// lying in it (a floor on the scene box's bottom face), which it puts alone into a flat child;
+/// with no flat objects there it would make an empty child of zero volume, which the
+/// empty-space factor could otherwise prefer for ever.
 
 #include <algorithm>
 #include <cmath>
@@ -52,6 +54,9 @@ inline bool operator<(const kd_event& a, const kd_event& b) {
   return a.type < b.type;
 }
 
+/// The largest event list (in events) a finished node hands back to the pool for reuse.
+inline constexpr std::size_t kd_pool_keep = std::size_t{1} << 16;
+
 /// Builds the node and reference arrays of a kd-tree.
 class kd_builder {
  public:
@@ -74,6 +79,9 @@ class kd_builder {
       vfirst_[i + 1] = vall_.size();
     }
     side_.assign(n, 0);
+    // Two event lists per depth for the exact sweep's children, sized before any is lent out
+    // (build holds references into it while it recurses).
+    pool_.resize(2 * (static_cast<std::size_t>(std::max(p_.max_depth, 0)) + 2));
   }
 
   /// Builds the tree into nodes (depth first, root at 0) and refs.
@@ -102,6 +110,23 @@ class kd_builder {
   static constexpr std::uint8_t both_ = 0, left_ = 1, right_ = 2;
 
   std::size_t vertex_count(std::uint32_t id) const { return vfirst_[id + 1] - vfirst_[id]; }
+
+  /// Appends a node (filled in by make_leaf or set_inner once its subtrees are built).
+  std::uint32_t new_node() {
+    if (nodes_->size() >= (std::size_t{1} << 30))
+      RAYPROBE_THROW(rayprobe::resource_error("rayprobe.rsa", "kdtree: too many nodes"));
+    const auto me = static_cast<std::uint32_t>(nodes_->size());
+    nodes_->emplace_back();
+    return me;
+  }
+
+  /// Makes node me an inner node: plane p on axis k, the right child at index right.
+  std::uint32_t set_inner(std::uint32_t me, int k, double p, std::uint32_t right) {
+    kd_node& nd = (*nodes_)[me];
+    nd.split = p;
+    nd.word = static_cast<std::uint32_t>(k) | (right << 2);
+    return me;
+  }
 
   /// The object's extent inside box (empty when none of it is inside).
   scene::aabb extent(std::uint32_t id, const scene::aabb& box) {
@@ -148,10 +173,58 @@ class kd_builder {
       std::sort(events.begin(), events.end());
       return build(events, n, box, depth);
     }
-    if (nodes_->size() >= (std::size_t{1} << 30))
-      RAYPROBE_THROW(rayprobe::resource_error("rayprobe.rsa", "kdtree: too many nodes"));
-    const auto me = static_cast<std::uint32_t>(nodes_->size());
-    nodes_->emplace_back();
+    // A node that splits first puts the flat objects that cover one of its faces (a floor)
+    // into a flat child of their own, whatever their cost here says: left in, they would sit in
+    // every descendant cell along the face, where every ray through those cells tests one. (The
+    // exact sweep, find_split, weighs a face plane by its cost; flat objects covering a face only
+    // in part, as the gears' tops on gears:4's, cost more steps there than they save tests.)
+    // Per face, the flat objects' boxes' areas on it (overlaps counted twice), in one pass.
+    double covered[3][2] = {{0, 0}, {0, 0}, {0, 0}};
+    if (p_.faces)
+      for (const kd_ref& r : refs)
+        for (int k = 0; k < 3; ++k) {
+          const double lo = kd_at(r.box.lo, k);
+          if (lo != kd_at(r.box.hi, k)) continue;
+          const int a = (k + 1) % 3, b = (k + 2) % 3;
+          const double area =
+              (kd_at(r.box.hi, a) - kd_at(r.box.lo, a)) * (kd_at(r.box.hi, b) - kd_at(r.box.lo, b));
+          if (lo == kd_at(box.lo, k)) covered[k][0] += area;
+          if (lo == kd_at(box.hi, k)) covered[k][1] += area;
+        }
+    for (int k = 0; p_.faces && k < 3; ++k) {
+      const double blo = kd_at(box.lo, k), bhi = kd_at(box.hi, k);
+      if (!(bhi > blo)) continue;
+      const int a = (k + 1) % 3, b = (k + 2) % 3;
+      const double face_area =
+          (kd_at(box.hi, a) - kd_at(box.lo, a)) * (kd_at(box.hi, b) - kd_at(box.lo, b));
+      for (int side = 0; side < 2; ++side) {
+        const double f = side == 0 ? blo : bhi;
+        const double c = covered[k][side];
+        if (!(c >= kd_face_cover * face_area) || !(c > 0)) continue;
+        auto flat = [k, f](const kd_ref& r) {
+          return kd_at(r.box.lo, k) == f && kd_at(r.box.hi, k) == f;
+        };
+        const std::uint32_t me = new_node();
+        std::vector<kd_ref> fr, rest;
+        rest.reserve(refs.size());
+        for (const kd_ref& r : refs) (flat(r) ? fr : rest).push_back(r);
+        std::vector<kd_ref>().swap(refs);
+        scene::aabb fb = box;  // the flat child's box: the face
+        fb.lo[k] = f;
+        fb.hi[k] = f;
+        const bool at_lo = f == blo;
+        std::uint32_t right;
+        if (at_lo) {
+          build_binned(fr, fb, depth + 1);
+          right = build_binned(rest, box, depth + 1);
+        } else {
+          build_binned(rest, box, depth + 1);
+          right = build_binned(fr, fb, depth + 1);
+        }
+        return set_inner(me, k, f, right);
+      }
+    }
+    const std::uint32_t me = new_node();
     const int k = sp.axis;
     const double p = sp.pos;
     scene::aabb bl = box, br = box;
@@ -186,16 +259,13 @@ class kd_builder {
     rl.swap(refs);
     build_binned(rl, bl, depth + 1);
     const std::uint32_t right = build_binned(rr, br, depth + 1);
-    kd_node& nd = (*nodes_)[me];
-    nd.split = p;
-    nd.word = static_cast<std::uint32_t>(k) | (right << 2);
-    return me;
+    return set_inner(me, k, p, right);
   }
 
   /// The sweep over the sorted events of all three axes: the cheapest plane of the node.
   split_choice find_split(const std::vector<kd_event>& e, std::size_t n,
                           const scene::aabb& box) const {
-    split_choice best;
+    split_choice best, face;  // the cheapest plane inside the node, and on its faces
     const scene::vec3 ext = box.extent();
     const double inv_sa = 1.0 / box.surface_area();
     std::size_t i = 0;
@@ -212,21 +282,41 @@ class kd_builder {
         while (++i < m && e[i].pos == p);
         const std::size_t pe = count[kd_end], pp = count[kd_planar], ps = count[kd_start];
         nr -= pp + pe;
-        if (p > blo && p < bhi) {
+        const bool inside = p > blo && p < bhi;
+        // A face of the node holding flat objects (a floor on the scene box's bottom) is a
+        // candidate too: the plane puts them alone into a flat child, so a ray tests them only
+        // where it crosses that face, not in every cell above it. The other child has the
+        // node's box and none of them, so its own face is no candidate again.
+        if (inside || (pp > 0 && bhi > blo && (p == blo || p == bhi))) {
           const double pl = 2.0 * (ab + (p - blo) * apb) * inv_sa;
           const double pr = 2.0 * (ab + (bhi - p) * apb) * inv_sa;
-          const double cl = cost(pl, pr, nl + pp, nr);
-          const double cr = pp == 0 ? cl : cost(pl, pr, nl, nr + pp);
-          if (cl < best.cost || cr < best.cost) {
-            best.planar_left = cl <= cr;
-            best.cost = std::min(cl, cr);
-            best.pos = p;
-            best.axis = k;
+          if (inside) {
+            const double cl = cost(pl, pr, nl + pp, nr);
+            const double cr = pp == 0 ? cl : cost(pl, pr, nl, nr + pp);
+            if (cl < best.cost || cr < best.cost) {
+              best.planar_left = cl <= cr;
+              best.cost = std::min(cl, cr);
+              best.pos = p;
+              best.axis = k;
+            }
+          } else {
+            const bool at_lo = p == blo;
+            const double c = at_lo ? cost(pl, pr, pp, nr) : cost(pl, pr, nl, pp);
+            if (c < face.cost) {
+              face.planar_left = at_lo;
+              face.cost = c;
+              face.pos = p;
+              face.axis = k;
+            }
           }
         }
         nl += ps + pp;
       }
     }
+    // A face plane competes by its cost here. (Taking it whenever the node splits, as the
+    // binned levels do, costs gears:4 a third more steps: its gears' flat faces meet the faces
+    // of many small nodes.)
+    if (p_.faces && face.axis >= 0 && face.cost < best.cost) return face;
     return best;
   }
 
@@ -245,10 +335,7 @@ class kd_builder {
   }
 
   std::uint32_t build(std::vector<kd_event>& e, std::size_t n, const scene::aabb& box, int depth) {
-    if (nodes_->size() >= (std::size_t{1} << 30))
-      RAYPROBE_THROW(rayprobe::resource_error("rayprobe.rsa", "kdtree: too many nodes"));
-    const auto me = static_cast<std::uint32_t>(nodes_->size());
-    nodes_->emplace_back();
+    const std::uint32_t me = new_node();
     split_choice sp;
     if (n > 0 && depth < p_.max_depth && box.surface_area() > 0) sp = find_split(e, n, box);
     // Termination: no plane is cheaper than testing every object here.
@@ -264,7 +351,10 @@ class kd_builder {
     br.lo[k] = p;
     // Objects on both sides (each has one start or planar event on axis 0): clipped to each
     // child anew; their few events are sorted and merged into the children's lists.
-    std::vector<kd_event> sl, sr;
+    std::vector<kd_event>& sl = sl_;
+    std::vector<kd_event>& sr = sr_;
+    sl.clear();
+    sr.clear();
     std::size_t nl = 0, nr = 0;
     for (std::size_t i = 0; i < a1; ++i) {
       const kd_event& ev = e[i];
@@ -289,19 +379,26 @@ class kd_builder {
     }
     std::sort(sl.begin(), sl.end());
     std::sort(sr.begin(), sr.end());
-    std::vector<kd_event> el, er;
+    // The children's lists are this depth's pair of the pool, reused from node to node: the
+    // left subtree is built before the right child's list is read, and deeper nodes use
+    // deeper pairs.
+    const std::size_t d1 = 2 * static_cast<std::size_t>(depth + 1);
+    std::vector<kd_event>& el = pool_[d1];
+    std::vector<kd_event>& er = pool_[d1 + 1];
+    el.clear();
+    er.clear();
     el.reserve(e.size() + sl.size());  // at most every event of the node goes to either side
     er.reserve(e.size() + sr.size());
     distribute(e, sl, sr, el, er);
-    std::vector<kd_event>().swap(e);
-    std::vector<kd_event>().swap(sl);
-    std::vector<kd_event>().swap(sr);
+    // Done with this node's list: kept for the next node of its depth unless it is large (the
+    // upper levels of an exact build), so the pool never holds much more than the small nodes'.
+    if (e.capacity() > kd_pool_keep)
+      std::vector<kd_event>().swap(e);
+    else
+      e.clear();
     build(el, nl, bl, depth + 1);
     const std::uint32_t right = build(er, nr, br, depth + 1);
-    kd_node& nd = (*nodes_)[me];
-    nd.split = p;
-    nd.word = static_cast<std::uint32_t>(k) | (right << 2);
-    return me;
+    return set_inner(me, k, p, right);
   }
 
   /// The end of axis k's events in the sorted list.
@@ -356,6 +453,8 @@ class kd_builder {
   std::vector<scene::vec3> vall_;
   std::vector<std::uint8_t> side_;
   std::vector<scene::vec3> clip_a_, clip_b_;
+  std::vector<kd_event> sl_, sr_;            ///< a node's straddlers' new events, per side
+  std::vector<std::vector<kd_event>> pool_;  ///< per depth d + 1, the children's lists of depth d
   std::vector<kd_node>* nodes_ = nullptr;
   std::vector<std::uint32_t>* refs_ = nullptr;
 };

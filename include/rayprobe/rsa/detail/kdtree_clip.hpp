@@ -7,8 +7,8 @@
 /// taken outwards. On axis k the ball meets the box's slab at x_k = t when the nearest point of
 /// the box's cross-section is within sqrt(r² − (t − c_k)²) of the centre, so the ball's part in
 /// the box spans c_k ± sqrt(r² − d²) there, d the distance from the centre to the box on the two
-/// other axes. A cone: its box cut by the node's, or nothing when its open surface cannot meet
-/// the node's box (scene::overlaps, conservative) grown by `grow`.
+/// other axes. A cone: nothing when its open surface cannot meet the node's box (scene::overlaps,
+/// conservative) grown by `grow`; else the box of the part of it whose axis can reach the node.
 
 #include <algorithm>
 #include <cmath>
@@ -51,7 +51,13 @@ inline scene::aabb kd_ball_extent(const scene::vec3& c, double r, const scene::a
   return out;
 }
 
-/// The cone's box `bounds` inside box b, or empty when its surface cannot meet b grown by grow.
+/// The cone's extent inside box b: nothing when its surface cannot meet b grown by grow;
+/// otherwise the box of the part of its surface whose axis points can reach b, cut by b and
+/// by the cone's box `bounds`. A surface point at axis parameter s lies within
+/// r(s)·sqrt(1 − a_k²) of the axis point on axis k (a the unit axis), so only the axis
+/// segment [s0, s1] inside b grown by those reaches b, and the surface over [s0, s1] lies in
+/// the boxes of its two rim circles there (a truncated cone's box is its rims'). Rounding is
+/// taken outwards: [s0, s1] widened by 2^-30, the extents by grow and a relative 2^-40.
 inline scene::aabb kd_cone_extent(const scene::cone& c, const scene::aabb& bounds,
                                   const scene::aabb& b, double grow) {
   const scene::aabb x = scene::intersection(bounds, b);
@@ -59,7 +65,42 @@ inline scene::aabb kd_cone_extent(const scene::cone& c, const scene::aabb& bound
   scene::aabb g = b;
   g.lo -= scene::vec3(grow);
   g.hi += scene::vec3(grow);
-  return scene::overlaps(c, g) ? x : scene::aabb{};
+  if (!scene::overlaps(c, g)) return scene::aabb{};
+  const scene::vec3 d = c.apex - c.base;
+  const double len2 = glm::dot(d, d);
+  const double rmax = std::max(std::abs(c.base_radius), std::abs(c.apex_radius));
+  if (!(len2 > 0) || !std::isfinite(len2) || !std::isfinite(rmax)) return x;
+  constexpr double rel = 0x1p-40, s_pad = 0x1p-30;
+  double across[3];  // per axis, the rim circles' reach per unit radius
+  for (int k = 0; k < 3; ++k)
+    across[k] = std::min(1.0, std::sqrt(std::max(0.0, 1.0 - d[k] * d[k] / len2)) + rel);
+  double s0 = 0, s1 = 1;
+  for (int k = 0; k < 3; ++k) {
+    const double reach = rmax * across[k];
+    const double lo = g.lo[k] - reach, hi = g.hi[k] + reach;
+    if (d[k] == 0) {
+      if (c.base[k] < lo || c.base[k] > hi) return x;  // the overlap test said otherwise
+      continue;
+    }
+    double t0 = (lo - c.base[k]) / d[k], t1 = (hi - c.base[k]) / d[k];
+    if (t0 > t1) std::swap(t0, t1);
+    s0 = std::max(s0, t0);
+    s1 = std::min(s1, t1);
+  }
+  if (!(s0 <= s1)) return x;  // rounding: keep the cone's box
+  s0 = std::max(0.0, s0 - s_pad);
+  s1 = std::min(1.0, s1 + s_pad);
+  scene::aabb out;
+  for (const double s : {s0, s1}) {
+    const scene::vec3 centre = c.base + s * d;
+    const double r = std::abs(c.base_radius + s * (c.apex_radius - c.base_radius));
+    for (int k = 0; k < 3; ++k) {
+      const double h = r * across[k] + grow + rel * (std::abs(centre[k]) + r);
+      out.lo[k] = std::min(out.lo[k], centre[k] - h);
+      out.hi[k] = std::max(out.hi[k], centre[k] + h);
+    }
+  }
+  return scene::intersection(out, x);
 }
 
 /// The extent inside b of a sphere or a cone (shape s, box `bounds`); for other kinds the box

@@ -34,10 +34,15 @@ struct kd_params {
   int max_depth = 24;            ///< no node deeper than this becomes an inner node
   std::size_t bin_above = 1024;  ///< nodes of more objects choose their plane by binning
   kd_clip clip = kd_clip::polygons;  ///< how an object's extent in a node is found
+  bool faces = true;  ///< flat objects in a splitting node's faces go into flat children
 };
 
 /// Bins per axis of the binned plane choice (rsa/detail/kdtree_bins.hpp).
 inline constexpr int kd_bins = 64;
+
+/// The share of a node's face the flat objects in it must cover for the binned levels to put
+/// them into a flat child whatever the cost (rsa/detail/kdtree_build.hpp).
+inline constexpr double kd_face_cover = 0.9;
 
 /// The deepest tree the traversal's fixed stack allows.
 inline constexpr int kd_max_depth_limit = 60;
