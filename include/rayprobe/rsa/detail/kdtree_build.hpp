@@ -44,6 +44,11 @@ struct kd_event {
   std::uint32_t obj;
   std::uint8_t axis;
   std::uint8_t type;  ///< kd_end, kd_planar or kd_start: the order of equal positions
+
+  /// Uninitialised: a list is sized before it is written (distribute).
+  kd_event() noexcept {}  // NOLINT: no member initialised on purpose
+  kd_event(double p, std::uint32_t o, std::uint8_t a, std::uint8_t t) noexcept
+      : pos(p), obj(o), axis(a), type(t) {}
 };
 inline constexpr std::uint8_t kd_end = 0, kd_planar = 1, kd_start = 2;
 
@@ -141,16 +146,20 @@ class kd_builder {
     return scene::intersection(s_.bounds(id), box);
   }
 
-  static void add_events(std::uint32_t id, const scene::aabb& b, std::vector<kd_event>& out) {
-    for (std::uint8_t k = 0; k < 3; ++k) {
-      const double lo = kd_at(b.lo, k), hi = kd_at(b.hi, k);
-      if (lo == hi) {
-        out.push_back({lo, id, k, kd_planar});
-      } else {
-        out.push_back({lo, id, k, kd_start});
-        out.push_back({hi, id, k, kd_end});
-      }
+  /// Appends the object's events on axis k (extent b).
+  static void add_events(std::uint32_t id, const scene::aabb& b, std::uint8_t k,
+                         std::vector<kd_event>& out) {
+    const double lo = kd_at(b.lo, k), hi = kd_at(b.hi, k);
+    if (lo == hi) {
+      out.push_back({lo, id, k, kd_planar});
+    } else {
+      out.push_back({lo, id, k, kd_start});
+      out.push_back({hi, id, k, kd_end});
     }
+  }
+  /// Appends the object's events on all three axes.
+  static void add_events(std::uint32_t id, const scene::aabb& b, std::vector<kd_event>& out) {
+    for (std::uint8_t k = 0; k < 3; ++k) add_events(id, b, k, out);
   }
 
   double cost(double pl, double pr, std::size_t nl, std::size_t nr) const {
@@ -166,11 +175,19 @@ class kd_builder {
     if (n > p_.bin_above && depth < p_.max_depth && box.surface_area() > 0)
       sp = kd_binned_split(refs, box, p_, static_cast<int>(std::min<std::size_t>(kd_bins, 2 * n)));
     if (sp.axis < 0 || !(sp.cost < p_.ci * double(n))) {
+      // The events axis by axis, each axis's sorted by position and type alone.
       std::vector<kd_event> events;
       events.reserve(6 * n);
-      for (const kd_ref& r : refs) add_events(r.id, r.box, events);
+      std::size_t from = 0;
+      for (std::uint8_t k = 0; k < 3; ++k) {
+        for (const kd_ref& r : refs) add_events(r.id, r.box, k, events);
+        std::sort(events.begin() + static_cast<std::ptrdiff_t>(from), events.end(),
+                  [](const kd_event& a, const kd_event& b) {
+                    return a.pos < b.pos || (a.pos == b.pos && a.type < b.type);
+                  });
+        from = events.size();
+      }
       std::vector<kd_ref>().swap(refs);
-      std::sort(events.begin(), events.end());
       return build(events, n, box, depth);
     }
     // A node that splits first puts the flat objects that cover one of its faces (a floor)
@@ -277,10 +294,13 @@ class kd_builder {
       std::size_t nl = 0, nr = n;
       while (i < m) {
         const double p = e[i].pos;
-        std::size_t count[3] = {0, 0, 0};  // by type: end, planar, start
-        do ++count[e[i].type];
-        while (++i < m && e[i].pos == p);
-        const std::size_t pe = count[kd_end], pp = count[kd_planar], ps = count[kd_start];
+        std::size_t pe = 0, pp = 0, ps = 0;  // events at p by type, counted in registers
+        do {
+          const std::uint8_t t = e[i].type;
+          pe += t == kd_end;
+          pp += t == kd_planar;
+          ps += t == kd_start;
+        } while (++i < m && e[i].pos == p);
         nr -= pp + pe;
         const bool inside = p > blo && p < bhi;
         // A face of the node holding flat objects (a floor on the scene box's bottom) is a
@@ -343,38 +363,28 @@ class kd_builder {
 
     const int k = sp.axis;
     const double p = sp.pos;
-    const std::size_t a1 = axis_end(e, 0), a2 = axis_end(e, 1);
-    const std::size_t ka = k == 0 ? 0 : k == 1 ? a1 : a2, kb = k == 0 ? a1 : k == 1 ? a2 : e.size();
-    classify(e, a1, ka, kb, p, sp.planar_left);
+    const std::size_t ka = k == 0 ? 0 : axis_end(e, k - 1), kb = k == 2 ? e.size() : axis_end(e, k);
+    std::size_t nl = 0, nr = 0;
+    classify(e, ka, kb, p, sp.planar_left, nl, nr);
     scene::aabb bl = box, br = box;
     bl.hi[k] = p;
     br.lo[k] = p;
-    // Objects on both sides (each has one start or planar event on axis 0): clipped to each
-    // child anew; their few events are sorted and merged into the children's lists.
+    // Objects on both sides: clipped to each child anew; their few events are sorted and
+    // merged into the children's lists.
     std::vector<kd_event>& sl = sl_;
     std::vector<kd_event>& sr = sr_;
     sl.clear();
     sr.clear();
-    std::size_t nl = 0, nr = 0;
-    for (std::size_t i = 0; i < a1; ++i) {
-      const kd_event& ev = e[i];
-      if (ev.type == kd_end) continue;
-      const std::uint8_t sd = side_[ev.obj];
-      if (sd == left_) {
+    for (const std::uint32_t id : straddle_) {
+      const scene::aabb xl = extent(id, bl);
+      if (!xl.empty()) {
+        add_events(id, xl, sl);
         ++nl;
-      } else if (sd == right_) {
+      }
+      const scene::aabb xr = extent(id, br);
+      if (!xr.empty()) {
+        add_events(id, xr, sr);
         ++nr;
-      } else {
-        const scene::aabb xl = extent(ev.obj, bl);
-        if (!xl.empty()) {
-          add_events(ev.obj, xl, sl);
-          ++nl;
-        }
-        const scene::aabb xr = extent(ev.obj, br);
-        if (!xr.empty()) {
-          add_events(ev.obj, xr, sr);
-          ++nr;
-        }
       }
     }
     std::sort(sl.begin(), sl.end());
@@ -385,10 +395,6 @@ class kd_builder {
     const std::size_t d1 = 2 * static_cast<std::size_t>(depth + 1);
     std::vector<kd_event>& el = pool_[d1];
     std::vector<kd_event>& er = pool_[d1 + 1];
-    el.clear();
-    er.clear();
-    el.reserve(e.size() + sl.size());  // at most every event of the node goes to either side
-    er.reserve(e.size() + sr.size());
     distribute(e, sl, sr, el, er);
     // Done with this node's list: kept for the next node of its depth unless it is large (the
     // upper levels of an exact build), so the pool never holds much more than the small nodes'.
@@ -408,41 +414,72 @@ class kd_builder {
         e.begin());
   }
 
-  /// Sets side_ of every object of the node (its axis-0 events are e[0, a1)): left only, right
-  /// only, or both sides of plane p on the axis whose events are e[ka, kb).
-  void classify(const std::vector<kd_event>& e, std::size_t a1, std::size_t ka, std::size_t kb,
-                double p, bool planar_left) {
-    for (std::size_t i = 0; i < a1; ++i) side_[e[i].obj] = both_;
+  /// In one pass over the node's events on the split axis, e[ka, kb): sets side_ of every
+  /// object of the node — left only, right only, or both sides of plane p — counts the objects
+  /// on one side only into nl and nr, and lists those on both sides in straddle_. An object's
+  /// start comes before its end (start < end, else it is planar): the start marks it right
+  /// (at or above p) or both, and an end at or below p makes it left.
+  void classify(const std::vector<kd_event>& e, std::size_t ka, std::size_t kb, double p,
+                bool planar_left, std::size_t& nl, std::size_t& nr) {
+    // Through local pointers and counters: a store to side_ (a char type) may alias any member.
+    straddle_.resize(kb - ka);
+    std::uint32_t* const out = straddle_.data();
+    std::uint8_t* const side = side_.data();
+    const kd_event* const ev = e.data();
+    std::size_t ns = 0, l = 0, r = 0;
     for (std::size_t i = ka; i < kb; ++i) {
-      const kd_event& ev = e[i];
-      if (ev.type == kd_end && ev.pos <= p) {
-        side_[ev.obj] = left_;
-      } else if (ev.type == kd_start && ev.pos >= p) {
-        side_[ev.obj] = right_;
-      } else if (ev.type == kd_planar) {
-        side_[ev.obj] = ev.pos < p ? left_ : ev.pos > p ? right_ : (planar_left ? left_ : right_);
+      const double pos = ev[i].pos;
+      const std::uint32_t obj = ev[i].obj;
+      const std::uint8_t type = ev[i].type;
+      if (type == kd_start) {
+        side[obj] = pos >= p ? right_ : both_;
+        r += pos >= p;
+      } else if (type == kd_end) {
+        if (pos <= p) {
+          side[obj] = left_;
+          ++l;
+        } else if (side[obj] == both_) {
+          out[ns++] = obj;
+        }
+      } else {
+        const bool left = pos < p || (pos == p && planar_left);
+        side[obj] = left ? left_ : right_;
+        l += left;
+        r += !left;
       }
     }
+    straddle_.resize(ns);
+    nl += l;
+    nr += r;
   }
 
   /// Splits the node's sorted events e into the children's sorted lists el and er by side_,
-  /// merging in the straddling objects' new events sl and sr (sorted).
+  /// merging in the straddling objects' new events sl and sr (sorted). Without a branch on the
+  /// side, which is a coin toss on the axes other than the plane's: every event is written to
+  /// both lists and kept where it belongs. A new event goes in before the first event of either
+  /// side that follows it, which keeps each list sorted.
   void distribute(const std::vector<kd_event>& e, const std::vector<kd_event>& sl,
                   const std::vector<kd_event>& sr, std::vector<kd_event>& el,
                   std::vector<kd_event>& er) const {
-    std::size_t il = 0, ir = 0;
+    el.resize(e.size() + sl.size());  // at most every event of the node goes to either side
+    er.resize(e.size() + sr.size());
+    kd_event* const lo = el.data();
+    kd_event* const hi = er.data();
+    const std::size_t nsl = sl.size(), nsr = sr.size();
+    std::size_t nl = 0, nr = 0, il = 0, ir = 0;
     for (const kd_event& ev : e) {
+      while (il < nsl && sl[il] < ev) lo[nl++] = sl[il++];
+      while (ir < nsr && sr[ir] < ev) hi[nr++] = sr[ir++];
       const std::uint8_t sd = side_[ev.obj];
-      if (sd == left_) {
-        while (il < sl.size() && sl[il] < ev) el.push_back(sl[il++]);
-        el.push_back(ev);
-      } else if (sd == right_) {
-        while (ir < sr.size() && sr[ir] < ev) er.push_back(sr[ir++]);
-        er.push_back(ev);
-      }
+      lo[nl] = ev;
+      nl += sd == left_;
+      hi[nr] = ev;
+      nr += sd == right_;
     }
-    el.insert(el.end(), sl.begin() + static_cast<std::ptrdiff_t>(il), sl.end());
-    er.insert(er.end(), sr.begin() + static_cast<std::ptrdiff_t>(ir), sr.end());
+    while (il < nsl) lo[nl++] = sl[il++];
+    while (ir < nsr) hi[nr++] = sr[ir++];
+    el.resize(nl);
+    er.resize(nr);
   }
 
   const scene::prepared_scene& s_;
@@ -453,6 +490,7 @@ class kd_builder {
   std::vector<scene::vec3> vall_;
   std::vector<std::uint8_t> side_;
   std::vector<scene::vec3> clip_a_, clip_b_;
+  std::vector<std::uint32_t> straddle_;     ///< a node's objects on both sides of its plane
   std::vector<kd_event> sl_, sr_;            ///< a node's straddlers' new events, per side
   std::vector<std::vector<kd_event>> pool_;  ///< per depth d + 1, the children's lists of depth d
   std::vector<kd_node>* nodes_ = nullptr;
