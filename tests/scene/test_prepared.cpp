@@ -4,7 +4,9 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <iomanip>
+#include <limits>
 #include <optional>
 #include <random>
 #include <string>
@@ -416,4 +418,61 @@ TEST_CASE("prepared_scene: a polygon's bands give the crossings test's answer ov
   CHECK(banded == 60);
   CHECK(inside > points / 5);
   CHECK(differ == 0);
+}
+
+TEST_CASE("prepared_scene: a ray's set-up gives every test's answer bit for bit", "[prepared]") {
+  // The RSAs make a ray's set-up once per query (setup) and test many objects with it while the
+  // interval shrinks; each answer must be the one the test without the set-up gives.
+  const scene s = random_scene(77, 96);
+  const prepared_scene p(s);
+  random_source rnd(31);
+  const double inf = std::numeric_limits<double>::infinity();
+  int rays = 0, hits = 0, triangle_hits = 0;
+  for (int k = 0; k < 3000; ++k) {
+    ray r;
+    r.origin = rnd.in_box(9);
+    // Aimed at an object's box, so that many rays hit.
+    const aabb& aim = p.bounds(static_cast<std::uint32_t>(k) % static_cast<std::uint32_t>(p.size()));
+    r.dir = aim.centroid() + 0.5 * aim.diagonal() * rnd.in_box(1) - r.origin;
+    switch (k % 10) {
+      case 0:  // components of equal magnitude: the dominant axis is the first of them
+        r.dir.y = (k % 20 ? -1 : 1) * std::abs(r.dir.x);
+        break;
+      case 1:
+        r.dir[k % 3] = (k % 2 ? -0.0 : 0.0);
+        break;
+      case 2:
+        r.dir = vec3(0.0);
+        break;
+      case 3:
+        r.origin[k % 3] = k % 20 ? inf : std::nan("");
+        break;
+      default:
+        break;
+    }
+    const prepared_scene::ray_setup rs = p.setup(r);
+    CHECK(rs.finite == (k % 10 != 3));
+    for (std::uint32_t id = 0; id < p.size(); ++id) {
+      ray q = r;  // the interval changes after the set-up, the ray does not
+      if (id % 3 == 1) q.tmax = rnd.uniform(0, 20);
+      if (id % 3 == 2) q.tmin = rnd.uniform(0, 5);
+      hit a, b;
+      const bool plain = p.intersect(id, q, a);
+      const bool set_up = p.intersect(id, q, rs, b);
+      ++rays;
+      REQUIRE(plain == set_up);
+      CHECK(p.occludes(id, q) == p.occludes(id, q, rs));
+      CHECK(p.occludes(id, q, rs) == plain);
+      if (!plain) continue;
+      ++hits;
+      triangle_hits += p.is_triangle(id);
+      CHECK(std::memcmp(&a.t, &b.t, sizeof a.t) == 0);
+      CHECK(a.geometric_normal == b.geometric_normal);
+      CHECK(a.shading_normal == b.shading_normal);
+    }
+  }
+  INFO(rays << " tests, " << hits << " hits, " << triangle_hits << " of triangles");
+  // Fixed seeds: 2082 hits, 217 of them on triangles.
+  CHECK(hits >= 1000);
+  CHECK(triangle_hits >= 100);
 }

@@ -246,6 +246,7 @@ closest_hit bvh::closest2(const ray& r, Counts& c) const {
   const rsa::bvh_pair* pairs = pairs_.data();
   double entry[2];
   if (!(rsa::hit_pair(root_, br, r.tmin, r.tmax, entry) & 1u)) return best;
+  const scene::prepared_scene::ray_setup rs = scene_->setup(r);
 
   ray q = r;  // q.tmax shrinks to the closest hit so far
   item stack[detail::bvh_stack_size];
@@ -253,7 +254,7 @@ closest_hit bvh::closest2(const ray& r, Counts& c) const {
   std::uint32_t cur = root_.child[0], count = root_.count[0];
   for (;;) {
     if (count != 0) {
-      closest_in_leaf(*scene_, refs_.data() + cur, count, q, best, c);
+      closest_in_leaf(*scene_, refs_.data() + cur, count, q, rs, best, c);
     } else {
       c.inner();
       const rsa::bvh_pair& p = pairs[cur];
@@ -282,12 +283,13 @@ std::uint32_t bvh::occluded2(const ray& r, Counts& c) const {
   const rsa::bvh_pair* pairs = pairs_.data();
   double entry[2];
   if (!(rsa::hit_pair(root_, br, r.tmin, r.tmax, entry) & 1u)) return no_object;
+  const scene::prepared_scene::ray_setup rs = scene_->setup(r);
   item stack[detail::bvh_stack_size];
   int sp = 0;
   std::uint32_t cur = root_.child[0], count = root_.count[0];
   for (;;) {
     if (count != 0) {
-      const std::uint32_t id = any_in_leaf(*scene_, refs_.data() + cur, count, r, c);
+      const std::uint32_t id = any_in_leaf(*scene_, refs_.data() + cur, count, r, rs, c);
       if (id != no_object) return id;
     } else {
       c.inner();
@@ -362,6 +364,7 @@ closest_hit bvh::closest4(const ray& r, const wide_ray& wr, Counts& c) const {
   Boxes boxes(wr, r.tmin, r.tmax);
   typename Boxes::entry_type entry[4];
   if (!(boxes.test(root4_, entry) & 1u)) return best;
+  const scene::prepared_scene::ray_setup rs = scene_->setup(r);
   const rsa::bvh4_node* nodes = nodes4_.data();
   ray q = r;  // q.tmax shrinks to the closest hit so far
   item stack[detail::bvh4_stack_size];
@@ -369,7 +372,8 @@ closest_hit bvh::closest4(const ray& r, const wide_ray& wr, Counts& c) const {
   std::uint32_t cur = root4_.child[0], count = root4_.count[0];
   for (;;) {
     if (count != 0) {
-      if (closest_in_leaf(*scene_, refs_.data() + cur, count, q, best, c)) boxes.set_far(q.tmax);
+      if (closest_in_leaf(*scene_, refs_.data() + cur, count, q, rs, best, c))
+        boxes.set_far(q.tmax);
     } else {
       c.inner();
       const rsa::bvh4_node& n = nodes[cur];
@@ -384,13 +388,14 @@ std::uint32_t bvh::occluded4(const ray& r, const wide_ray& wr, Counts& c) const 
   Boxes boxes(wr, r.tmin, r.tmax);
   typename Boxes::entry_type entry[4];
   if (!(boxes.test(root4_, entry) & 1u)) return no_object;
+  const scene::prepared_scene::ray_setup rs = scene_->setup(r);
   const rsa::bvh4_node* nodes = nodes4_.data();
   item stack[detail::bvh4_stack_size];
   int sp = 0;
   std::uint32_t cur = root4_.child[0], count = root4_.count[0];
   for (;;) {
     if (count != 0) {
-      const std::uint32_t id = any_in_leaf(*scene_, refs_.data() + cur, count, r, c);
+      const std::uint32_t id = any_in_leaf(*scene_, refs_.data() + cur, count, r, rs, c);
       if (id != no_object) return id;
     } else {
       c.inner();

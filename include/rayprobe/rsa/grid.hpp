@@ -79,6 +79,7 @@ class grid {
     closest_hit best;
     ray q = r;
     detail::mailbox* mb = mailbox_ ? &begin_query() : nullptr;
+    const scene::prepared_scene::ray_setup rs = scene_->setup(r);
     traverse(r, [&](std::uint64_t cell, double t_exit) {
       const std::uint32_t first = cells_.offsets[cell], last = cells_.offsets[cell + 1];
       c.leaf(last - first);
@@ -86,7 +87,7 @@ class grid {
         const std::uint32_t id = cells_.refs[k];
         if (mb && !mb->first_visit(id)) continue;
         scene::hit h;
-        const bool ok = scene_->intersect(id, q, h);
+        const bool ok = scene_->intersect(id, q, rs, h);
         c.test(ok);
         if (ok && (h.t < q.tmax || id < best.id)) {
           best.id = id;
@@ -106,13 +107,14 @@ class grid {
   std::uint32_t occluded(const ray& r, Counts& c) const {
     std::uint32_t found = no_object;
     detail::mailbox* mb = mailbox_ ? &begin_query() : nullptr;
+    const scene::prepared_scene::ray_setup rs = scene_->setup(r);
     traverse(r, [&](std::uint64_t cell, double) {
       const std::uint32_t first = cells_.offsets[cell], last = cells_.offsets[cell + 1];
       c.leaf(last - first);
       for (std::uint32_t k = first; k < last; ++k) {
         const std::uint32_t id = cells_.refs[k];
         if (mb && !mb->first_visit(id)) continue;
-        const bool ok = scene_->occludes(id, r);
+        const bool ok = scene_->occludes(id, r, rs);
         c.test(ok);
         if (ok) {
           found = id;

@@ -226,6 +226,7 @@ class kdtree {
     const double inv[3] = {1.0 / d[0], 1.0 / d[1], 1.0 / d[2]};
     double tmin = r.tmin, tmax = r.tmax;
     if (!clip_root(o, d, inv, tmin, tmax)) return;
+    const scene::prepared_scene::ray_setup rs = keep_->setup(r);
     // Rounding bounds of tmin and tmax: 0 for the root's clip (widened already), a plane's slack
     // once that plane has cut the interval, since its tplane may be off by that much.
     double emin = 0, emax = 0;
@@ -306,14 +307,14 @@ class kdtree {
           mail[id & (slots - 1)] = id;
         }
         if constexpr (Any) {
-          const bool ok = s.occludes(id, r);
+          const bool ok = s.occludes(id, r, rs);
           c.test(ok);
           if (ok) {
             best.id = id;
             return;
           }
         } else {
-          const bool ok = s.intersect(id, q, h);
+          const bool ok = s.intersect(id, q, rs, h);
           c.test(ok);
           if (ok && (h.t < q.tmax || !best.found() || id < best.id)) {
             best.id = id;

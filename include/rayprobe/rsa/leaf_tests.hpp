@@ -14,17 +14,18 @@
 namespace rayprobe::rsa {
 
 /// Tests the objects ids[0, count) for the closest hit within [q.tmin, q.tmax]; q.tmax shrinks
-/// to it. True when best changed.
+/// to it. rs is the query's ray set-up (prepared_scene::setup). True when best changed.
 template <class Counts>
 RAYPROBE_ALWAYS_INLINE bool closest_in_leaf(const scene::prepared_scene& s,
                                             const std::uint32_t* ids, std::uint32_t count, ray& q,
+                                            const scene::prepared_scene::ray_setup& rs,
                                             closest_hit& best, Counts& c) {
   c.leaf(count);
   bool changed = false;
   for (std::uint32_t i = 0; i < count; ++i) {
     const std::uint32_t id = ids[i];
     scene::hit h;
-    const bool ok = s.intersect(id, q, h);
+    const bool ok = s.intersect(id, q, rs, h);
     c.test(ok);
     if (ok && (!best.found() || h.t < best.hit.t || (h.t == best.hit.t && id < best.id))) {
       best.id = id;
@@ -37,14 +38,16 @@ RAYPROBE_ALWAYS_INLINE bool closest_in_leaf(const scene::prepared_scene& s,
 }
 
 /// Tests the objects ids[0, count) for any hit within [r.tmin, r.tmax]: the first met, or
-/// no_object.
+/// no_object. rs is the query's ray set-up.
 template <class Counts>
 RAYPROBE_ALWAYS_INLINE std::uint32_t any_in_leaf(const scene::prepared_scene& s,
                                                  const std::uint32_t* ids, std::uint32_t count,
-                                                 const ray& r, Counts& c) {
+                                                 const ray& r,
+                                                 const scene::prepared_scene::ray_setup& rs,
+                                                 Counts& c) {
   c.leaf(count);
   for (std::uint32_t i = 0; i < count; ++i) {
-    const bool ok = s.occludes(ids[i], r);
+    const bool ok = s.occludes(ids[i], r, rs);
     c.test(ok);
     if (ok) return ids[i];
   }

@@ -32,9 +32,10 @@ class naive {
     c.leaf(n);
     closest_hit best;
     ray q = r;
+    const scene::prepared_scene::ray_setup rs = scene_->setup(r);
     for (std::uint32_t id = 0; id < n; ++id) {
       scene::hit h;
-      const bool ok = scene_->intersect(id, q, h);
+      const bool ok = scene_->intersect(id, q, rs, h);
       c.test(ok);
       // Ids rise, so an equal distance keeps the earlier (lower) id.
       if (ok && (!best.found() || h.t < best.hit.t)) {
@@ -51,8 +52,9 @@ class naive {
   std::uint32_t occluded(const ray& r, Counts& c) const {
     const auto n = static_cast<std::uint32_t>(scene_->size());
     c.leaf(n);
+    const scene::prepared_scene::ray_setup rs = scene_->setup(r);
     for (std::uint32_t id = 0; id < n; ++id) {
-      const bool ok = scene_->occludes(id, r);
+      const bool ok = scene_->occludes(id, r, rs);
       c.test(ok);
       if (ok) return id;
     }

@@ -31,15 +31,42 @@ class prepared_scene {
   /// Validates the scene (validate(), throws parse_error on a degenerate object) and prepares it.
   explicit prepared_scene(const scene& s);
 
+  /// What the tests of one ray share, made once for all of them (setup): whether the ray is
+  /// finite, and the set-up of its triangle tests. The same answers as the tests without it,
+  /// bit for bit.
+  struct ray_setup {
+    detail::triangle_ray tri;
+    bool finite = false;
+  };
+  /// The set-up of ray r's tests, for intersect and occludes of r (whose interval may change);
+  /// in a scene without triangles there is none to make for them.
+  ray_setup setup(const ray& r) const {
+    ray_setup rs;
+    rs.finite = finite_ray(r);
+    if (rs.finite && has_triangles_) rs.tri = detail::make_triangle_ray(r);
+    return rs;
+  }
+
   /// Number of objects; ids are [0, size()).
   std::size_t size() const { return entries_.size(); }
   /// Closest hit of object id with t in [r.tmin, r.tmax], written to out; false (out untouched)
   /// when there is none. id must be < size().
   bool intersect(std::uint32_t id, const ray& r, hit& out) const {
-    return test<false>(id, r, &out);
+    return test<false>(id, r, nullptr, &out);
+  }
+  /// As above, with r's set-up rs (setup(r), the same origin and direction): what an RSA
+  /// calls for the many tests of one query.
+  bool intersect(std::uint32_t id, const ray& r, const ray_setup& rs, hit& out) const {
+    return test<false>(id, r, &rs, &out);
   }
   /// Whether object id has any hit with t in [r.tmin, r.tmax] (normals are not computed).
-  bool occludes(std::uint32_t id, const ray& r) const { return test<true>(id, r, nullptr); }
+  bool occludes(std::uint32_t id, const ray& r) const {
+    return test<true>(id, r, nullptr, nullptr);
+  }
+  /// As above, with r's set-up rs (setup(r)).
+  bool occludes(std::uint32_t id, const ray& r, const ray_setup& rs) const {
+    return test<true>(id, r, &rs, nullptr);
+  }
   /// Bounding box of object id (bounds() of its shape).
   const aabb& bounds(std::uint32_t id) const { return boxes_[id]; }
   /// Box holding every object.
@@ -71,7 +98,7 @@ class prepared_scene {
   }
 
   template <bool Any>
-  bool test(std::uint32_t id, const ray& r, hit* out) const;
+  bool test(std::uint32_t id, const ray& r, const ray_setup* rs, hit* out) const;
   void add(const shape& g);
   void add_polygon(const std::vector<vec3>& v, const std::vector<vec3>* normals);
 
@@ -86,6 +113,7 @@ class prepared_scene {
   std::vector<detail::vec2> points_;
   std::vector<vec3> normals_;
   detail::polygon_bands bands_;  // of the polygons with many vertices
+  bool has_triangles_ = false;    // triangles_ or patch_triangles_ holds one
 };
 
 inline prepared_scene::prepared_scene(const scene& s) {
@@ -101,6 +129,7 @@ inline prepared_scene::prepared_scene(const scene& s) {
     boxes_.push_back(rayprobe::scene::bounds(o.geometry));
     scene_box_.extend(boxes_.back());
   }
+  has_triangles_ = !triangles_.empty() || !patch_triangles_.empty();
 }
 
 inline void prepared_scene::add(const shape& g) {
@@ -163,10 +192,13 @@ inline void prepared_scene::add_polygon(const std::vector<vec3>& v,
   polygons_.push_back(g);
 }
 
+// rs null: the ray's set-up is made here, the triangle's only for a triangle (a query of one
+// test, as the ideal RSA's, pays for no more than it uses).
 template <bool Any>
-RAYPROBE_ALWAYS_INLINE bool prepared_scene::test(std::uint32_t id, const ray& r, hit* out) const {
+RAYPROBE_ALWAYS_INLINE bool prepared_scene::test(std::uint32_t id, const ray& r,
+                                                 const ray_setup* rs, hit* out) const {
   assert(id < entries_.size());
-  if (!finite_ray(r)) return false;
+  if (rs ? !rs->finite : !finite_ray(r)) return false;
   const std::uint32_t e = entries_[id];
   const std::uint32_t slot = e >> 3;
   switch (e & 7u) {
@@ -177,7 +209,9 @@ RAYPROBE_ALWAYS_INLINE bool prepared_scene::test(std::uint32_t id, const ray& r,
     case triangle_: {
       const detail::prepared_triangle& tri = triangles_[slot];
       double t, wa, wb, wc;
-      if (!detail::triangle_test(tri, r, t, wa, wb, wc)) return false;
+      if (!(rs ? detail::triangle_test(tri, r, rs->tri, t, wa, wb, wc)
+               : detail::triangle_test(tri, r, t, wa, wb, wc)))
+        return false;
       if constexpr (!Any) {
         out->t = t;
         out->geometric_normal = tri.normal;
@@ -188,7 +222,9 @@ RAYPROBE_ALWAYS_INLINE bool prepared_scene::test(std::uint32_t id, const ray& r,
     case patch_triangle_: {
       const detail::prepared_patch_triangle& pt = patch_triangles_[slot];
       double t, wa, wb, wc;
-      if (!detail::triangle_test(pt.tri, r, t, wa, wb, wc)) return false;
+      if (!(rs ? detail::triangle_test(pt.tri, r, rs->tri, t, wa, wb, wc)
+               : detail::triangle_test(pt.tri, r, t, wa, wb, wc)))
+        return false;
       if constexpr (!Any) {
         out->t = t;
         out->geometric_normal = pt.tri.normal;

@@ -308,8 +308,35 @@ bool cone_test_conditioned(const prepared_cone& c, const ray& r, hit* out, doubl
                             [&](const ray& q, hit* h) { return cone_test<false>(c, q, h); });
 }
 
-/// Watertight ray-triangle test (Woop, Benthin and Wald, JCGT 2013) in double precision, for
-/// the dominant direction axis Z.
+/// What the triangle tests of one ray share (the paper's per-ray set-up): z, the axis of the
+/// direction's largest magnitude (the first of equal ones), and with x and y the next two axes
+/// cyclically the shear sz = 1/d_z, sx = d_x·sz, sy = d_y·sz. z is -1 for a zero direction,
+/// which no test hits.
+struct triangle_ray {
+  int z = -1;
+  double sx = 0, sy = 0, sz = 0;
+};
+
+/// The set-up of ray r's triangle tests (as triangle_test computes it for one test).
+RAYPROBE_ALWAYS_INLINE triangle_ray make_triangle_ray(const ray& r) {
+  triangle_ray tr;
+  const double dx = std::abs(r.dir.x), dy = std::abs(r.dir.y), dz = std::abs(r.dir.z);
+  if (dx >= dy && dx >= dz) {
+    if (!(dx > 0)) return tr;
+    tr.z = 0;
+  } else {
+    tr.z = dy >= dz ? 1 : 2;
+  }
+  const int x = tr.z == 2 ? 0 : tr.z + 1, y = x == 2 ? 0 : x + 1;
+  const double* d = &r.dir.x;  // as glm::value_ptr (glm's operator[] is a switch)
+  tr.sz = 1.0 / d[tr.z];
+  tr.sx = d[x] * tr.sz;
+  tr.sy = d[y] * tr.sz;
+  return tr;
+}
+
+/// Watertight ray-triangle test (Woop, Benthin and Wald, JCGT 2013) in double precision, along
+/// the ray's dominant direction axis Z, with the ray's shear sx, sy, sz (make_triangle_ray).
 ///
 /// The vertices are moved into a frame where the ray is the Z axis (translate, then shear the
 /// other two axes), and the three 2D edge functions are evaluated there. Because the vertices are
@@ -321,11 +348,10 @@ bool cone_test_conditioned(const prepared_cone& c, const ray& r, hit* out, doubl
 /// barycentric weights of a, b, c.
 template <int Z>
 RAYPROBE_ALWAYS_INLINE bool triangle_test_axis(const prepared_triangle& tri, const ray& r,
-                                               double& t, double& wa, double& wb, double& wc) {
+                                               double sx, double sy, double sz, double& t,
+                                               double& wa, double& wb, double& wc) {
   constexpr int X = Z == 2 ? 0 : Z + 1;
   constexpr int Y = X == 2 ? 0 : X + 1;
-  const double sz = 1.0 / r.dir[Z];
-  const double sx = r.dir[X] * sz, sy = r.dir[Y] * sz;
   const vec3 a = tri.a - r.origin, b = tri.b - r.origin, c = tri.c - r.origin;
   const double ax = a[X] - sx * a[Z], ay = a[Y] - sy * a[Z];
   const double bx = b[X] - sx * b[Z], by = b[Y] - sy * b[Z];
@@ -347,7 +373,35 @@ RAYPROBE_ALWAYS_INLINE bool triangle_test_axis(const prepared_triangle& tri, con
   return true;
 }
 
-/// Watertight ray-triangle test (see triangle_test_axis); false for a zero direction.
+/// The shear of axis Z's test, and the test.
+template <int Z>
+RAYPROBE_ALWAYS_INLINE bool triangle_test_axis(const prepared_triangle& tri, const ray& r,
+                                               double& t, double& wa, double& wb, double& wc) {
+  constexpr int X = Z == 2 ? 0 : Z + 1;
+  constexpr int Y = X == 2 ? 0 : X + 1;
+  const double sz = 1.0 / r.dir[Z];
+  return triangle_test_axis<Z>(tri, r, r.dir[X] * sz, r.dir[Y] * sz, sz, t, wa, wb, wc);
+}
+
+/// The triangle test with the ray's set-up tr (make_triangle_ray(r); r's interval may have
+/// changed since): the same answer as the test without it, bit for bit.
+RAYPROBE_ALWAYS_INLINE bool triangle_test(const prepared_triangle& tri, const ray& r,
+                                          const triangle_ray& tr, double& t, double& wa,
+                                          double& wb, double& wc) {
+  switch (tr.z) {
+    case 0:
+      return triangle_test_axis<0>(tri, r, tr.sx, tr.sy, tr.sz, t, wa, wb, wc);
+    case 1:
+      return triangle_test_axis<1>(tri, r, tr.sx, tr.sy, tr.sz, t, wa, wb, wc);
+    case 2:
+      return triangle_test_axis<2>(tri, r, tr.sx, tr.sy, tr.sz, t, wa, wb, wc);
+    default:
+      return false;
+  }
+}
+
+/// Watertight ray-triangle test along the dominant direction axis (see triangle_test_axis);
+/// false for a zero direction.
 RAYPROBE_ALWAYS_INLINE bool triangle_test(const prepared_triangle& tri, const ray& r, double& t,
                                           double& wa, double& wb, double& wc) {
   const double dx = std::abs(r.dir.x), dy = std::abs(r.dir.y), dz = std::abs(r.dir.z);

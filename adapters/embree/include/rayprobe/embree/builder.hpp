@@ -268,6 +268,7 @@ closest_hit builder_bvh::closest(const ray& r, Counts& c) const {
   const rsa::box_ray br(r);
   double entry[2];
   if (!(rsa::hit_pair(root_, br, r.tmin, r.tmax, entry) & 1u)) return best;
+  const scene::prepared_scene::ray_setup rs = scene_->setup(r);
   struct pending {
     std::uint32_t node, count;
     double entry;
@@ -280,7 +281,7 @@ closest_hit builder_bvh::closest(const ray& r, Counts& c) const {
     const pending e = stack[--top];
     if (e.entry > q.tmax) continue;  // beyond the closest hit: dropped unread
     if (e.count != 0) {
-      rsa::closest_in_leaf(*scene_, refs_.data() + e.node, e.count, q, best, c);
+      rsa::closest_in_leaf(*scene_, refs_.data() + e.node, e.count, q, rs, best, c);
       continue;
     }
     c.inner();
@@ -304,6 +305,7 @@ std::uint32_t builder_bvh::occluded(const ray& r, Counts& c) const {
   const rsa::box_ray br(r);
   double entry[2];
   if (!(rsa::hit_pair(root_, br, r.tmin, r.tmax, entry) & 1u)) return rsa::no_object;
+  const scene::prepared_scene::ray_setup rs = scene_->setup(r);
   struct pending {
     std::uint32_t node, count;
   };
@@ -313,7 +315,8 @@ std::uint32_t builder_bvh::occluded(const ray& r, Counts& c) const {
   while (top > 0) {
     const pending e = stack[--top];
     if (e.count != 0) {
-      const std::uint32_t id = rsa::any_in_leaf(*scene_, refs_.data() + e.node, e.count, r, c);
+      const std::uint32_t id =
+          rsa::any_in_leaf(*scene_, refs_.data() + e.node, e.count, r, rs, c);
       if (id != rsa::no_object) return id;
       continue;
     }
