@@ -56,7 +56,8 @@ class prepared_scene {
   }
   /// As above, with r's set-up rs (setup(r), the same origin and direction): what an RSA
   /// calls for the many tests of one query.
-  bool intersect(std::uint32_t id, const ray& r, const ray_setup& rs, hit& out) const {
+  RAYPROBE_ALWAYS_INLINE bool intersect(std::uint32_t id, const ray& r, const ray_setup& rs,
+                                        hit& out) const {
     return test<false>(id, r, &rs, &out);
   }
   /// Whether object id has any hit with t in [r.tmin, r.tmax] (normals are not computed).
@@ -64,7 +65,8 @@ class prepared_scene {
     return test<true>(id, r, nullptr, nullptr);
   }
   /// As above, with r's set-up rs (setup(r)).
-  bool occludes(std::uint32_t id, const ray& r, const ray_setup& rs) const {
+  RAYPROBE_ALWAYS_INLINE bool occludes(std::uint32_t id, const ray& r,
+                                       const ray_setup& rs) const {
     return test<true>(id, r, &rs, nullptr);
   }
   /// Bounding box of object id (bounds() of its shape).
@@ -98,7 +100,8 @@ class prepared_scene {
   }
 
   template <bool Any>
-  bool test(std::uint32_t id, const ray& r, const ray_setup* rs, hit* out) const;
+  RAYPROBE_ALWAYS_INLINE bool test(std::uint32_t id, const ray& r, const ray_setup* rs,
+                                   hit* out) const;
   void add(const shape& g);
   void add_polygon(const std::vector<vec3>& v, const std::vector<vec3>* normals);
 
