@@ -21,7 +21,13 @@
 #endif
 
 #if defined(__GNUC__) || defined(__clang__)
+// Forced inlining only where the compiler optimises: at -O0 (the sanitizer builds) it buys no
+// speed and costs compile time (test_bvh.cpp under ASan: 17.2 s with it, 9.4 s without).
+#if defined(__OPTIMIZE__)
 #define RAYPROBE_ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define RAYPROBE_ALWAYS_INLINE inline
+#endif
 #define RAYPROBE_COLD __attribute__((noinline, cold))
 #define RAYPROBE_NOINLINE __attribute__((noinline))
 #define RAYPROBE_LIKELY(x) __builtin_expect(!!(x), 1)
