@@ -226,11 +226,11 @@ class kdtree {
     const double inv[3] = {1.0 / d[0], 1.0 / d[1], 1.0 / d[2]};
     double tmin = r.tmin, tmax = r.tmax;
     if (!clip_root(o, d, inv, tmin, tmax)) return;
-    const scene::prepared_scene::ray_setup rs = keep_->setup(r);
     // Rounding bounds of tmin and tmax: 0 for the root's clip (widened already), a plane's slack
     // once that plane has cut the interval, since its tplane may be off by that much.
     double emin = 0, emax = 0;
     const scene::prepared_scene& s = *keep_;
+    const scene::prepared_scene::ray_setup rs = s.setup(r);
     const detail::kd_node* nodes = nodes_.data();
     const std::uint32_t* refs = refs_.data();
     ray q = r;  // [r.tmin, best hit so far]

@@ -43,7 +43,8 @@ class prepared_scene {
   ray_setup setup(const ray& r) const {
     ray_setup rs;
     rs.finite = finite_ray(r);
-    if (rs.finite && has_triangles_) rs.tri = detail::make_triangle_ray(r);
+    if (rs.finite && !(triangles_.empty() && patch_triangles_.empty()))
+      rs.tri = detail::make_triangle_ray(r);
     return rs;
   }
 
@@ -116,7 +117,6 @@ class prepared_scene {
   std::vector<detail::vec2> points_;
   std::vector<vec3> normals_;
   detail::polygon_bands bands_;  // of the polygons with many vertices
-  bool has_triangles_ = false;    // triangles_ or patch_triangles_ holds one
 };
 
 inline prepared_scene::prepared_scene(const scene& s) {
@@ -132,7 +132,6 @@ inline prepared_scene::prepared_scene(const scene& s) {
     boxes_.push_back(rayprobe::scene::bounds(o.geometry));
     scene_box_.extend(boxes_.back());
   }
-  has_triangles_ = !triangles_.empty() || !patch_triangles_.empty();
 }
 
 inline void prepared_scene::add(const shape& g) {
@@ -212,8 +211,8 @@ RAYPROBE_ALWAYS_INLINE bool prepared_scene::test(std::uint32_t id, const ray& r,
     case triangle_: {
       const detail::prepared_triangle& tri = triangles_[slot];
       double t, wa, wb, wc;
-      if (!(rs ? detail::triangle_test(tri, r, rs->tri, t, wa, wb, wc)
-               : detail::triangle_test(tri, r, t, wa, wb, wc)))
+      if (!detail::triangle_test(tri, r, rs ? rs->tri : detail::make_triangle_ray(r), t, wa, wb,
+                                 wc))
         return false;
       if constexpr (!Any) {
         out->t = t;
@@ -225,8 +224,8 @@ RAYPROBE_ALWAYS_INLINE bool prepared_scene::test(std::uint32_t id, const ray& r,
     case patch_triangle_: {
       const detail::prepared_patch_triangle& pt = patch_triangles_[slot];
       double t, wa, wb, wc;
-      if (!(rs ? detail::triangle_test(pt.tri, r, rs->tri, t, wa, wb, wc)
-               : detail::triangle_test(pt.tri, r, t, wa, wb, wc)))
+      if (!detail::triangle_test(pt.tri, r, rs ? rs->tri : detail::make_triangle_ray(r), t, wa,
+                                 wb, wc))
         return false;
       if constexpr (!Any) {
         out->t = t;

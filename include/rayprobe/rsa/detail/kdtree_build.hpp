@@ -52,11 +52,15 @@ struct kd_event {
 };
 inline constexpr std::uint8_t kd_end = 0, kd_planar = 1, kd_start = 2;
 
-/// Axis, then position, then end < planar < start.
+/// The order of one axis's events: position, then end < planar < start.
+inline bool kd_before_on_axis(const kd_event& a, const kd_event& b) {
+  return a.pos < b.pos || (a.pos == b.pos && a.type < b.type);
+}
+
+/// Axis, then kd_before_on_axis.
 inline bool operator<(const kd_event& a, const kd_event& b) {
   if (a.axis != b.axis) return a.axis < b.axis;
-  if (a.pos != b.pos) return a.pos < b.pos;
-  return a.type < b.type;
+  return kd_before_on_axis(a, b);
 }
 
 /// The largest event list (in events) a finished node hands back to the pool for reuse.
@@ -182,9 +186,7 @@ class kd_builder {
       for (std::uint8_t k = 0; k < 3; ++k) {
         for (const kd_ref& r : refs) add_events(r.id, r.box, k, events);
         std::sort(events.begin() + static_cast<std::ptrdiff_t>(from), events.end(),
-                  [](const kd_event& a, const kd_event& b) {
-                    return a.pos < b.pos || (a.pos == b.pos && a.type < b.type);
-                  });
+                  kd_before_on_axis);
         from = events.size();
       }
       std::vector<kd_ref>().swap(refs);

@@ -317,22 +317,22 @@ struct triangle_ray {
   double sx = 0, sy = 0, sz = 0;
 };
 
-/// The set-up of ray r's triangle tests (as triangle_test computes it for one test).
+/// The set-up of a ray whose dominant direction axis is Z.
+template <int Z>
+RAYPROBE_ALWAYS_INLINE triangle_ray triangle_ray_axis(const ray& r) {
+  constexpr int X = Z == 2 ? 0 : Z + 1;
+  constexpr int Y = X == 2 ? 0 : X + 1;
+  const double sz = 1.0 / r.dir[Z];
+  return {Z, r.dir[X] * sz, r.dir[Y] * sz, sz};
+}
+
+/// The set-up of ray r's triangle tests. Each axis's branch makes its own (constant indices), so
+/// a test made right after it (a query of one test) takes its axis's test without a switch.
 RAYPROBE_ALWAYS_INLINE triangle_ray make_triangle_ray(const ray& r) {
-  triangle_ray tr;
   const double dx = std::abs(r.dir.x), dy = std::abs(r.dir.y), dz = std::abs(r.dir.z);
-  if (dx >= dy && dx >= dz) {
-    if (!(dx > 0)) return tr;
-    tr.z = 0;
-  } else {
-    tr.z = dy >= dz ? 1 : 2;
-  }
-  const int x = tr.z == 2 ? 0 : tr.z + 1, y = x == 2 ? 0 : x + 1;
-  const double* d = &r.dir.x;  // as glm::value_ptr (glm's operator[] is a switch)
-  tr.sz = 1.0 / d[tr.z];
-  tr.sx = d[x] * tr.sz;
-  tr.sy = d[y] * tr.sz;
-  return tr;
+  if (dx >= dy && dx >= dz) return dx > 0 ? triangle_ray_axis<0>(r) : triangle_ray{};
+  if (dy >= dz) return triangle_ray_axis<1>(r);
+  return triangle_ray_axis<2>(r);
 }
 
 /// Watertight ray-triangle test (Woop, Benthin and Wald, JCGT 2013) in double precision, along
@@ -373,18 +373,8 @@ RAYPROBE_ALWAYS_INLINE bool triangle_test_axis(const prepared_triangle& tri, con
   return true;
 }
 
-/// The shear of axis Z's test, and the test.
-template <int Z>
-RAYPROBE_ALWAYS_INLINE bool triangle_test_axis(const prepared_triangle& tri, const ray& r,
-                                               double& t, double& wa, double& wb, double& wc) {
-  constexpr int X = Z == 2 ? 0 : Z + 1;
-  constexpr int Y = X == 2 ? 0 : X + 1;
-  const double sz = 1.0 / r.dir[Z];
-  return triangle_test_axis<Z>(tri, r, r.dir[X] * sz, r.dir[Y] * sz, sz, t, wa, wb, wc);
-}
-
 /// The triangle test with the ray's set-up tr (make_triangle_ray(r); r's interval may have
-/// changed since): the same answer as the test without it, bit for bit.
+/// changed since); false for a zero direction.
 RAYPROBE_ALWAYS_INLINE bool triangle_test(const prepared_triangle& tri, const ray& r,
                                           const triangle_ray& tr, double& t, double& wa,
                                           double& wb, double& wc) {
@@ -400,15 +390,6 @@ RAYPROBE_ALWAYS_INLINE bool triangle_test(const prepared_triangle& tri, const ra
   }
 }
 
-/// Watertight ray-triangle test along the dominant direction axis (see triangle_test_axis);
-/// false for a zero direction.
-RAYPROBE_ALWAYS_INLINE bool triangle_test(const prepared_triangle& tri, const ray& r, double& t,
-                                          double& wa, double& wb, double& wc) {
-  const double dx = std::abs(r.dir.x), dy = std::abs(r.dir.y), dz = std::abs(r.dir.z);
-  if (dx >= dy && dx >= dz) return dx > 0 && triangle_test_axis<0>(tri, r, t, wa, wb, wc);
-  if (dy >= dz) return triangle_test_axis<1>(tri, r, t, wa, wb, wc);
-  return triangle_test_axis<2>(tri, r, t, wa, wb, wc);
-}
 
 /// Polygon test: plane, then the crossings test in the stored 2D projection, over the edges of
 /// the hit point's band when the polygon has bands (b), over all of them otherwise; the same
