@@ -52,10 +52,14 @@ struct kd_event {
 };
 inline constexpr std::uint8_t kd_end = 0, kd_planar = 1, kd_start = 2;
 
-/// The order of one axis's events: position, then end < planar < start.
-inline bool kd_before_on_axis(const kd_event& a, const kd_event& b) {
-  return a.pos < b.pos || (a.pos == b.pos && a.type < b.type);
-}
+/// The order of one axis's events: position, then end < planar < start. A function object, so
+/// that std::sort inlines it (a function pointer is called per comparison).
+struct kd_before_on_axis_order {
+  bool operator()(const kd_event& a, const kd_event& b) const {
+    return a.pos < b.pos || (a.pos == b.pos && a.type < b.type);
+  }
+};
+inline constexpr kd_before_on_axis_order kd_before_on_axis{};
 
 /// Axis, then kd_before_on_axis.
 inline bool operator<(const kd_event& a, const kd_event& b) {
