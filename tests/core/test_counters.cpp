@@ -1,4 +1,5 @@
 #include <catch2/catch.hpp>
+#include <rayprobe/method/protocol.hpp>
 #include <rayprobe/probe/counters.hpp>
 #include <rayprobe/probe/hooks.hpp>
 #include <rayprobe/probe/test_timing_counts.hpp>
@@ -192,6 +193,45 @@ TEST_CASE("test_time_seconds subtracts the reads' cost measured in context") {
   CHECK(rayprobe::test_time_seconds(d, 400) == Approx(400 * 40 * spt));
   d[counter::paired_tests] = 0;  // one kind of interval missing: no estimate
   CHECK(rayprobe::test_time_seconds(d, 400) < 0);
+}
+
+TEST_CASE("estimate_test_time says how much of the timed intervals the reads made") {
+  const double spt = rayprobe::cycle_clock::seconds_per_tick();
+  rayprobe::counts d;  // tests of 40 ticks, reads of 10: the reads make 3000 of 11000 ticks
+  d[counter::timed_tests] = 100;
+  d[counter::test_ticks] = 100 * 50;
+  d[counter::paired_tests] = 100;
+  d[counter::paired_test_ticks] = 100 * 60;
+  auto e = rayprobe::estimate_test_time(d, 400);
+  CHECK(e.seconds == Approx(400 * 40 * spt));
+  CHECK(e.test_ticks == Approx(40));
+  CHECK(e.read_ticks == Approx(10));
+  CHECK(e.read_share == Approx(3000.0 / 11000.0));
+  CHECK(rayprobe::t_it_timer_flag(e).empty());
+  // Tests of 5 ticks under reads of 20: 6000 of 7000 ticks are the reads'.
+  d[counter::test_ticks] = 100 * 25;
+  d[counter::paired_test_ticks] = 100 * 45;
+  e = rayprobe::estimate_test_time(d, 400);
+  CHECK(e.seconds == Approx(400 * 5 * spt));
+  CHECK(e.read_share == Approx(6000.0 / 7000.0));
+  const std::string flag = rayprobe::t_it_timer_flag(e);
+  CHECK(flag.find("reads made 86% of the timed intervals (a test 5.0 ticks, a read 20.0") !=
+        std::string::npos);
+  // Past the limit (75%): flagged; at it (50%): not.
+  d[counter::test_ticks] = 100 * 30;  // tests of 10 ticks, reads of 20: 6000 of 8000
+  d[counter::paired_test_ticks] = 100 * 50;
+  CHECK_FALSE(rayprobe::t_it_timer_flag(rayprobe::estimate_test_time(d, 400)).empty());
+  d[counter::test_ticks] = 100 * 50;  // tests of 30, reads of 20: 6000 of 12000
+  d[counter::paired_test_ticks] = 100 * 70;
+  e = rayprobe::estimate_test_time(d, 400);
+  CHECK(e.read_share == Approx(rayprobe::max_read_share));
+  CHECK(rayprobe::t_it_timer_flag(e).empty());
+  // Reads dearer than the intervals (a negative difference): T_IT 0, the share at most 1.
+  d[counter::test_ticks] = 100 * 20;
+  d[counter::paired_test_ticks] = 100 * 45;
+  e = rayprobe::estimate_test_time(d, 400);
+  CHECK(e.seconds == 0);
+  CHECK(e.read_share == 1);
 }
 
 TEST_CASE("counts arithmetic and names") {

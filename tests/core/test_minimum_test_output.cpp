@@ -197,6 +197,13 @@ TEST_CASE("repeats give spreads, paired Y figures, and flags when too uncertain"
   o.T_IT = {30.0};
   r = rayprobe::compute(o);
   CHECK(r.YRAT.flagged());
+  o = hand_made();  // T_IT's estimator says it is uncertain: YRAT carries it
+  CHECK_FALSE(rayprobe::compute(o).YRAT.flagged());
+  o.T_IT_flags = {"the timers' reads made 90% of the timed intervals"};
+  r = rayprobe::compute(o);
+  CHECK(r.YRAT.flagged());
+  CHECK(r.YRAT.flag().find("reads made 90%") != std::string::npos);
+  CHECK_FALSE(r.YRUN.flagged());
 }
 
 TEST_CASE(

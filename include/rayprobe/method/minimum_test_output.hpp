@@ -118,6 +118,8 @@ struct observations {
   std::vector<std::string> notes;
   /// Flags for TMIN_RSA from its estimator (e.g. tests cheaper than the timer's reads).
   std::vector<std::string> TMIN_flags;
+  /// Flags for YRAT from T_IT's estimator (e.g. the timers' reads made most of what they timed).
+  std::vector<std::string> T_IT_flags;
   /// Samples of this RSA's own replays, kept when TR_MIN and TMIN_RSA hold the pooled replays of
   /// several RSAs (ideal_pool.hpp), by name ("TR_MIN", "TMIN_RSA").
   std::map<std::string, std::vector<double>> own_samples;
@@ -283,6 +285,8 @@ inline minimum_test_output compute(const observations& o) {
                                     o.max_cv, sm);
     if (r.YRAT.has_value() && (r.YRAT.value() <= 0 || r.YRAT.value() > 1))
       r.YRAT.with_flag("outside (0, 1]: T_IT and TR - TAPP disagree");
+    if (r.YRAT.has_value())
+      for (const std::string& f : o.T_IT_flags) r.YRAT.with_flag(f);
   }
   return r;
 }

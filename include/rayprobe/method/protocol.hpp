@@ -15,6 +15,7 @@
 #include "../probe/census.hpp"
 #include "../probe/counters.hpp"
 #include "../probe/error.hpp"
+#include "../probe/test_timing_counts.hpp"
 #include "minimum_test_output.hpp"
 #include "number.hpp"
 
@@ -252,6 +253,16 @@ inline double t_it_cost_model(const counts& c, double tmin, std::uint64_t replay
   const double n_succ = static_cast<double>(c[counter::successes]);
   const double n_fail = static_cast<double>(c[counter::tests] - c[counter::successes]);
   return n_succ * c_succ + n_fail * c_fail;
+}
+
+/// The flag for YRAT of a per-call T_IT whose timers' reads made more than max_read_share of
+/// the intervals they timed; empty when they did not.
+inline std::string t_it_timer_flag(const test_time_estimate& e) {
+  if (!(e.read_share > max_read_share)) return {};
+  return "the timers' reads made " + number::fixed(e.read_share * 100, 0) +
+         "% of the timed intervals (a test " + number::fixed(e.test_ticks, 1) + " ticks, a read " +
+         number::fixed(e.read_ticks, 1) +
+         " in context): the tests are too short for per-call timers, T_IT uncertain";
 }
 
 /// Runs the protocol and computes the row: compute(observe(e, p)).

@@ -19,6 +19,7 @@
 /// test_ticks / timed_tests and paired_test_ticks / paired_tests counters at the query's end. The
 /// run is slowed by the reads, so it is a run of its own, never the run that gives TR.
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 
@@ -94,19 +95,42 @@ inline void commit(query_kind, bool, const test_timing_counts& c) {
   b.add(counter::paired_tests, c.paired);
 }
 
-/// T_IT in seconds from the counts `d` of a test-timed run, for a run that made `tests` tests
-/// (the counted run's): the intervals less the reads' in-context cost, scaled to every test.
-/// Negative when nothing was timed, or when either kind of interval is missing.
-inline double test_time_seconds(const counts& d, double tests) {
+/// What the per-call timers of a test-timed run give: T_IT and how much of the timed intervals
+/// the subtracted reads made.
+struct test_time_estimate {
+  double seconds = -1;     ///< T_IT (negative: nothing timed, or a kind of interval missing)
+  double read_share = 0;   ///< the reads' share of the timed intervals' ticks, in [0, 1]
+  double test_ticks = 0;   ///< a test's mean ticks, the reads subtracted
+  double read_ticks = 0;   ///< one read's cost in context, ticks
+};
+
+/// T_IT from the counts `d` of a test-timed run, for a run that made `tests` tests (the counted
+/// run's): the intervals less the reads' in-context cost, scaled to every test.
+inline test_time_estimate estimate_test_time(const counts& d, double tests) {
+  test_time_estimate e;
   const double n1 = static_cast<double>(d[counter::timed_tests]);
   const double n2 = static_cast<double>(d[counter::paired_tests]);
-  if (n1 == 0 || n2 == 0) return -1;
+  if (n1 == 0 || n2 == 0) return e;
   const double s1 = static_cast<double>(d[counter::test_ticks]);
   const double s2 = static_cast<double>(d[counter::paired_test_ticks]);
   const double read = s2 / n2 - s1 / n1;  // one counter read, in context
-  double t = s1 + s2 - read * (n1 + 2 * n2);
-  if (t < 0) t = 0;
-  return t * cycle_clock::seconds_per_tick() * (tests / (n1 + n2));
+  const double reads = read * (n1 + 2 * n2);
+  const double t = std::max(s1 + s2 - reads, 0.0);
+  e.read_ticks = read;
+  e.test_ticks = t / (n1 + n2);
+  e.read_share = s1 + s2 > 0 ? std::min(std::max(reads / (s1 + s2), 0.0), 1.0) : 0.0;
+  e.seconds = t * cycle_clock::seconds_per_tick() * (tests / (n1 + n2));
+  return e;
 }
+
+/// T_IT in seconds (estimate_test_time(d, tests).seconds).
+inline double test_time_seconds(const counts& d, double tests) {
+  return estimate_test_time(d, tests).seconds;
+}
+
+/// Above this share of the timed intervals made by the reads, T_IT is the small difference of
+/// two large sums: an error of x in the read's in-context cost (which differs from one RSA's
+/// loop to another's by a factor of up to four) moves T_IT by more than x.
+inline constexpr double max_read_share = 0.5;
 
 }  // namespace rayprobe
