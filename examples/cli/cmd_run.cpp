@@ -114,7 +114,7 @@ void print_model(const std::string& rsa, const scene_model& m, std::ostream& out
             " (per query; costs fitted on all scenes)";
   g.header = {"scene", "TR-TAPP[s]", "predicted[s]", "of which T_IT[s]", "error", "error of TR"};
   g.left = {true, false, false, false, false, false};
-  std::size_t worst = 0;
+  std::size_t worst = 0, uncertain = 0;
   for (std::size_t i = 0; i < m.scenes.size(); ++i) {
     const scene_prediction& s = m.scenes[i];
     if (std::fabs(s.error) > std::fabs(m.scenes[worst].error)) worst = i;
@@ -123,7 +123,11 @@ void print_model(const std::string& rsa, const scene_model& m, std::ostream& out
     std::snprintf(te, sizeof te, "%+.1f%%", s.tr_error * 100);
     g.rows.push_back({s.scene, number::significant(s.measured, 3),
                       number::significant(s.predicted, 3),
-                      m.measured_tests ? number::significant(s.tests, 3) : "-", e, te});
+                      m.measured_tests
+                          ? number::significant(s.tests, 3) + (s.tests_uncertain ? "!" : "")
+                          : "-",
+                      e, te});
+    uncertain += s.tests_uncertain;
   }
   char buf[320];
   std::snprintf(buf, sizeof buf,
@@ -132,6 +136,11 @@ void print_model(const std::string& rsa, const scene_model& m, std::ostream& out
                 m.rms_error * 100, m.scenes[worst].error * 100, m.scenes[worst].scene.c_str(),
                 m.noise * 100);
   g.footnotes.push_back(buf);
+  if (uncertain > 0)
+    g.footnotes.push_back("T_IT! (" + std::to_string(uncertain) + " of " +
+                          std::to_string(m.scenes.size()) +
+                          " scenes): that row's YRAT is flagged, so the T_IT its prediction "
+                          "rests on is uncertain (the reason is under the RSA's table)");
   std::string tried =
       "terms tried (held-out rms error; a term is kept only where it lowers it by "
       "more than the noise, at least 1%):";

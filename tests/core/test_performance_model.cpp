@@ -113,6 +113,14 @@ TEST_CASE("explain_times: eq. 1 with the measured test time predicts each scene 
   CHECK(m.scenes[1].measured == Approx((90e-9 + 60e-9) * 1e6));
   CHECK(m.scenes[1].tests == Approx(90e-9 * 1e6));
   CHECK(m.max_abs_error < 1e-6);
+  for (const auto& s : m.scenes) CHECK_FALSE(s.tests_uncertain);
+  // A row whose YRAT is flagged (its T_IT uncertain) is predicted alike, and says so.
+  rows[2].YRAT.with_flag("the timers' reads made 90% of the timed intervals");
+  const rayprobe::scene_model f = rayprobe::explain_times(rows);
+  REQUIRE(f.scenes.size() == 4);
+  CHECK(f.scenes[2].tests_uncertain);
+  CHECK_FALSE(f.scenes[1].tests_uncertain);
+  CHECK(f.scenes[2].predicted == Approx(m.scenes[2].predicted));
   // The noise is the CV of TR − TAPP: TR's CV scaled by TR / (TR − TAPP), the median of the rows'
   // (here scene b's: TR 0.65 s, TR − TAPP 0.15 s).
   CHECK(m.noise == Approx(0.002 * 0.65 / 0.15));

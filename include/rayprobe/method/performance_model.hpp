@@ -210,6 +210,9 @@ struct scene_prediction {
   double tests = 0;      ///< of predicted: the test time (measured T_IT, or N̄IT·C_IT·NRAYS)
   double error = 0;      ///< (predicted − measured) / measured
   double tr_error = 0;   ///< the same error relative to TR: (predicted − measured) / TR
+  /// The row's YRAT is flagged (e.g. per-call timers whose reads made most of what they timed):
+  /// the measured T_IT this prediction rests on is uncertain.
+  bool tests_uncertain = false;
 };
 
 /// explain_times' model of one RSA's rows.
@@ -235,6 +238,7 @@ struct model_point {
   double y = 0;      ///< (TR − TAPP) per query
   double tests = 0;  ///< measured T_IT per query (measured_tests)
   double nit = 0, nts = 0, nets = 0, neets = 0, nodes = 0, nrays = 0, tr = 0, cv = 0;
+  bool tests_uncertain = false;  ///< the row's YRAT is flagged
   double unit(model_term t) const {
     switch (t) {
       case model_term::steps:
@@ -340,6 +344,7 @@ inline scene_model explain_times(const std::vector<minimum_test_output>& rows) {
     all_census = all_census && census;
     if (r.YRAT.has_value()) {
       p.tests = r.YRAT.value() * p.y;
+      p.tests_uncertain = r.YRAT.flagged();
     } else {
       all_tit = false;
     }
@@ -411,6 +416,7 @@ inline scene_model explain_times(const std::vector<minimum_test_output>& rows) {
     s.tests = (all_tit ? p.tests : p.nit * m.costs[0]) * p.nrays;
     s.error = (s.predicted - s.measured) / s.measured;
     s.tr_error = (s.predicted - s.measured) / p.tr;
+    s.tests_uncertain = all_tit && p.tests_uncertain;
     m.max_abs_error = std::max(m.max_abs_error, std::fabs(s.error));
     m.scenes.push_back(s);
   }

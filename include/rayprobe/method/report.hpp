@@ -374,6 +374,8 @@ inline void json_models(json_writer& w, const rsa_models& models) {
           .value(p.error)
           .key("tr_error")
           .value(p.tr_error)
+          .key("tests_uncertain")
+          .value(p.tests_uncertain)
           .end_object();
     w.end_array();
     w.key("tried").begin_array();
