@@ -394,6 +394,7 @@ def model_chart(doc, out):
         return False
     fig, ax = plt.subplots(figsize=(6, 5.4))
     lo, hi = math.inf, 0.0
+    ringed = False
     for k, m in enumerate(models):
         xs = [p["measured"] for p in m["scenes"]]
         ys = [p["predicted"] for p in m["scenes"]]
@@ -401,6 +402,12 @@ def model_chart(doc, out):
         terms = " + ".join((["T_IT"] if m.get("measured_tests") else []) + m["terms"])
         label = f"{variant(undepthed(m['rsa']), [undepthed(x['rsa']) for x in models])}: {terms} (rms {100 * m['rms_error']:.1f}%, max {100 * m['max_abs_error']:.1f}%)"
         ax.scatter(xs, ys, color=f"C{k}", label=label, s=22)
+        shaky = [p for p in m["scenes"] if p.get("tests_uncertain")]
+        if shaky:  # a ring around the points whose T_IT is uncertain (YRAT flagged)
+            ax.scatter([p["measured"] for p in shaky], [p["predicted"] for p in shaky], s=70,
+                       facecolors="none", edgecolors=f"C{k}", linewidths=0.8,
+                       label=None if ringed else "T_IT uncertain (YRAT flagged)")
+            ringed = True
         worst = max(m["scenes"], key=lambda p: abs(p["error"]))
         ax.annotate(f"{worst['scene']} {100 * worst['error']:+.0f}%", (worst["measured"], worst["predicted"]),
                     fontsize=7, color=f"C{k}", xytext=(4, -10 - 9 * k), textcoords="offset points")
