@@ -181,7 +181,7 @@ TEST_CASE("test_timing_counts times the tests after a leaf, half the leaves with
   static_assert(!rayprobe::test_timing_counts::counting);
 }
 
-TEST_CASE("test_time_seconds subtracts the reads' cost measured in context") {
+TEST_CASE("estimate_test_time subtracts the reads' cost measured in context") {
   // 100 single intervals of 50 ticks, 100 paired ones of 60: a read costs 10 ticks in context,
   // a test 40; the run made 400 tests, twice those timed.
   rayprobe::counts d;
@@ -190,9 +190,9 @@ TEST_CASE("test_time_seconds subtracts the reads' cost measured in context") {
   d[counter::paired_tests] = 100;
   d[counter::paired_test_ticks] = 100 * 60;
   const double spt = rayprobe::cycle_clock::seconds_per_tick();
-  CHECK(rayprobe::test_time_seconds(d, 400) == Approx(400 * 40 * spt));
+  CHECK(rayprobe::estimate_test_time(d, 400).seconds == Approx(400 * 40 * spt));
   d[counter::paired_tests] = 0;  // one kind of interval missing: no estimate
-  CHECK(rayprobe::test_time_seconds(d, 400) < 0);
+  CHECK(rayprobe::estimate_test_time(d, 400).seconds < 0);
 }
 
 TEST_CASE("estimate_test_time says how much of the timed intervals the reads made") {
@@ -232,6 +232,35 @@ TEST_CASE("estimate_test_time says how much of the timed intervals the reads mad
   e = rayprobe::estimate_test_time(d, 400);
   CHECK(e.seconds == 0);
   CHECK(e.read_share == 1);
+}
+
+TEST_CASE("per_call_timing flags YRAT from the repeat whose reads made the largest share") {
+  const auto estimate = [](double seconds, double share, double test, double read) {
+    rayprobe::test_time_estimate e;
+    e.seconds = seconds;
+    e.read_share = share;
+    e.test_ticks = test;
+    e.read_ticks = read;
+    return e;
+  };
+  const auto quiet = estimate(2.0, 0.3, 40, 10), loud = estimate(1.0, 0.8, 4, 16);
+  const rayprobe::test_time_estimate none;  // nothing timed
+  rayprobe::per_call_timing p;
+  rayprobe::observations o;
+  p.flag(o);  // nothing measured: no flag
+  CHECK(o.T_IT_flags.empty());
+  CHECK(p.take(none) < 0);  // nothing timed: no estimate, the cost model takes over
+  p.flag(o);
+  CHECK(o.T_IT_flags.empty());
+  CHECK(p.take(quiet) == 2.0);
+  p.flag(o);
+  CHECK(o.T_IT_flags.empty());  // 30%: no flag
+  CHECK(p.take(loud) == 1.0);
+  CHECK(p.take(quiet) == 2.0);  // a later, quieter repeat does not hide the loud one
+  p.flag(o);
+  REQUIRE(o.T_IT_flags.size() == 1);
+  CHECK(o.T_IT_flags[0].find("reads made 80%") != std::string::npos);
+  CHECK(o.T_IT_flags[0].find("a test 4.0 ticks, a read 16.0") != std::string::npos);
 }
 
 TEST_CASE("counts arithmetic and names") {

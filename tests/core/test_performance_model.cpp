@@ -190,6 +190,7 @@ TEST_CASE(
   CHECK(m.costs[0] == Approx(10e-9).epsilon(1e-6));
   CHECK(m.costs[1] == Approx(5e-9).epsilon(1e-6));
   CHECK(m.scenes[0].tests == Approx(40e-9 * 1e6));
+  for (const auto& s : m.scenes) CHECK_FALSE(s.tests_uncertain);  // no measured T_IT to doubt
 
   rows.resize(2);
   const rayprobe::scene_model few = rayprobe::explain_times(rows);

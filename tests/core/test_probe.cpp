@@ -150,7 +150,8 @@ TEST_CASE(
   // Both kinds of interval were timed, so T_IT has an estimate (-1 otherwise); its size is a
   // measurement of this machine's moment (0 when the read cost swamps these tiny tests), not a
   // fact to test.
-  CHECK(rayprobe::test_time_seconds(tit, static_cast<double>(counted[rayprobe::counter::tests])) >=
+  CHECK(rayprobe::estimate_test_time(tit, static_cast<double>(counted[rayprobe::counter::tests]))
+            .seconds >=
         0);
   CHECK(rayprobe::hooks_active());  // end() leaves the hooks on
 }

@@ -158,12 +158,9 @@ class renderer_runs {
       const std::uint64_t h = r_.render();
       (void)p_.end();
       same_output(h, "the T_IT run after " + std::to_string(runs_) + " timed runs");
-      const test_time_estimate est =
-          estimate_test_time(window.elapsed(), static_cast<double>(c[counter::tests]));
-      if (est.seconds >= 0) {
-        if (est.read_share > worst_tit_.read_share) worst_tit_ = est;
-        return est.seconds;
-      }
+      const double t = per_call_.take(
+          estimate_test_time(window.elapsed(), static_cast<double>(c[counter::tests])));
+      if (t >= 0) return t;
       tit_fallback_ = true;
     }
     if (c_fail_ < 0) c_fail_ = p_.failing_test_seconds();
@@ -172,8 +169,8 @@ class renderer_runs {
 
   /// True when the per-call timers timed no test and T_IT came from the cost model.
   bool tit_fallback() const { return tit_fallback_; }
-  /// The per-call repeat whose timers' reads made the largest share of what they timed.
-  const test_time_estimate& worst_tit() const { return worst_tit_; }
+  /// The per-call T_IT of the repeats (its flag for YRAT).
+  const per_call_timing& per_call() const { return per_call_; }
   unsigned threads() const { return threads_; }
 
  private:
@@ -189,7 +186,7 @@ class renderer_runs {
   double c_fail_ = -1;
   int runs_ = 0;
   bool tit_fallback_ = false;
-  test_time_estimate worst_tit_;  // per-call: the repeat whose reads made most of the intervals
+  per_call_timing per_call_;  // per-call: each repeat's estimate, the worst one's flag
 };
 
 }  // namespace detail
@@ -233,8 +230,7 @@ observations observe_renderer(Probe& p, const renderer& r, const measure_setting
     e.notes.push_back("T_IT not measured (measure_settings::t_it is none): YRAT undefined");
 
   observations o = observe(e, s);
-  const std::string timers = t_it_timer_flag(runs.worst_tit());
-  if (!timers.empty() && !runs.tit_fallback()) o.T_IT_flags.push_back(timers);
+  runs.per_call().flag(o);
   if (runs.tit_fallback()) {
     o.T_IT_estimator = "cost model: N_succ*C_succ + N_fail*C_fail";
     o.notes.push_back(

@@ -255,6 +255,11 @@ inline double t_it_cost_model(const counts& c, double tmin, std::uint64_t replay
   return n_succ * c_succ + n_fail * c_fail;
 }
 
+/// Above this share of the timed intervals made by the reads, per-call T_IT is the small
+/// difference of two large sums: an error of x in the read's in-context cost (which differs
+/// from one RSA's loop to another's by a factor of up to four) moves T_IT by more than x.
+inline constexpr double max_read_share = 0.5;
+
 /// The flag for YRAT of a per-call T_IT whose timers' reads made more than max_read_share of
 /// the intervals they timed; empty when they did not.
 inline std::string t_it_timer_flag(const test_time_estimate& e) {
@@ -264,6 +269,30 @@ inline std::string t_it_timer_flag(const test_time_estimate& e) {
          number::fixed(e.read_ticks, 1) +
          " in context): the tests are too short for per-call timers, T_IT uncertain";
 }
+
+/// The per-call T_IT of an experiment's repeats: each repeat's estimate taken, and the flag of
+/// the repeat whose reads made the largest share of what they timed.
+class per_call_timing {
+ public:
+  /// The repeat's T_IT in seconds (negative: nothing timed, for the cost model to take over).
+  double take(const test_time_estimate& e) {
+    if (e.seconds >= 0 && (!measured_ || e.read_share > worst_.read_share)) {
+      worst_ = e;
+      measured_ = true;
+    }
+    return e.seconds;
+  }
+  /// Flags YRAT where some repeat's timers were dominated by their reads.
+  void flag(observations& o) const {
+    if (!measured_) return;
+    const std::string f = t_it_timer_flag(worst_);
+    if (!f.empty()) o.T_IT_flags.push_back(f);
+  }
+
+ private:
+  test_time_estimate worst_;
+  bool measured_ = false;
+};
 
 /// Runs the protocol and computes the row: compute(observe(e, p)).
 inline minimum_test_output run_experiment(const experiment& e, const protocol_settings& p = {}) {

@@ -176,7 +176,7 @@ class probe {
   void begin_time() { start(probe_phase::time, hook_mode::off); }
   /// Starts a run that times the RSA's intersection tests by the hooks (T_IT by per-call timers:
   /// the test_ticks, timed_tests, paired_test_ticks and paired_tests counters; see
-  /// test_timing_counts.hpp and test_time_seconds()).
+  /// test_timing_counts.hpp and estimate_test_time()).
   void begin_time_tests() { start(probe_phase::time_tests, hook_mode::time_tests); }
   /// Starts a replay of the last counted run's recording.
   void begin_replay(replay_kind k) {

@@ -15,7 +15,7 @@
 /// node (so first and later tests of a node fall in both halves alike), hold one more read
 /// (paired), and
 ///   c = mean(paired) − mean(single),  T_IT = Σ intervals − c · (single + 2 · paired),
-/// scaled by the tests made over the tests timed (test_time_seconds). Committed into the
+/// scaled by the tests made over the tests timed (estimate_test_time). Committed into the
 /// test_ticks / timed_tests and paired_test_ticks / paired_tests counters at the query's end. The
 /// run is slowed by the reads, so it is a run of its own, never the run that gives TR.
 
@@ -122,15 +122,5 @@ inline test_time_estimate estimate_test_time(const counts& d, double tests) {
   e.seconds = t * cycle_clock::seconds_per_tick() * (tests / (n1 + n2));
   return e;
 }
-
-/// T_IT in seconds (estimate_test_time(d, tests).seconds).
-inline double test_time_seconds(const counts& d, double tests) {
-  return estimate_test_time(d, tests).seconds;
-}
-
-/// Above this share of the timed intervals made by the reads, T_IT is the small difference of
-/// two large sums: an error of x in the read's in-context cost (which differs from one RSA's
-/// loop to another's by a factor of up to four) moves T_IT by more than x.
-inline constexpr double max_read_share = 0.5;
 
 }  // namespace rayprobe

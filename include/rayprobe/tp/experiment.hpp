@@ -353,11 +353,8 @@ class spd_experiment {
     if (!tit_fallback_) {
       const counts_since window;
       (void)trace_spd(s_, *under_.built.test_timed, quiet_);
-      const test_time_estimate est = estimate_test_time(window.elapsed(), tests);
-      if (est.seconds >= 0) {
-        if (est.read_share > worst_tit_.read_share) worst_tit_ = est;
-        return est.seconds;
-      }
+      const double t = per_call_.take(estimate_test_time(window.elapsed(), tests));
+      if (t >= 0) return t;
       tit_fallback_ = true;  // per-call timed no test: the RSA's tests bypass its Counts
     }
     return cost_model(c, tmin);
@@ -379,8 +376,7 @@ class spd_experiment {
                                " tests timed in a replay: " + timing_.name() +
                                " extrapolates from too few");
     }
-    const std::string timers = t_it_timer_flag(worst_tit_);  // the worst repeat's
-    if (!timers.empty() && !tit_fallback_) o.T_IT_flags.push_back(timers);
+    per_call_.flag(o);
     if (tit_fallback_) {
       o.T_IT_estimator = "cost-model";
       o.notes.push_back(
@@ -436,7 +432,7 @@ class spd_experiment {
   std::uint64_t unconfirmed_ = 0;  // occluded shadow rays without a nearest object
   bool checked_ = false;           // the checked replay has run
   bool tit_fallback_ = false;      // per-call timed no test: T_IT by the cost model
-  test_time_estimate worst_tit_;   // per-call: the repeat whose reads made most of the intervals
+  per_call_timing per_call_;          // per-call: each repeat's estimate, the worst one's flag
 };
 
 }  // namespace detail
