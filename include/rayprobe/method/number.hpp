@@ -1,12 +1,14 @@
 #pragma once
 /// \file method/number.hpp
-/// Locale-independent number formatting for reports.
+/// Locale-independent number formatting for reports: std::to_chars, never printf (whose decimal
+/// point follows the C locale a renderer may have set).
 
 #include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <string>
+#include <system_error>
 
 namespace rayprobe::number {
 
@@ -20,12 +22,26 @@ inline std::string shortest(double v) {
   return std::string(buf, r.ptr);
 }
 
+namespace detail {
+/// v in `format` with `precision`, as printf would in the C locale ("%.*f", "%.*e", "%.*g").
+inline std::string chars(double v, std::chars_format format, int precision) {
+  char buf[400];  // a fixed-format double of up to 17 decimals
+  const auto r = std::to_chars(buf, buf + sizeof buf, v, format, precision);
+  return r.ec == std::errc() ? std::string(buf, r.ptr) : std::string("?");
+}
+}  // namespace detail
+
+/// v as printf's "%.{precision}g" in the C locale ("0.10000000000000001" for 17): the text
+/// a file format or a message takes whatever the locale.
+inline std::string general(double v, int precision) {
+  if (!std::isfinite(v)) return shortest(v);
+  return detail::chars(v, std::chars_format::general, precision);
+}
+
 /// v with a fixed number of decimals ("12.30" for 2).
 inline std::string fixed(double v, int decimals) {
   if (!std::isfinite(v)) return shortest(v);
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  std::string s = buf;
+  std::string s = detail::chars(v, std::chars_format::fixed, decimals);
   if (s == "-0" || s.rfind("-0.", 0) == 0) {  // no negative zero in tables
     bool zero = true;
     for (char c : s)
@@ -40,16 +56,13 @@ inline std::string significant(double v, int digits) {
   if (!std::isfinite(v)) return shortest(v);
   if (v == 0) return "0";
   const double a = std::fabs(v);
-  char buf[64];
   if (a >= 1e-4 && a < 1e6) {
     int mag = static_cast<int>(std::floor(std::log10(a)));
     int dec = digits - 1 - mag;
     if (dec < 0) dec = 0;
-    std::snprintf(buf, sizeof buf, "%.*f", dec, v);
-  } else {
-    std::snprintf(buf, sizeof buf, "%.*e", digits - 1, v);
+    return detail::chars(v, std::chars_format::fixed, dec);
   }
-  return buf;
+  return detail::chars(v, std::chars_format::scientific, digits - 1);
 }
 
 /// A 64-bit value as 16 hexadecimal digits (a hash, a digest).

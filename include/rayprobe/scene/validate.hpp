@@ -19,17 +19,14 @@
 #include "../probe/error.hpp"
 #include "intersect_math.hpp"
 #include "scene.hpp"
+#include "../method/number.hpp"
 
 namespace rayprobe::scene {
 
 namespace detail {
 
 /// Shortest round-trip text of a number for messages.
-inline std::string num(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", x);
-  return buf;
-}
+inline std::string num(double x) { return number::general(x, 17); }
 
 /// True when every component is finite.
 inline bool finite(const vec3& v) {

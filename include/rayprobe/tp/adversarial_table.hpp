@@ -9,6 +9,7 @@
 
 #include "../method/text_table.hpp"
 #include "adversarial_check.hpp"
+#include "../method/number.hpp"
 
 namespace rayprobe::tp {
 
@@ -40,8 +41,7 @@ inline std::string adversarial_table(const std::vector<adversarial_report>& reps
   g.left = {true, true, true, false, false, false, false, false, false, false, false, false};
   auto row = [&](const adversarial_report& rep, const adversarial_rsa_result& res,
                  const std::string& cls, const adversarial_tally& t) {
-    char tol[32];
-    std::snprintf(tol, sizeof tol, "%g", res.tolerance);
+    const std::string tol = number::general(res.tolerance, 6);
     g.rows.push_back(
         {rep.scene, res.name, cls, std::to_string(t.queries), std::to_string(t.agreements),
          std::to_string(t.ties), std::to_string(t.invalid), std::to_string(t.disagreements),

@@ -33,6 +33,7 @@
 #include "detail/whitted.hpp"
 #include "image.hpp"
 #include "progress.hpp"
+#include "../method/number.hpp"
 
 namespace rayprobe::tp {
 
@@ -65,9 +66,7 @@ inline std::string spd_settings_string(const spd_settings& st, int resolution) {
   std::string s =
       "spd:res=" + std::to_string(resolution) + ",depth=" + std::to_string(st.max_depth);
   if (st.offset != 1e-6) {
-    char buf[40];
-    std::snprintf(buf, sizeof buf, ",offset=%.17g", st.offset);
-    s += buf;
+    s += ",offset=" + number::general(st.offset, 17);
   }
   if (!st.two_sided_patches) s += ",patches=one-sided";
   if (st.tile != 16) s += ",tile=" + std::to_string(st.tile);

@@ -11,6 +11,7 @@
 #include <system_error>
 
 #include "../../probe/error.hpp"
+#include "../../method/number.hpp"
 
 namespace rayprobe::scene::detail {
 
@@ -42,9 +43,7 @@ class nff_printer {
   }
   /// Appends `printf("%.17g", v)`: enough digits to read the same double back.
   nff_printer& exact(double v) {
-    char tmp[40];
-    const int n = std::snprintf(tmp, sizeof tmp, "%.17g", v);
-    buf_.append(tmp, n > 0 ? static_cast<std::size_t>(n) : 0);
+    buf_ += number::general(v, 17);  // not printf: its decimal point follows the locale
     return maybe_flush();
   }
   /// Appends the shortest decimal text that reads back as exactly v.

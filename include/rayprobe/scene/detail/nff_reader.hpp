@@ -13,6 +13,7 @@
 #include "../../probe/error.hpp"
 #include "../scene.hpp"
 #include "nff_lexer.hpp"
+#include "../../method/number.hpp"
 
 namespace rayprobe::scene::detail {
 
@@ -298,11 +299,7 @@ class nff_parser {
       b_.add(polygon{std::move(verts)});
   }
 
-  static std::string num(double x) {
-    char tmp[40];
-    std::snprintf(tmp, sizeof tmp, "%g", x);
-    return tmp;
-  }
+  static std::string num(double x) { return number::general(x, 6); }
 
   nff_lexer lex_;
   scene s_;

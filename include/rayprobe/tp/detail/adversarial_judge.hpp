@@ -17,6 +17,7 @@
 #include "../../scene/scene.hpp"
 #include "adversarial_distance.hpp"
 #include "adversarial_geometry.hpp"
+#include "../../method/number.hpp"
 
 namespace rayprobe::tp::detail {
 
@@ -39,9 +40,7 @@ inline std::string describe_ray(const scene::ray& r) {
 /// A closest-hit answer as text.
 inline std::string describe_hit(const rsa::closest_hit& h) {
   if (!h.found()) return "miss";
-  char b[64];
-  std::snprintf(b, sizeof b, "id %u at t=%.17g", h.id, h.hit.t);
-  return b;
+  return "id " + std::to_string(h.id) + " at t=" + number::general(h.hit.t, 17);
 }
 
 /// Outcome of one answer.
