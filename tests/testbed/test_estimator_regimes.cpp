@@ -200,12 +200,15 @@ TEST_CASE(
   std::vector<rayprobe::minimum_test_output> rows = measure();
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
   // A sanitizer's build is checked for errors and races, not timed: its costs are not the spins'.
+  // Its noise can make one repeat's batch:cpu TMIN_RSA a difference at or below zero, and then
+  // the cost model has no T_IT to give: YRAT is undefined for that reason and no other.
   for (const auto& r : rows) {
     CHECK(r.TR.estimator() == "thread-cpu");
     CHECK(r.NRAYS.value() == 100000);
     CHECK(r.YAPP.has_value());
     CHECK(r.YRUN.has_value());
-    CHECK(r.YRAT.has_value());
+    CAPTURE(r.YRAT.reason());
+    CHECK((r.YRAT.has_value() || has(r.YRAT.reason(), "the T_IT cost model needs TMIN_RSA > 0")));
   }
   return;
 #endif
