@@ -25,7 +25,7 @@ inline std::string shortest(double v) {
 namespace detail {
 /// v in `format` with `precision`, as printf would in the C locale ("%.*f", "%.*e", "%.*g").
 inline std::string chars(double v, std::chars_format format, int precision) {
-  char buf[400];  // a fixed-format double of up to 17 decimals
+  char buf[400];  // room for the largest double in fixed notation with 17 decimals
   const auto r = std::to_chars(buf, buf + sizeof buf, v, format, precision);
   return r.ec == std::errc() ? std::string(buf, r.ptr) : std::string("?");
 }

@@ -276,22 +276,17 @@ class per_call_timing {
  public:
   /// The repeat's T_IT in seconds (negative: nothing timed, for the cost model to take over).
   double take(const test_time_estimate& e) {
-    if (e.seconds >= 0 && (!measured_ || e.read_share > worst_.read_share)) {
-      worst_ = e;
-      measured_ = true;
-    }
+    if (e.seconds >= 0 && (worst_.seconds < 0 || e.read_share > worst_.read_share)) worst_ = e;
     return e.seconds;
   }
   /// Flags YRAT where some repeat's timers were dominated by their reads.
   void flag(observations& o) const {
-    if (!measured_) return;
-    const std::string f = t_it_timer_flag(worst_);
+    const std::string f = t_it_timer_flag(worst_);  // none before a repeat was timed
     if (!f.empty()) o.T_IT_flags.push_back(f);
   }
 
  private:
-  test_time_estimate worst_;
-  bool measured_ = false;
+  test_time_estimate worst_;  ///< the repeat with the largest read share (seconds < 0: none yet)
 };
 
 /// Runs the protocol and computes the row: compute(observe(e, p)).
