@@ -249,7 +249,9 @@ TEST_CASE("per_call_timing flags YRAT from the repeat whose reads made the large
   rayprobe::observations o;
   p.flag(o);  // nothing measured: no flag
   CHECK(o.T_IT_flags.empty());
+  CHECK_FALSE(p.fell_back());
   CHECK(p.take(none) < 0);  // nothing timed: no estimate, the cost model takes over
+  CHECK(p.fell_back());
   p.flag(o);
   CHECK(o.T_IT_flags.empty());
   CHECK(p.take(quiet) == 2.0);

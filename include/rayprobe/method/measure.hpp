@@ -152,7 +152,7 @@ class renderer_runs {
   /// T_IT of a row whose counts are c: by the per-call timers in a run of its own (the cost
   /// model where they timed no test), or by the cost model.
   double t_it(const counts& c, double tmin) {
-    if (s_.t_it == t_it_estimator::per_call && !tit_fallback_) {
+    if (s_.t_it == t_it_estimator::per_call && !per_call_.fell_back()) {
       const counts_since window;
       p_.begin_time_tests();
       const std::uint64_t h = r_.render();
@@ -161,15 +161,13 @@ class renderer_runs {
       const double t = per_call_.take(
           estimate_test_time(window.elapsed(), static_cast<double>(c[counter::tests])));
       if (t >= 0) return t;
-      tit_fallback_ = true;
     }
     if (c_fail_ < 0) c_fail_ = p_.failing_test_seconds();
     return t_it_cost_model(c, tmin, replayed_, c_fail_);
   }
 
-  /// True when the per-call timers timed no test and T_IT came from the cost model.
-  bool tit_fallback() const { return tit_fallback_; }
-  /// The per-call T_IT of the repeats (its flag for YRAT).
+  /// The per-call T_IT of the repeats (its flag for YRAT; fell_back(): the per-call timers timed
+  /// no test and T_IT came from the cost model).
   const per_call_timing& per_call() const { return per_call_; }
   unsigned threads() const { return threads_; }
 
@@ -185,7 +183,6 @@ class renderer_runs {
   unsigned threads_;
   double c_fail_ = -1;
   int runs_ = 0;
-  bool tit_fallback_ = false;
   per_call_timing per_call_;  // per-call: each repeat's estimate, the worst one's flag
 };
 
@@ -231,7 +228,7 @@ observations observe_renderer(Probe& p, const renderer& r, const measure_setting
 
   observations o = observe(e, s);
   runs.per_call().flag(o);
-  if (runs.tit_fallback()) {
+  if (runs.per_call().fell_back()) {
     o.T_IT_estimator = "cost model: N_succ*C_succ + N_fail*C_fail";
     o.notes.push_back(
         "T_IT by the cost model: the per-call timers timed no test (no RAYPROBE_STEP_LEAF or "

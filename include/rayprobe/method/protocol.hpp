@@ -271,14 +271,18 @@ inline std::string t_it_timer_flag(const test_time_estimate& e) {
 }
 
 /// The per-call T_IT of an experiment's repeats: each repeat's estimate taken, and the flag of
-/// the repeat whose reads made the largest share of what they timed.
+/// the repeat whose reads made the largest share of what they timed. A repeat that timed no test
+/// ends per-call timing: the cost model gives T_IT from then on (fell_back()).
 class per_call_timing {
  public:
   /// The repeat's T_IT in seconds (negative: nothing timed, for the cost model to take over).
   double take(const test_time_estimate& e) {
+    if (e.seconds < 0) fell_back_ = true;
     if (e.seconds >= 0 && (worst_.seconds < 0 || e.read_share > worst_.read_share)) worst_ = e;
     return e.seconds;
   }
+  /// True once a repeat's timers timed no test (the RSA's tests do not reach the hooks).
+  bool fell_back() const { return fell_back_; }
   /// Flags YRAT where some repeat's timers were dominated by their reads.
   void flag(observations& o) const {
     const std::string f = t_it_timer_flag(worst_);  // none before a repeat was timed
@@ -287,6 +291,7 @@ class per_call_timing {
 
  private:
   test_time_estimate worst_;  ///< the repeat with the largest read share (seconds < 0: none yet)
+  bool fell_back_ = false;
 };
 
 /// Runs the protocol and computes the row: compute(observe(e, p)).

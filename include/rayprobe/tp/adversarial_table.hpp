@@ -2,7 +2,6 @@
 /// \file tp/adversarial_table.hpp
 /// The adversarial check's reports as a table: text, Markdown or CSV.
 
-#include <cstdio>
 #include <sstream>
 #include <string>
 #include <vector>

@@ -350,12 +350,11 @@ class spd_experiment {
   double per_call_tit(const counts& c, double tmin) {
     const double tests = static_cast<double>(c[counter::tests]);
     if (tests == 0) return 0.0;
-    if (!tit_fallback_) {
+    if (!per_call_.fell_back()) {
       const counts_since window;
       (void)trace_spd(s_, *under_.built.test_timed, quiet_);
       const double t = per_call_.take(estimate_test_time(window.elapsed(), tests));
-      if (t >= 0) return t;
-      tit_fallback_ = true;  // per-call timed no test: the RSA's tests bypass its Counts
+      if (t >= 0) return t;  // else per-call timed no test: the RSA's tests bypass its Counts
     }
     return cost_model(c, tmin);
   }
@@ -377,7 +376,7 @@ class spd_experiment {
                                " extrapolates from too few");
     }
     per_call_.flag(o);
-    if (tit_fallback_) {
+    if (per_call_.fell_back()) {
       o.T_IT_estimator = "cost-model";
       o.notes.push_back(
           "T_IT by the cost model: per-call timers saw none of the RSA's tests (they do not reach "
@@ -431,8 +430,7 @@ class spd_experiment {
   double c_fail_ = -1;             // seconds per failing test, measured once
   std::uint64_t unconfirmed_ = 0;  // occluded shadow rays without a nearest object
   bool checked_ = false;           // the checked replay has run
-  bool tit_fallback_ = false;      // per-call timed no test: T_IT by the cost model
-  per_call_timing per_call_;          // per-call: each repeat's estimate, the worst one's flag
+  per_call_timing per_call_;       // per-call: each repeat's estimate, the worst one's flag
 };
 
 }  // namespace detail

@@ -5,13 +5,11 @@
 /// also used by the POV-Ray writer, which prints reals exactly (shortest round-trip form).
 
 #include <charconv>
-#include <cstdio>
 #include <ostream>
 #include <string>
 #include <system_error>
 
 #include "../../probe/error.hpp"
-#include "../../method/number.hpp"
 
 namespace rayprobe::scene::detail {
 
@@ -39,11 +37,6 @@ class nff_printer {
     char tmp[40];
     const auto r = std::to_chars(tmp, tmp + sizeof tmp, v, std::chars_format::general, 6);
     buf_.append(tmp, r.ec == std::errc() ? static_cast<std::size_t>(r.ptr - tmp) : 0);
-    return maybe_flush();
-  }
-  /// Appends `printf("%.17g", v)`: enough digits to read the same double back.
-  nff_printer& exact(double v) {
-    buf_ += number::general(v, 17);  // not printf: its decimal point follows the locale
     return maybe_flush();
   }
   /// Appends the shortest decimal text that reads back as exactly v.
