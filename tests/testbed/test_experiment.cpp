@@ -1,6 +1,6 @@
 #include <catch2/catch.hpp>
 #include <rayprobe/scene/spd/spd.hpp>
-#include <rayprobe/tp/detail/tiles.hpp>
+#include <rayprobe/tp/work_units.hpp>
 #include <rayprobe/tp/experiment.hpp>
 
 #include <algorithm>
@@ -240,7 +240,7 @@ TEST_CASE("an SPD run's work is its CPU time summed over the threads that did it
   for (unsigned threads : {1u, 2u}) {
     CAPTURE(threads);
     const std::uint64_t c0 = rayprobe::thread_cpu_clock::now();
-    const double pool = rayprobe::tp::detail::run_units(
+    const double pool = rayprobe::tp::run_units(
         unit_cpu.size(), threads, nullptr, [&](std::size_t u, const std::atomic<bool>&) {
           const std::uint64_t t0 = rayprobe::thread_cpu_clock::now();
           volatile std::uint64_t x = u;

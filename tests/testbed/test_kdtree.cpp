@@ -206,6 +206,68 @@ TEST_CASE("kdtree with binned planes and each clipping agrees with naive", "[kdt
   }
 }
 
+namespace {
+
+/// Whether two builds made the same tree: every node (a leaf's `first` too) and reference.
+bool same_tree(const std::vector<rayprobe::rsa::detail::kd_node>& a,
+               const std::vector<std::uint32_t>& ra,
+               const std::vector<rayprobe::rsa::detail::kd_node>& b,
+               const std::vector<std::uint32_t>& rb) {
+  if (a.size() != b.size() || ra != rb) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (a[i].split != b[i].split || a[i].word != b[i].word ||
+        (a[i].leaf() && a[i].first != b[i].first))
+      return false;
+  return true;
+}
+
+}  // namespace
+
+TEST_CASE("kdtree builds the same tree on several threads", "[kdtree][threads]") {
+  using rayprobe::rsa::detail::kd_builder;
+  using rayprobe::rsa::detail::kd_node;
+  // Binning every node of more than 16 objects and sharing out from the first object on, so
+  // that these small scenes have binned levels, face splits (gears, teapot) and dozens of
+  // subtrees to share; three threads for two cores, so that the tasks finish out of order.
+  for (const auto& [name, size] : std::vector<std::pair<std::string, int>>{{"balls", 3},
+                                                                          {"gears", 2},
+                                                                          {"jacks", 2},
+                                                                          {"lattice", 3},
+                                                                          {"mount", 3},
+                                                                          {"rings", 3},
+                                                                          {"sombrero", 1},
+                                                                          {"teapot", 4},
+                                                                          {"tetra", 4},
+                                                                          {"tree", 6}}) {
+    const auto tc = rsa_check::spd_case(name, size);
+    const kdtree ref(tc.prepared, settings("kdtree:threads=1"), tc.source);
+    auto p = ref.params();
+    p.bin_above = 16;
+    p.parallel_above = 0;
+    const auto verts = rayprobe::rsa::detail::kd_vertices_of_source(tc.source);
+    const auto shapes = [&tc](std::uint32_t id) { return &tc.source.objects[id].geometry; };
+    std::vector<kd_node> n1, n3;
+    std::vector<std::uint32_t> r1, r3;
+    kd_builder(*tc.prepared, p, verts, shapes).run(n1, r1, 1);
+    kd_builder(*tc.prepared, p, verts, shapes).run(n3, r3, 3);
+    INFO(name << ":" << size << ": " << n1.size() << " and " << n3.size() << " nodes");
+    CHECK(n1.size() > 100);
+    CHECK(same_tree(n1, r1, n3, r3));
+    // And the build of bin=16 is not the default's: the binned levels were there to share.
+    CHECK_FALSE(same_tree(n1, r1, ref.nodes(), ref.references()));
+  }
+  // Through the setting, on a scene above the parallel build's threshold (66,430 objects): the
+  // name has the threads only when they are given.
+  const auto big = rsa_check::spd_case("balls", 5);
+  REQUIRE(big.prepared->size() > rayprobe::rsa::detail::kd_params{}.parallel_above);
+  const kdtree one(big.prepared, settings("kdtree:threads=1"), big.source);
+  const kdtree two(big.prepared, settings("kdtree:threads=2"), big.source);
+  CHECK(same_tree(one.nodes(), one.references(), two.nodes(), two.references()));
+  CHECK(two.name() == "kdtree:ci=1,ct=1,eb=0.9,depth=29,clip=perfect,mb=1,bin=1024,faces=1,threads=2");
+  CHECK_THROWS_AS(kdtree(big.prepared, settings("kdtree:threads=-1"), big.source),
+                  rayprobe::parse_error);
+}
+
 TEST_CASE("kdtree clips spheres and cones to the node", "[kdtree]") {
   using rayprobe::rsa::detail::kd_ball_extent;
   // The unit ball's part in x, y >= 0.5: |z| <= sqrt(1 - 0.5) there, and x, y <= sqrt(1 - 0.25).

@@ -5,8 +5,8 @@
 /// split clipping of every kind of object, traversed front to back with a stack and a mailbox.
 ///
 /// Settings (`kdtree:ci=1,ct=1,eb=0.9,depth=25,clip=perfect,mb=1,bin=1024,faces=1`) — SAH
-/// costs, empty bonus, depth, mailbox, clipping, binning, face planes — and the traversal's
-/// rules: docs/kdtree.md.
+/// costs, empty bonus, depth, mailbox, clipping, binning, face planes; `threads`, the build's
+/// (in the name only when given) — and the traversal's rules: docs/kdtree.md.
 
 #include <algorithm>
 #include <cmath>
@@ -73,7 +73,7 @@ inline kd_vertex_source kd_vertices_of_source(const scene::scene& src) {
 class kdtree {
  public:
   /// Over a prepared scene (kept alive by the RSA), with settings ct, ci, eb, depth, clip, mb,
-  /// bin, faces.
+  /// bin, faces, threads.
   explicit kdtree(std::shared_ptr<const scene::prepared_scene> s, const settings& set = {})
       : keep_(std::move(s)) {
     if (!keep_) RAYPROBE_THROW(usage_error("rayprobe.rsa", "kdtree: no prepared scene given"));
@@ -160,11 +160,14 @@ class kdtree {
     params_.bin_above =
         static_cast<std::size_t>(set.get_int("bin", 1024, 0, std::numeric_limits<int>::max()));
     params_.faces = set.get_int("faces", 1, 0, 1) == 1;
+    // The build's threads change no node of the tree, so the name has them only when given.
+    const unsigned threads =
+        set.has("threads") ? static_cast<unsigned>(set.get_int("threads", 0, 0, 4096)) : 0u;
     set.check_unused();
     name_ = set.canonical("kdtree");
 
     detail::kd_builder b(*keep_, params_, verts, shapes);
-    b.run(nodes_, refs_);
+    b.run(nodes_, refs_, threads);
     // Census and depth by one walk.
     std::vector<std::pair<std::uint32_t, int>> stack{{0u, 0}};
     while (!stack.empty()) {

@@ -22,8 +22,8 @@
 #include "../scene/prepared.hpp"
 #include "adversarial_generator.hpp"
 #include "detail/adversarial_judge.hpp"
-#include "detail/tiles.hpp"
 #include "progress.hpp"
+#include "work_units.hpp"
 
 namespace rayprobe::tp {
 
@@ -258,7 +258,7 @@ inline adversarial_report check_adversarial(const scene::prepared_scene& s,
   const std::uint64_t units = (st.count + unit - 1) / unit;
   std::mutex m;
   rayprobe::stopwatch<> w;
-  detail::run_units(
+  run_units(
       units, st.threads, st.progress, [&](std::size_t u, const std::atomic<bool>& stop) {
         std::vector<adversarial_rsa_result> local(rsas.size());
         std::vector<std::size_t> dis_kept(rsas.size(), 0), ties_kept(rsas.size(), 0);

@@ -45,6 +45,7 @@
 #include "settings.hpp"
 #include "shared_ideal.hpp"
 #include "spd_tracer.hpp"
+#include "work_units.hpp"
 
 namespace rayprobe::tp {
 
@@ -143,7 +144,7 @@ class spd_experiment {
         timing_(st.estimator.timing()),
         difference_(st.estimator.how == spd_tmin_estimator::kind::difference),
         cpu_(st.clock == run_clock::thread_cpu),
-        run_threads_(detail::thread_count(st.tp.threads, spd_units(s, st.tp))),
+        run_threads_(thread_count(st.tp.threads, spd_units(s, st.tp))),
         units_(spd_units(s, st.tp)),
         ideal_(st.ideal ? st.ideal : std::make_shared<shared_ideal>(prepared_, false)) {
     if (!cpu_ && run_threads_ != 1)

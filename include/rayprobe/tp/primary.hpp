@@ -15,6 +15,7 @@
 #include "counts.hpp"
 #include "detail/tiles.hpp"
 #include "progress.hpp"
+#include "work_units.hpp"
 
 namespace rayprobe::tp {
 
@@ -48,7 +49,7 @@ inline primary_result trace_primary(const scene::scene& s, const rsa::shooter& s
   std::vector<ray_counts> per_tile(tiles.count());
   primary_result out;
   out.ids.assign(static_cast<std::size_t>(cam.columns()) * cam.rows(), rsa::no_object);
-  detail::run_units(
+  run_units(
       tiles.count(), st.threads, st.progress, [&](std::size_t t, const std::atomic<bool>& stop) {
         int c0, r0, c1, r1;
         tiles.bounds(t, c0, r0, c1, r1);

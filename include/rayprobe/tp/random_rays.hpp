@@ -19,8 +19,8 @@
 #include "../scene/aabb.hpp"
 #include "../scene/scene.hpp"
 #include "counts.hpp"
-#include "detail/tiles.hpp"
 #include "progress.hpp"
+#include "work_units.hpp"
 
 namespace rayprobe::tp {
 
@@ -86,7 +86,7 @@ inline random_result trace_random(const scene::scene& s, const rsa::shooter& sho
     RAYPROBE_THROW(rayprobe::usage_error("rayprobe.tp", "random: too many rays"));
   const auto start = std::chrono::steady_clock::now();
   std::vector<ray_counts> per_unit(static_cast<std::size_t>(units64));
-  detail::run_units(
+  run_units(
       per_unit.size(), st.threads, st.progress, [&](std::size_t u, const std::atomic<bool>& stop) {
         const std::uint64_t first = std::uint64_t(u) * random_unit_rays;
         const std::uint64_t end = std::min(st.count, first + random_unit_rays);

@@ -32,6 +32,7 @@
 #include "detail/whitted.hpp"
 #include "image.hpp"
 #include "progress.hpp"
+#include "work_units.hpp"
 #include "../method/number.hpp"
 
 namespace rayprobe::tp {
@@ -141,7 +142,7 @@ inline spd_result trace_spd(const scene::scene& s, const rsa::shooter& shooter,
   std::vector<ray_counts> per_tile(tiles.count());
   std::vector<vec3> corners;
   if (st.make_image) corners.resize(static_cast<std::size_t>(cam.columns()) * cam.rows());
-  const double worker_cpu = detail::run_units(
+  const double worker_cpu = run_units(
       tiles.count(), st.threads, st.progress, [&](std::size_t t, const std::atomic<bool>& stop) {
         int c0, r0, c1, r1;
         tiles.bounds(t, c0, r0, c1, r1);

@@ -12,8 +12,14 @@
 /// lying in it (a floor on the scene box's bottom face), which it puts alone into a flat child;
 /// with no flat objects there it would make an empty child of zero volume, which the
 /// empty-space factor could otherwise prefer for ever.
+///
+/// On several threads the binned levels are built first, on the calling thread, down to nodes
+/// small enough to share out; their subtrees are then built on the threads at once, each into
+/// arrays of its own, and laid out in depth-first order as one build would have: the tree is the
+/// same, node for node, whatever the thread count.
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -27,6 +33,7 @@
 #include "../../scene/aabb.hpp"
 #include "../../scene/clip.hpp"
 #include "../../scene/prepared.hpp"
+#include "../../tp/work_units.hpp"
 #include "kdtree_bins.hpp"
 #include "kdtree_clip.hpp"
 #include "kdtree_node.hpp"
@@ -70,6 +77,14 @@ inline bool operator<(const kd_event& a, const kd_event& b) {
 /// The largest event list (in events) a finished node hands back to the pool for reuse.
 inline constexpr std::size_t kd_pool_keep = std::size_t{1} << 16;
 
+/// Subtrees per thread a parallel build shares out (the larger first), so that the threads
+/// finish together.
+inline constexpr std::size_t kd_tasks_per_thread = 8;
+
+/// The most nodes and references a kd-tree holds.
+inline constexpr std::size_t kd_max_nodes = std::size_t{1} << 30;
+inline constexpr std::size_t kd_max_refs = 0xffffffffu;
+
 /// Builds the node and reference arrays of a kd-tree.
 class kd_builder {
  public:
@@ -91,16 +106,17 @@ class kd_builder {
         vall_.insert(vall_.end(), tmp.begin(), tmp.end());
       vfirst_[i + 1] = vall_.size();
     }
-    side_.assign(n, 0);
-    // Two event lists per depth for the exact sweep's children, sized before any is lent out
-    // (build holds references into it while it recurses).
-    pool_.resize(2 * (static_cast<std::size_t>(std::max(p_.max_depth, 0)) + 2));
+    vf_ = vfirst_.data();
+    va_ = vall_.data();
+    scratch();
   }
+  kd_builder(const kd_builder&) = delete;
+  kd_builder& operator=(const kd_builder&) = delete;
 
-  /// Builds the tree into nodes (depth first, root at 0) and refs.
-  void run(std::vector<kd_node>& nodes, std::vector<std::uint32_t>& refs) {
-    nodes_ = &nodes;
-    refs_ = &refs;
+  /// Builds the tree into nodes (depth first, root at 0) and refs; with more than one thread
+  /// and more than p.parallel_above objects, the subtrees below the binned levels on `threads`
+  /// threads (0: the hardware's count). The tree is the same for any count.
+  void run(std::vector<kd_node>& nodes, std::vector<std::uint32_t>& refs, unsigned threads = 1) {
     nodes.clear();
     refs.clear();
     const scene::aabb box = s_.scene_bounds();
@@ -110,7 +126,47 @@ class kd_builder {
       const scene::aabb b = extent(id, box);
       if (!b.empty()) all.push_back({b, id});
     }
+    threads = tp::thread_count(threads, all.size());
+    if (threads <= 1 || all.size() <= p_.parallel_above) {
+      nodes_ = &nodes;
+      refs_ = &refs;
+      build_binned(all, box, 0);
+      return;
+    }
+    // The binned levels down to nodes of share_below_ objects, each of those a task in their
+    // place; then the tasks' subtrees, each thread with a builder of its own.
+    share_below_ = std::max(p_.bin_above, all.size() / (kd_tasks_per_thread * threads));
+    std::vector<kd_node> top;
+    nodes_ = &top;
+    refs_ = &refs;
+    sharing_ = true;
     build_binned(all, box, 0);
+    sharing_ = false;
+    std::vector<std::size_t> order(tasks_.size());
+    for (std::size_t t = 0; t < order.size(); ++t) order[t] = t;
+    std::stable_sort(order.begin(), order.end(), [this](std::size_t a, std::size_t b) {
+      return tasks_[a].refs.size() > tasks_[b].refs.size();
+    });
+    std::vector<std::vector<kd_node>> sub_nodes(tasks_.size());
+    std::vector<std::vector<std::uint32_t>> sub_refs(tasks_.size());
+    std::atomic<std::size_t> next{0};
+    tp::run_units(threads, threads, {}, [&](std::size_t, const std::atomic<bool>& stop) {
+      kd_builder w(*this, worker_tag{});
+      for (std::size_t u; !stop.load(std::memory_order_relaxed) && (u = next++) < order.size();) {
+        task& t = tasks_[order[u]];
+        w.nodes_ = &sub_nodes[order[u]];
+        w.refs_ = &sub_refs[order[u]];
+        w.build_binned(t.refs, t.box, t.depth);
+      }
+    });
+    std::vector<std::int64_t> task_at(top.size(), -1);  // the task in each placeholder node
+    for (std::size_t t = 0; t < tasks_.size(); ++t)
+      task_at[tasks_[t].node] = static_cast<std::int64_t>(t);
+    tasks_.clear();
+    std::size_t total = top.size();
+    for (const auto& v : sub_nodes) total += v.size();
+    nodes.reserve(std::min(total, kd_max_nodes));
+    lay_out(top, task_at, sub_nodes, sub_refs, 0, nodes, refs);
   }
 
  private:
@@ -122,12 +178,90 @@ class kd_builder {
   };
   static constexpr std::uint8_t both_ = 0, left_ = 1, right_ = 2;
 
-  std::size_t vertex_count(std::uint32_t id) const { return vfirst_[id + 1] - vfirst_[id]; }
+  /// A node of the binned levels whose subtree a thread of a parallel build makes: its
+  /// objects' extents, box and depth, and its placeholder in the binned levels' nodes.
+  struct task {
+    std::vector<kd_ref> refs;
+    scene::aabb box;
+    int depth = 0;
+    std::uint32_t node = 0;
+  };
+
+  /// A builder for one thread of a parallel build: the owner's scene, settings and polygons,
+  /// scratch of its own.
+  struct worker_tag {};
+  kd_builder(const kd_builder& owner, worker_tag)
+      : s_(owner.s_), p_(owner.p_), shapes_(owner.shapes_), grow_(owner.grow_) {
+    vf_ = owner.vf_;
+    va_ = owner.va_;
+    scratch();
+  }
+
+  /// Sizes the per-object sides and the event lists' pool.
+  void scratch() {
+    side_.assign(s_.size(), 0);
+    // Two event lists per depth for the exact sweep's children, sized before any is lent out
+    // (build holds references into it while it recurses).
+    pool_.resize(2 * (static_cast<std::size_t>(std::max(p_.max_depth, 0)) + 2));
+  }
+
+  [[noreturn]] static void too_many_nodes() {
+    RAYPROBE_THROW(rayprobe::resource_error("rayprobe.rsa", "kdtree: too many nodes"));
+  }
+  [[noreturn]] static void too_many_refs() {
+    RAYPROBE_THROW(rayprobe::resource_error("rayprobe.rsa", "kdtree: too many references"));
+  }
+
+  /// Appends to out the subtree of the binned levels' node i (a placeholder: its task's
+  /// subtree), depth first, with the indices of its subtrees' nodes and references moved to
+  /// where they land; returns its index in out.
+  static std::uint32_t lay_out(const std::vector<kd_node>& top,
+                               const std::vector<std::int64_t>& task_at,
+                               std::vector<std::vector<kd_node>>& sub_nodes,
+                               std::vector<std::vector<std::uint32_t>>& sub_refs, std::uint32_t i,
+                               std::vector<kd_node>& out, std::vector<std::uint32_t>& out_refs) {
+    const std::size_t base = out.size();
+    if (task_at[i] >= 0) {
+      const auto t = static_cast<std::size_t>(task_at[i]);
+      std::vector<kd_node>& sn = sub_nodes[t];
+      std::vector<std::uint32_t>& sr = sub_refs[t];
+      if (base + sn.size() > kd_max_nodes) too_many_nodes();
+      if (out_refs.size() + sr.size() > kd_max_refs) too_many_refs();
+      const auto nb = static_cast<std::uint32_t>(base);
+      const auto rb = static_cast<std::uint32_t>(out_refs.size());
+      for (kd_node nd : sn) {
+        if (nd.leaf())
+          nd.first += rb;
+        else
+          nd.word = (nd.word & 3u) | ((nd.right() + nb) << 2);
+        out.push_back(nd);
+      }
+      out_refs.insert(out_refs.end(), sr.begin(), sr.end());
+      std::vector<kd_node>().swap(sn);
+      std::vector<std::uint32_t>().swap(sr);
+      return nb;
+    }
+    if (base >= kd_max_nodes) too_many_nodes();
+    const kd_node nd = top[i];
+    out.push_back(nd);
+    lay_out(top, task_at, sub_nodes, sub_refs, i + 1, out, out_refs);
+    const std::uint32_t r = lay_out(top, task_at, sub_nodes, sub_refs, nd.right(), out, out_refs);
+    out[base].word = (nd.word & 3u) | (r << 2);
+    return static_cast<std::uint32_t>(base);
+  }
+
+  /// In the binned levels of a parallel build: a placeholder node for a task of these extents.
+  std::uint32_t share(std::vector<kd_ref>& refs, const scene::aabb& box, int depth) {
+    const std::uint32_t me = new_node();
+    tasks_.push_back({std::move(refs), box, depth, me});
+    return me;
+  }
+
+  std::size_t vertex_count(std::uint32_t id) const { return vf_[id + 1] - vf_[id]; }
 
   /// Appends a node (filled in by make_leaf or set_inner once its subtrees are built).
   std::uint32_t new_node() {
-    if (nodes_->size() >= (std::size_t{1} << 30))
-      RAYPROBE_THROW(rayprobe::resource_error("rayprobe.rsa", "kdtree: too many nodes"));
+    if (nodes_->size() >= kd_max_nodes) too_many_nodes();
     const auto me = static_cast<std::uint32_t>(nodes_->size());
     nodes_->emplace_back();
     return me;
@@ -144,7 +278,7 @@ class kd_builder {
   /// The object's extent inside box (empty when none of it is inside).
   scene::aabb extent(std::uint32_t id, const scene::aabb& box) {
     const std::size_t nv = vertex_count(id);
-    if (nv >= 3) return scene::clipped_bounds(&vall_[vfirst_[id]], nv, box, clip_a_, clip_b_);
+    if (nv >= 3) return scene::clipped_bounds(va_ + vf_[id], nv, box, clip_a_, clip_b_);
     if (shapes_) {
       const scene::shape_kind k = s_.kind(id);
       if (k == scene::shape_kind::sphere || k == scene::shape_kind::cone)
@@ -177,12 +311,16 @@ class kd_builder {
   /// A node of more than p_.bin_above objects chooses its plane by binning and partitions its
   /// objects' extents; a smaller one (or one binning finds no plane for) sorts their events and
   /// goes on by the exact sweep.
+  /// In the binned levels of a parallel build (sharing_), a node of share_below_ objects or
+  /// fewer, or one that goes on by the exact sweep, becomes a task.
   std::uint32_t build_binned(std::vector<kd_ref>& refs, const scene::aabb& box, int depth) {
     kd_bin_choice sp;
     const std::size_t n = refs.size();
+    if (sharing_ && n <= share_below_) return share(refs, box, depth);
     if (n > p_.bin_above && depth < p_.max_depth && box.surface_area() > 0)
       sp = kd_binned_split(refs, box, p_, static_cast<int>(std::min<std::size_t>(kd_bins, 2 * n)));
     if (sp.axis < 0 || !(sp.cost < p_.ci * double(n))) {
+      if (sharing_) return share(refs, box, depth);
       // The events axis by axis, each axis's sorted by position and type alone.
       std::vector<kd_event> events;
       events.reserve(6 * n);
@@ -352,8 +490,7 @@ class kd_builder {
       if (ev.axis == 0 && ev.type != kd_end) refs_->push_back(ev.obj);
     std::sort(refs_->begin() + static_cast<std::ptrdiff_t>(first), refs_->end());
     const std::size_t count = refs_->size() - first;
-    if (count >= (std::size_t{1} << 30) || refs_->size() > 0xffffffffu)
-      RAYPROBE_THROW(rayprobe::resource_error("rayprobe.rsa", "kdtree: too many references"));
+    if (count >= kd_max_nodes || refs_->size() > kd_max_refs) too_many_refs();
     kd_node& nd = (*nodes_)[me];
     nd.word = 3u | static_cast<std::uint32_t>(count << 2);
     nd.first = static_cast<std::uint32_t>(first);
@@ -492,8 +629,10 @@ class kd_builder {
   kd_params p_;
   kd_shape_source shapes_;
   double grow_ = 0;
-  std::vector<std::size_t> vfirst_;
+  std::vector<std::size_t> vfirst_;  ///< polygons' first vertices in vall_ (the owner's only)
   std::vector<scene::vec3> vall_;
+  const std::size_t* vf_ = nullptr;  ///< the owner's vfirst_ and vall_, on every thread
+  const scene::vec3* va_ = nullptr;
   std::vector<std::uint8_t> side_;
   std::vector<scene::vec3> clip_a_, clip_b_;
   std::vector<std::uint32_t> straddle_;     ///< a node's objects on both sides of its plane
@@ -501,6 +640,9 @@ class kd_builder {
   std::vector<std::vector<kd_event>> pool_;  ///< per depth d + 1, the children's lists of depth d
   std::vector<kd_node>* nodes_ = nullptr;
   std::vector<std::uint32_t>* refs_ = nullptr;
+  bool sharing_ = false;         ///< building a parallel build's binned levels
+  std::size_t share_below_ = 0;  ///< their nodes of this many objects or fewer become tasks
+  std::vector<task> tasks_;
 };
 
 }  // namespace rayprobe::rsa::detail

@@ -35,6 +35,8 @@ struct kd_params {
   std::size_t bin_above = 1024;  ///< nodes of more objects choose their plane by binning
   kd_clip clip = kd_clip::polygons;  ///< how an object's extent in a node is found
   bool faces = true;  ///< flat objects in a splitting node's faces go into flat children
+  /// Scenes of more objects build their subtrees below the binned levels on several threads.
+  std::size_t parallel_above = std::size_t{1} << 15;
 };
 
 /// Bins per axis of the binned plane choice (rsa/detail/kdtree_bins.hpp).
