@@ -20,12 +20,16 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstddef>
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <iterator>
 #include <limits>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -77,8 +81,8 @@ inline bool operator<(const kd_event& a, const kd_event& b) {
 /// The largest event list (in events) a finished node hands back to the pool for reuse.
 inline constexpr std::size_t kd_pool_keep = std::size_t{1} << 16;
 
-/// Subtrees per thread a parallel build shares out (the larger first), so that the threads
-/// finish together.
+/// Subtrees per thread a parallel build shares out (the largest waiting first), so that the
+/// threads finish together.
 inline constexpr std::size_t kd_tasks_per_thread = 8;
 
 /// The most nodes and references a kd-tree holds.
@@ -120,53 +124,59 @@ class kd_builder {
     nodes.clear();
     refs.clear();
     const scene::aabb box = s_.scene_bounds();
-    std::vector<kd_ref> all;
-    all.reserve(s_.size());
-    for (std::uint32_t id = 0; id < s_.size(); ++id) {
-      const scene::aabb b = extent(id, box);
-      if (!b.empty()) all.push_back({b, id});
-    }
-    threads = tp::thread_count(threads, all.size());
-    if (threads <= 1 || all.size() <= p_.parallel_above) {
+    const std::size_t n = s_.size();
+    threads = tp::thread_count(threads, n);
+    if (threads <= 1 || n <= p_.parallel_above) {
+      std::vector<kd_ref> all;
+      all.reserve(n);
+      for (std::uint32_t id = 0; id < n; ++id) {
+        const scene::aabb b = extent(id, box);
+        if (!b.empty()) all.push_back({b, id});
+      }
       nodes_ = &nodes;
       refs_ = &refs;
       build_binned(all, box, 0);
       return;
     }
-    // The binned levels down to nodes of share_below_ objects, each of those a task in their
-    // place; then the tasks' subtrees, each thread with a builder of its own.
+    std::vector<kd_ref> all = root_extents(box, threads);
+    // One thread builds the binned levels down to nodes of share_below_ objects, handing each of
+    // those out as a task in its place; the other threads build the tasks' subtrees meanwhile,
+    // each with a builder of its own, and so does it once the binned levels are done.
     share_below_ = std::max(p_.bin_above, all.size() / (kd_tasks_per_thread * threads));
     std::vector<kd_node> top;
     nodes_ = &top;
     refs_ = &refs;
+    tasks_.clear();
+    ready_.clear();
+    top_done_ = false;
     sharing_ = true;
-    build_binned(all, box, 0);
-    sharing_ = false;
-    std::vector<std::size_t> order(tasks_.size());
-    for (std::size_t t = 0; t < order.size(); ++t) order[t] = t;
-    std::stable_sort(order.begin(), order.end(), [this](std::size_t a, std::size_t b) {
-      return tasks_[a].refs.size() > tasks_[b].refs.size();
-    });
-    std::vector<std::vector<kd_node>> sub_nodes(tasks_.size());
-    std::vector<std::vector<std::uint32_t>> sub_refs(tasks_.size());
-    std::atomic<std::size_t> next{0};
-    tp::run_units(threads, threads, {}, [&](std::size_t, const std::atomic<bool>& stop) {
+    tp::run_units(threads, threads, {}, [&](std::size_t u, const std::atomic<bool>& stop) {
+      if (u == 0) {
+        try {
+          build_binned(all, box, 0);
+        } catch (...) {
+          top_done();
+          throw;
+        }
+        top_done();
+      }
       kd_builder w(*this, worker_tag{});
-      for (std::size_t u; !stop.load(std::memory_order_relaxed) && (u = next++) < order.size();) {
-        task& t = tasks_[order[u]];
-        w.nodes_ = &sub_nodes[order[u]];
-        w.refs_ = &sub_refs[order[u]];
-        w.build_binned(t.refs, t.box, t.depth);
+      while (task* t = next_task(stop)) {
+        w.nodes_ = &t->nodes;
+        w.refs_ = &t->out_refs;
+        w.build_binned(t->refs, t->box, t->depth);
       }
     });
+    sharing_ = false;
     std::vector<std::int64_t> task_at(top.size(), -1);  // the task in each placeholder node
-    for (std::size_t t = 0; t < tasks_.size(); ++t)
-      task_at[tasks_[t].node] = static_cast<std::int64_t>(t);
-    tasks_.clear();
     std::size_t total = top.size();
-    for (const auto& v : sub_nodes) total += v.size();
+    for (std::size_t t = 0; t < tasks_.size(); ++t) {
+      task_at[tasks_[t].node] = static_cast<std::int64_t>(t);
+      total += tasks_[t].nodes.size();
+    }
     nodes.reserve(std::min(total, kd_max_nodes));
-    lay_out(top, task_at, sub_nodes, sub_refs, 0, nodes, refs);
+    lay_out(top, task_at, 0, nodes, refs);
+    tasks_.clear();
   }
 
  private:
@@ -185,6 +195,8 @@ class kd_builder {
     scene::aabb box;
     int depth = 0;
     std::uint32_t node = 0;
+    std::vector<kd_node> nodes;         ///< its subtree, root at 0
+    std::vector<std::uint32_t> out_refs;  ///< and the subtree's references
   };
 
   /// A builder for one thread of a parallel build: the owner's scene, settings and polygons,
@@ -215,45 +227,102 @@ class kd_builder {
   /// Appends to out the subtree of the binned levels' node i (a placeholder: its task's
   /// subtree), depth first, with the indices of its subtrees' nodes and references moved to
   /// where they land; returns its index in out.
-  static std::uint32_t lay_out(const std::vector<kd_node>& top,
-                               const std::vector<std::int64_t>& task_at,
-                               std::vector<std::vector<kd_node>>& sub_nodes,
-                               std::vector<std::vector<std::uint32_t>>& sub_refs, std::uint32_t i,
-                               std::vector<kd_node>& out, std::vector<std::uint32_t>& out_refs) {
+  std::uint32_t lay_out(const std::vector<kd_node>& top, const std::vector<std::int64_t>& task_at,
+                        std::uint32_t i, std::vector<kd_node>& out,
+                        std::vector<std::uint32_t>& out_refs) {
     const std::size_t base = out.size();
     if (task_at[i] >= 0) {
-      const auto t = static_cast<std::size_t>(task_at[i]);
-      std::vector<kd_node>& sn = sub_nodes[t];
-      std::vector<std::uint32_t>& sr = sub_refs[t];
-      if (base + sn.size() > kd_max_nodes) too_many_nodes();
-      if (out_refs.size() + sr.size() > kd_max_refs) too_many_refs();
+      task& t = tasks_[static_cast<std::size_t>(task_at[i])];
+      if (base + t.nodes.size() > kd_max_nodes) too_many_nodes();
+      if (out_refs.size() + t.out_refs.size() > kd_max_refs) too_many_refs();
       const auto nb = static_cast<std::uint32_t>(base);
       const auto rb = static_cast<std::uint32_t>(out_refs.size());
-      for (kd_node nd : sn) {
+      for (kd_node nd : t.nodes) {
         if (nd.leaf())
           nd.first += rb;
         else
           nd.word = (nd.word & 3u) | ((nd.right() + nb) << 2);
         out.push_back(nd);
       }
-      out_refs.insert(out_refs.end(), sr.begin(), sr.end());
-      std::vector<kd_node>().swap(sn);
-      std::vector<std::uint32_t>().swap(sr);
+      out_refs.insert(out_refs.end(), t.out_refs.begin(), t.out_refs.end());
+      std::vector<kd_node>().swap(t.nodes);
+      std::vector<std::uint32_t>().swap(t.out_refs);
       return nb;
     }
     if (base >= kd_max_nodes) too_many_nodes();
     const kd_node nd = top[i];
     out.push_back(nd);
-    lay_out(top, task_at, sub_nodes, sub_refs, i + 1, out, out_refs);
-    const std::uint32_t r = lay_out(top, task_at, sub_nodes, sub_refs, nd.right(), out, out_refs);
+    lay_out(top, task_at, i + 1, out, out_refs);
+    const std::uint32_t r = lay_out(top, task_at, nd.right(), out, out_refs);
     out[base].word = (nd.word & 3u) | (r << 2);
     return static_cast<std::uint32_t>(base);
+  }
+
+  /// The extents of every object in the scene box, in id order, on `threads` threads.
+  std::vector<kd_ref> root_extents(const scene::aabb& box, unsigned threads) {
+    const std::size_t n = s_.size(), chunk = std::size_t{1} << 14;
+    std::vector<std::vector<kd_ref>> part((n + chunk - 1) / chunk);
+    std::atomic<std::size_t> next{0};
+    tp::run_units(threads, threads, {}, [&](std::size_t, const std::atomic<bool>& stop) {
+      kd_builder w(*this, worker_tag{});
+      for (std::size_t c; !stop.load(std::memory_order_relaxed) && (c = next++) < part.size();) {
+        const std::size_t end = std::min(n, (c + 1) * chunk);
+        part[c].reserve(end - c * chunk);
+        for (auto id = static_cast<std::uint32_t>(c * chunk); id < end; ++id) {
+          const scene::aabb b = w.extent(id, box);
+          if (!b.empty()) part[c].push_back({b, id});
+        }
+      }
+    });
+    std::size_t total = 0;
+    for (const auto& v : part) total += v.size();
+    std::vector<kd_ref> all;
+    all.reserve(total);
+    for (auto& v : part) {
+      all.insert(all.end(), v.begin(), v.end());
+      std::vector<kd_ref>().swap(v);
+    }
+    return all;
+  }
+
+  /// The binned levels of a parallel build are done: the threads waiting for a task stop
+  /// waiting once none is left.
+  void top_done() {
+    {
+      const std::lock_guard<std::mutex> lock(m_);
+      top_done_ = true;
+    }
+    cv_.notify_all();
+  }
+
+  /// The largest task not yet taken (waiting while the binned levels may still hand one out),
+  /// or nullptr when none is left or the build stops.
+  task* next_task(const std::atomic<bool>& stop) {
+    std::unique_lock<std::mutex> lock(m_);
+    for (;;) {
+      if (stop.load(std::memory_order_relaxed)) return nullptr;
+      if (!ready_.empty()) break;
+      if (top_done_) return nullptr;
+      // A timed wait: a thread of a failed build is not told, and looks at stop again.
+      cv_.wait_for(lock, std::chrono::milliseconds(10));
+    }
+    std::size_t pick = 0;
+    for (std::size_t k = 1; k < ready_.size(); ++k)
+      if (tasks_[ready_[k]].refs.size() > tasks_[ready_[pick]].refs.size()) pick = k;
+    task* t = &tasks_[ready_[pick]];  // a deque's elements stay put as it grows
+    ready_.erase(ready_.begin() + static_cast<std::ptrdiff_t>(pick));
+    return t;
   }
 
   /// In the binned levels of a parallel build: a placeholder node for a task of these extents.
   std::uint32_t share(std::vector<kd_ref>& refs, const scene::aabb& box, int depth) {
     const std::uint32_t me = new_node();
-    tasks_.push_back({std::move(refs), box, depth, me});
+    {
+      const std::lock_guard<std::mutex> lock(m_);
+      tasks_.push_back({std::move(refs), box, depth, me, {}, {}});
+      ready_.push_back(tasks_.size() - 1);
+    }
+    cv_.notify_one();
     return me;
   }
 
@@ -642,7 +711,11 @@ class kd_builder {
   std::vector<std::uint32_t>* refs_ = nullptr;
   bool sharing_ = false;         ///< building a parallel build's binned levels
   std::size_t share_below_ = 0;  ///< their nodes of this many objects or fewer become tasks
-  std::vector<task> tasks_;
+  std::mutex m_;  ///< guards tasks_ (as it grows), ready_ and top_done_
+  std::condition_variable cv_;
+  std::deque<task> tasks_;
+  std::vector<std::size_t> ready_;  ///< tasks not yet taken
+  bool top_done_ = false;
 };
 
 }  // namespace rayprobe::rsa::detail
