@@ -268,6 +268,39 @@ TEST_CASE("kdtree builds the same tree on several threads", "[kdtree][threads]")
                   rayprobe::parse_error);
 }
 
+TEST_CASE("kdtree's radix sort of an axis's events orders them as the sweep needs", "[kdtree]") {
+  using rayprobe::rsa::detail::kd_before_on_axis;
+  using rayprobe::rsa::detail::kd_event;
+  rsa_check::rng g(77);
+  std::vector<kd_event> tmp;
+  for (const std::size_t m : {std::size_t{255}, std::size_t{256}, std::size_t{2049}}) {
+    // Positions of both signs, ±0, many equal (a few dozen values) and some spread wide, each
+    // with any type; the object ids number the events so that a lost or doubled one shows.
+    std::vector<kd_event> e;
+    for (std::size_t i = 0; i < m; ++i) {
+      double pos = std::floor(g.uniform(-20.0, 20.0)) * 0.25;
+      if (i % 7 == 0) pos = g.uniform(-1e6, 1e6);
+      if (i % 11 == 0) pos = i % 2 ? 0.0 : -0.0;
+      e.push_back({pos, static_cast<std::uint32_t>(i), 0, static_cast<std::uint8_t>(i * 7 % 3)});
+    }
+    std::vector<kd_event> sorted = e;
+    rayprobe::rsa::detail::kd_sort_axis(sorted.data(), sorted.data() + sorted.size(), tmp);
+    INFO(m << " events");
+    bool ordered = true;
+    for (std::size_t i = 1; i < m; ++i) ordered = ordered && !kd_before_on_axis(sorted[i], sorted[i - 1]);
+    CHECK(ordered);
+    std::vector<bool> seen(m, false);
+    for (const kd_event& x : sorted) {
+      REQUIRE(x.obj < m);
+      CHECK_FALSE(seen[x.obj]);
+      seen[x.obj] = true;
+      CHECK(x.pos == e[x.obj].pos);
+      CHECK(std::signbit(x.pos) == std::signbit(e[x.obj].pos));
+      CHECK(x.type == e[x.obj].type);
+    }
+  }
+}
+
 TEST_CASE("kdtree clips spheres and cones to the node", "[kdtree]") {
   using rayprobe::rsa::detail::kd_ball_extent;
   // The unit ball's part in x, y >= 0.5: |z| <= sqrt(1 - 0.5) there, and x, y <= sqrt(1 - 0.25).

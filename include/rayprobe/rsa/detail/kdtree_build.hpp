@@ -25,6 +25,7 @@
 #include <condition_variable>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <deque>
 #include <functional>
 #include <iterator>
@@ -71,6 +72,56 @@ struct kd_before_on_axis_order {
   }
 };
 inline constexpr kd_before_on_axis_order kd_before_on_axis{};
+
+/// The event's position as an unsigned key in the order of the doubles (-0 as +0).
+inline std::uint64_t kd_position_key(double pos) {
+  std::uint64_t b;
+  const double p = pos == 0 ? 0.0 : pos;
+  std::memcpy(&b, &p, sizeof b);
+  return (b >> 63) != 0 ? ~b : b | (std::uint64_t{1} << 63);
+}
+
+/// Sorts one axis's events [first, last) in kd_before_on_axis order (events equal in position
+/// and type in any order), by a radix sort for many: a pass by type, then one per byte of the
+/// position's key from the lowest, skipping the bytes every event shares; tmp is scratch.
+inline void kd_sort_axis(kd_event* first, kd_event* last, std::vector<kd_event>& tmp) {
+  const auto m = static_cast<std::size_t>(last - first);
+  if (m < 256) {
+    std::sort(first, last, kd_before_on_axis);
+    return;
+  }
+  std::uint32_t count[9][256] = {};  // [0..7]: the key's bytes; [8]: the type
+  for (const kd_event* e = first; e != last; ++e) {
+    const std::uint64_t k = kd_position_key(e->pos);
+    for (int b = 0; b < 8; ++b) ++count[b][(k >> (8 * b)) & 0xffu];
+    ++count[8][e->type];
+  }
+  tmp.resize(m);
+  kd_event* from = first;
+  kd_event* to = tmp.data();
+  for (const int pass : {8, 0, 1, 2, 3, 4, 5, 6, 7}) {  // the type first: each pass is stable
+    std::uint32_t* c = count[pass];
+    const std::uint32_t some = pass == 8 ? from->type
+                                         : static_cast<std::uint32_t>(
+                                               (kd_position_key(from->pos) >> (8 * pass)) & 0xffu);
+    if (c[some] != m) {  // not every event has this byte
+      std::uint32_t at = 0;
+      for (int v = 0; v < 256; ++v) {
+        const std::uint32_t n = c[v];
+        c[v] = at;
+        at += n;
+      }
+      for (const kd_event* e = from; e != from + m; ++e) {
+        const std::uint32_t v =
+            pass == 8 ? e->type
+                      : static_cast<std::uint32_t>((kd_position_key(e->pos) >> (8 * pass)) & 0xffu);
+        to[c[v]++] = *e;
+      }
+      std::swap(from, to);
+    }
+  }
+  if (from != first) std::copy(from, from + m, first);
+}
 
 /// Axis, then kd_before_on_axis.
 inline bool operator<(const kd_event& a, const kd_event& b) {
@@ -396,8 +447,7 @@ class kd_builder {
       std::size_t from = 0;
       for (std::uint8_t k = 0; k < 3; ++k) {
         for (const kd_ref& r : refs) add_events(r.id, r.box, k, events);
-        std::sort(events.begin() + static_cast<std::ptrdiff_t>(from), events.end(),
-                  kd_before_on_axis);
+        kd_sort_axis(events.data() + from, events.data() + events.size(), sort_tmp_);
         from = events.size();
       }
       std::vector<kd_ref>().swap(refs);
@@ -706,6 +756,7 @@ class kd_builder {
   std::vector<scene::vec3> clip_a_, clip_b_;
   std::vector<std::uint32_t> straddle_;     ///< a node's objects on both sides of its plane
   std::vector<kd_event> sl_, sr_;            ///< a node's straddlers' new events, per side
+  std::vector<kd_event> sort_tmp_;           ///< the radix sort's scratch
   std::vector<std::vector<kd_event>> pool_;  ///< per depth d + 1, the children's lists of depth d
   std::vector<kd_node>* nodes_ = nullptr;
   std::vector<std::uint32_t>* refs_ = nullptr;
