@@ -272,7 +272,7 @@ TEST_CASE("kdtree's radix sort of an axis's events orders them as the sweep need
   using rayprobe::rsa::detail::kd_before_on_axis;
   using rayprobe::rsa::detail::kd_event;
   rsa_check::rng g(77);
-  std::vector<kd_event> tmp;
+  rayprobe::rsa::detail::kd_events tmp;
   for (const std::size_t m : {std::size_t{255}, std::size_t{256}, std::size_t{2049}}) {
     // Positions of both signs, ±0, many equal (a few dozen values) and some spread wide, each
     // with any type; the object ids number the events so that a lost or doubled one shows.
@@ -299,6 +299,33 @@ TEST_CASE("kdtree's radix sort of an axis's events orders them as the sweep need
       CHECK(x.type == e[x.obj].type);
     }
   }
+}
+
+TEST_CASE("kdtree's build lists: the large ones aligned for huge pages", "[kdtree]") {
+  using rayprobe::rsa::detail::kd_allocator;
+  using rayprobe::rsa::detail::kd_huge_page;
+  kd_allocator<double> a;
+  for (const std::size_t n : {std::size_t{1}, std::size_t{1000}, kd_huge_page / sizeof(double),
+                              3 * kd_huge_page / sizeof(double) + 5}) {
+    INFO(n << " doubles");
+    double* p = a.allocate(n);
+    REQUIRE(p != nullptr);
+    CHECK(reinterpret_cast<std::uintptr_t>(p) % alignof(double) == 0);
+#if defined(__linux__)
+    if (n * sizeof(double) >= kd_huge_page)
+      CHECK(reinterpret_cast<std::uintptr_t>(p) % kd_huge_page == 0);
+#endif
+    for (std::size_t i = 0; i < n; ++i) p[i] = double(i);  // all of it is writable
+    CHECK(p[n - 1] == double(n - 1));
+    a.deallocate(p, n);
+  }
+  // As a vector's allocator, growing across the threshold and back.
+  std::vector<int, kd_allocator<int>> v;
+  for (int i = 0; i < (1 << 20); ++i) v.push_back(i);
+  CHECK(v[12345] == 12345);
+  v.resize(10);
+  v.shrink_to_fit();
+  CHECK(v.back() == 9);
 }
 
 TEST_CASE("kdtree clips spheres and cones to the node", "[kdtree]") {

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "../../scene/aabb.hpp"
+#include "kdtree_memory.hpp"
 #include "kdtree_node.hpp"
 
 namespace rayprobe::rsa::detail {
@@ -28,6 +29,8 @@ struct kd_ref {
   scene::aabb box;
   std::uint32_t id;
 };
+/// A node's objects' extents.
+using kd_refs = std::vector<kd_ref, kd_allocator<kd_ref>>;
 
 /// A plane chosen among bin boundaries; axis -1 when none is inside the node.
 struct kd_bin_choice {
@@ -52,7 +55,7 @@ struct kd_bin_counts {
 
 /// Counts the extents of refs in `bins` (at most kd_bins) equal bins per axis over box, in one
 /// pass over refs.
-inline void kd_fill_bins(const std::vector<kd_ref>& refs, const scene::aabb& box, int bins,
+inline void kd_fill_bins(const kd_refs& refs, const scene::aabb& box, int bins,
                          kd_bin_counts& c) {
   c.bins = std::min(bins, kd_bins);
   const double top = double(c.bins - 1);
@@ -77,7 +80,7 @@ inline void kd_fill_bins(const std::vector<kd_ref>& refs, const scene::aabb& box
 
 /// The cheapest of the planes at the boundaries of `bins` (at most kd_bins) equal bins per axis
 /// over the node box.
-inline kd_bin_choice kd_binned_split(const std::vector<kd_ref>& refs, const scene::aabb& box,
+inline kd_bin_choice kd_binned_split(const kd_refs& refs, const scene::aabb& box,
                                      const kd_params& p, int bins) {
   kd_bin_choice best;
   const scene::vec3 ext = box.extent();

@@ -41,6 +41,7 @@
 #include "../../tp/work_units.hpp"
 #include "kdtree_bins.hpp"
 #include "kdtree_clip.hpp"
+#include "kdtree_memory.hpp"
 #include "kdtree_node.hpp"
 
 namespace rayprobe::rsa::detail {
@@ -63,6 +64,11 @@ struct kd_event {
       : pos(p), obj(o), axis(a), type(t) {}
 };
 inline constexpr std::uint8_t kd_end = 0, kd_planar = 1, kd_start = 2;
+/// A node's events.
+using kd_events = std::vector<kd_event, kd_allocator<kd_event>>;
+/// A subtree's nodes and references while it is built.
+using kd_nodes = std::vector<kd_node, kd_allocator<kd_node>>;
+using kd_ids = std::vector<std::uint32_t, kd_allocator<std::uint32_t>>;
 
 /// The order of one axis's events: position, then end < planar < start. A function object, so
 /// that std::sort inlines it (a function pointer is called per comparison).
@@ -84,7 +90,7 @@ inline std::uint64_t kd_position_key(double pos) {
 /// Sorts one axis's events [first, last) in kd_before_on_axis order (events equal in position
 /// and type in any order), by a radix sort for many: a pass by type, then one per byte of the
 /// position's key from the lowest, skipping the bytes every event shares; tmp is scratch.
-inline void kd_sort_axis(kd_event* first, kd_event* last, std::vector<kd_event>& tmp) {
+inline void kd_sort_axis(kd_event* first, kd_event* last, kd_events& tmp) {
   const auto m = static_cast<std::size_t>(last - first);
   if (m < 256) {
     std::sort(first, last, kd_before_on_axis);
@@ -178,25 +184,30 @@ class kd_builder {
     const std::size_t n = s_.size();
     threads = tp::thread_count(threads, n);
     if (threads <= 1 || n <= p_.parallel_above) {
-      std::vector<kd_ref> all;
+      kd_refs all;
       all.reserve(n);
       for (std::uint32_t id = 0; id < n; ++id) {
         const scene::aabb b = extent(id, box);
         if (!b.empty()) all.push_back({b, id});
       }
-      nodes_ = &nodes;
-      refs_ = &refs;
+      kd_nodes built;
+      kd_ids built_refs;
+      nodes_ = &built;
+      refs_ = &built_refs;
       build_binned(all, box, 0);
+      nodes.assign(built.begin(), built.end());
+      refs.assign(built_refs.begin(), built_refs.end());
       return;
     }
-    std::vector<kd_ref> all = root_extents(box, threads);
+    kd_refs all = root_extents(box, threads);
     // One thread builds the binned levels down to nodes of share_below_ objects, handing each of
     // those out as a task in its place; the other threads build the tasks' subtrees meanwhile,
     // each with a builder of its own, and so does it once the binned levels are done.
     share_below_ = std::max(p_.bin_above, all.size() / (kd_tasks_per_thread * threads));
-    std::vector<kd_node> top;
+    kd_nodes top;
+    kd_ids no_refs;  // the binned levels make no leaf: every node that would is a task
     nodes_ = &top;
-    refs_ = &refs;
+    refs_ = &no_refs;
     tasks_.clear();
     ready_.clear();
     top_done_ = false;
@@ -242,12 +253,12 @@ class kd_builder {
   /// A node of the binned levels whose subtree a thread of a parallel build makes: its
   /// objects' extents, box and depth, and its placeholder in the binned levels' nodes.
   struct task {
-    std::vector<kd_ref> refs;
+    kd_refs refs;
     scene::aabb box;
     int depth = 0;
     std::uint32_t node = 0;
-    std::vector<kd_node> nodes;         ///< its subtree, root at 0
-    std::vector<std::uint32_t> out_refs;  ///< and the subtree's references
+    kd_nodes nodes;  ///< its subtree, root at 0
+    kd_ids out_refs;  ///< and the subtree's references
   };
 
   /// A builder for one thread of a parallel build: the owner's scene, settings and polygons,
@@ -278,7 +289,7 @@ class kd_builder {
   /// Appends to out the subtree of the binned levels' node i (a placeholder: its task's
   /// subtree), depth first, with the indices of its subtrees' nodes and references moved to
   /// where they land; returns its index in out.
-  std::uint32_t lay_out(const std::vector<kd_node>& top, const std::vector<std::int64_t>& task_at,
+  std::uint32_t lay_out(const kd_nodes& top, const std::vector<std::int64_t>& task_at,
                         std::uint32_t i, std::vector<kd_node>& out,
                         std::vector<std::uint32_t>& out_refs) {
     const std::size_t base = out.size();
@@ -296,8 +307,8 @@ class kd_builder {
         out.push_back(nd);
       }
       out_refs.insert(out_refs.end(), t.out_refs.begin(), t.out_refs.end());
-      std::vector<kd_node>().swap(t.nodes);
-      std::vector<std::uint32_t>().swap(t.out_refs);
+      kd_nodes().swap(t.nodes);
+      kd_ids().swap(t.out_refs);
       return nb;
     }
     if (base >= kd_max_nodes) too_many_nodes();
@@ -310,9 +321,9 @@ class kd_builder {
   }
 
   /// The extents of every object in the scene box, in id order, on `threads` threads.
-  std::vector<kd_ref> root_extents(const scene::aabb& box, unsigned threads) {
+  kd_refs root_extents(const scene::aabb& box, unsigned threads) {
     const std::size_t n = s_.size(), chunk = std::size_t{1} << 14;
-    std::vector<std::vector<kd_ref>> part((n + chunk - 1) / chunk);
+    std::vector<kd_refs> part((n + chunk - 1) / chunk);
     std::atomic<std::size_t> next{0};
     tp::run_units(threads, threads, {}, [&](std::size_t, const std::atomic<bool>& stop) {
       kd_builder w(*this, worker_tag{});
@@ -327,11 +338,11 @@ class kd_builder {
     });
     std::size_t total = 0;
     for (const auto& v : part) total += v.size();
-    std::vector<kd_ref> all;
+    kd_refs all;
     all.reserve(total);
     for (auto& v : part) {
       all.insert(all.end(), v.begin(), v.end());
-      std::vector<kd_ref>().swap(v);
+      kd_refs().swap(v);
     }
     return all;
   }
@@ -366,7 +377,7 @@ class kd_builder {
   }
 
   /// In the binned levels of a parallel build: a placeholder node for a task of these extents.
-  std::uint32_t share(std::vector<kd_ref>& refs, const scene::aabb& box, int depth) {
+  std::uint32_t share(kd_refs& refs, const scene::aabb& box, int depth) {
     const std::uint32_t me = new_node();
     {
       const std::lock_guard<std::mutex> lock(m_);
@@ -410,7 +421,7 @@ class kd_builder {
 
   /// Appends the object's events on axis k (extent b).
   static void add_events(std::uint32_t id, const scene::aabb& b, std::uint8_t k,
-                         std::vector<kd_event>& out) {
+                         kd_events& out) {
     const double lo = kd_at(b.lo, k), hi = kd_at(b.hi, k);
     if (lo == hi) {
       out.push_back({lo, id, k, kd_planar});
@@ -420,7 +431,7 @@ class kd_builder {
     }
   }
   /// Appends the object's events on all three axes.
-  static void add_events(std::uint32_t id, const scene::aabb& b, std::vector<kd_event>& out) {
+  static void add_events(std::uint32_t id, const scene::aabb& b, kd_events& out) {
     for (std::uint8_t k = 0; k < 3; ++k) add_events(id, b, k, out);
   }
 
@@ -433,7 +444,7 @@ class kd_builder {
   /// goes on by the exact sweep.
   /// In the binned levels of a parallel build (sharing_), a node of share_below_ objects or
   /// fewer, or one that goes on by the exact sweep, becomes a task.
-  std::uint32_t build_binned(std::vector<kd_ref>& refs, const scene::aabb& box, int depth) {
+  std::uint32_t build_binned(kd_refs& refs, const scene::aabb& box, int depth) {
     kd_bin_choice sp;
     const std::size_t n = refs.size();
     if (sharing_ && n <= share_below_) return share(refs, box, depth);
@@ -442,7 +453,7 @@ class kd_builder {
     if (sp.axis < 0 || !(sp.cost < p_.ci * double(n))) {
       if (sharing_) return share(refs, box, depth);
       // The events axis by axis, each axis's sorted by position and type alone.
-      std::vector<kd_event> events;
+      kd_events events;
       events.reserve(6 * n);
       std::size_t from = 0;
       for (std::uint8_t k = 0; k < 3; ++k) {
@@ -450,7 +461,7 @@ class kd_builder {
         kd_sort_axis(events.data() + from, events.data() + events.size(), sort_tmp_);
         from = events.size();
       }
-      std::vector<kd_ref>().swap(refs);
+      kd_refs().swap(refs);
       return build(events, n, box, depth);
     }
     // A node that splits first puts the flat objects that cover one of its faces (a floor)
@@ -485,10 +496,10 @@ class kd_builder {
           return kd_at(r.box.lo, k) == f && kd_at(r.box.hi, k) == f;
         };
         const std::uint32_t me = new_node();
-        std::vector<kd_ref> fr, rest;
+        kd_refs fr, rest;
         rest.reserve(refs.size());
         for (const kd_ref& r : refs) (flat(r) ? fr : rest).push_back(r);
-        std::vector<kd_ref>().swap(refs);
+        kd_refs().swap(refs);
         scene::aabb fb = box;  // the flat child's box: the face
         fb.lo[k] = f;
         fb.hi[k] = f;
@@ -518,7 +529,7 @@ class kd_builder {
     }
     // The left child's extents overwrite the node's in place (at most one per object read so
     // far); the right child's go to a list of their own.
-    std::vector<kd_ref> rr;
+    kd_refs rr;
     rr.reserve(only_r + both);
     std::size_t w = 0;
     for (std::size_t i = 0; i < n; ++i) {
@@ -535,7 +546,7 @@ class kd_builder {
       }
     }
     refs.resize(w);
-    std::vector<kd_ref> rl;
+    kd_refs rl;
     rl.swap(refs);
     build_binned(rl, bl, depth + 1);
     const std::uint32_t right = build_binned(rr, br, depth + 1);
@@ -543,7 +554,7 @@ class kd_builder {
   }
 
   /// The sweep over the sorted events of all three axes: the cheapest plane of the node.
-  split_choice find_split(const std::vector<kd_event>& e, std::size_t n,
+  split_choice find_split(const kd_events& e, std::size_t n,
                           const scene::aabb& box) const {
     split_choice best, face;  // the cheapest plane inside the node, and on its faces
     const scene::vec3 ext = box.extent();
@@ -603,7 +614,7 @@ class kd_builder {
     return best;
   }
 
-  std::uint32_t make_leaf(std::uint32_t me, const std::vector<kd_event>& e) {
+  std::uint32_t make_leaf(std::uint32_t me, const kd_events& e) {
     const std::size_t first = refs_->size();
     for (const kd_event& ev : e)
       if (ev.axis == 0 && ev.type != kd_end) refs_->push_back(ev.obj);
@@ -616,7 +627,7 @@ class kd_builder {
     return me;
   }
 
-  std::uint32_t build(std::vector<kd_event>& e, std::size_t n, const scene::aabb& box, int depth) {
+  std::uint32_t build(kd_events& e, std::size_t n, const scene::aabb& box, int depth) {
     const std::uint32_t me = new_node();
     split_choice sp;
     if (n > 0 && depth < p_.max_depth && box.surface_area() > 0) sp = find_split(e, n, box);
@@ -633,8 +644,8 @@ class kd_builder {
     br.lo[k] = p;
     // Objects on both sides: clipped to each child anew; their few events are sorted and
     // merged into the children's lists.
-    std::vector<kd_event>& sl = sl_;
-    std::vector<kd_event>& sr = sr_;
+    kd_events& sl = sl_;
+    kd_events& sr = sr_;
     sl.clear();
     sr.clear();
     for (const std::uint32_t id : straddle_) {
@@ -655,13 +666,13 @@ class kd_builder {
     // left subtree is built before the right child's list is read, and deeper nodes use
     // deeper pairs.
     const std::size_t d1 = 2 * static_cast<std::size_t>(depth + 1);
-    std::vector<kd_event>& el = pool_[d1];
-    std::vector<kd_event>& er = pool_[d1 + 1];
+    kd_events& el = pool_[d1];
+    kd_events& er = pool_[d1 + 1];
     distribute(e, sl, sr, el, er);
     // Done with this node's list: kept for the next node of its depth unless it is large (the
     // upper levels of an exact build), so the pool never holds much more than the small nodes'.
     if (e.capacity() > kd_pool_keep)
-      std::vector<kd_event>().swap(e);
+      kd_events().swap(e);
     else
       e.clear();
     build(el, nl, bl, depth + 1);
@@ -670,7 +681,7 @@ class kd_builder {
   }
 
   /// The end of axis k's events in the sorted list.
-  static std::size_t axis_end(const std::vector<kd_event>& e, int k) {
+  static std::size_t axis_end(const kd_events& e, int k) {
     return static_cast<std::size_t>(
         std::partition_point(e.begin(), e.end(), [k](const kd_event& ev) { return ev.axis <= k; }) -
         e.begin());
@@ -681,7 +692,7 @@ class kd_builder {
   /// on one side only into nl and nr, and lists those on both sides in straddle_. An object's
   /// start comes before its end (start < end, else it is planar): the start marks it right
   /// (at or above p) or both, and an end at or below p makes it left.
-  void classify(const std::vector<kd_event>& e, std::size_t ka, std::size_t kb, double p,
+  void classify(const kd_events& e, std::size_t ka, std::size_t kb, double p,
                 bool planar_left, std::size_t& nl, std::size_t& nr) {
     // Through local pointers and counters: a store to side_ (a char type) may alias any member.
     straddle_.resize(kb - ka);
@@ -720,9 +731,9 @@ class kd_builder {
   /// side, which is a coin toss on the axes other than the plane's: every event is written to
   /// both lists and kept where it belongs. A new event goes in before the first event of either
   /// side that follows it, which keeps each list sorted.
-  void distribute(const std::vector<kd_event>& e, const std::vector<kd_event>& sl,
-                  const std::vector<kd_event>& sr, std::vector<kd_event>& el,
-                  std::vector<kd_event>& er) const {
+  void distribute(const kd_events& e, const kd_events& sl,
+                  const kd_events& sr, kd_events& el,
+                  kd_events& er) const {
     el.resize(e.size() + sl.size());  // at most every event of the node goes to either side
     er.resize(e.size() + sr.size());
     kd_event* const lo = el.data();
@@ -755,11 +766,11 @@ class kd_builder {
   std::vector<std::uint8_t> side_;
   std::vector<scene::vec3> clip_a_, clip_b_;
   std::vector<std::uint32_t> straddle_;     ///< a node's objects on both sides of its plane
-  std::vector<kd_event> sl_, sr_;            ///< a node's straddlers' new events, per side
-  std::vector<kd_event> sort_tmp_;           ///< the radix sort's scratch
-  std::vector<std::vector<kd_event>> pool_;  ///< per depth d + 1, the children's lists of depth d
-  std::vector<kd_node>* nodes_ = nullptr;
-  std::vector<std::uint32_t>* refs_ = nullptr;
+  kd_events sl_, sr_;            ///< a node's straddlers' new events, per side
+  kd_events sort_tmp_;           ///< the radix sort's scratch
+  std::vector<kd_events> pool_;  ///< per depth d + 1, the children's lists of depth d
+  kd_nodes* nodes_ = nullptr;
+  kd_ids* refs_ = nullptr;
   bool sharing_ = false;         ///< building a parallel build's binned levels
   std::size_t share_below_ = 0;  ///< their nodes of this many objects or fewer become tasks
   std::mutex m_;  ///< guards tasks_ (as it grows), ready_ and top_done_
