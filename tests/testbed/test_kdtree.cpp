@@ -228,7 +228,8 @@ TEST_CASE("kdtree builds the same tree on several threads", "[kdtree][threads]")
   using rayprobe::rsa::detail::kd_node;
   // Binning every node of more than 16 objects and sharing out from the first object on, so
   // that these small scenes have binned levels, face splits (gears, teapot) and dozens of
-  // subtrees to share; three threads for two cores, so that the tasks finish out of order.
+  // subtrees to share, and the binned levels' passes over a node of 16 objects or more shared
+  // out in chunks of 8; three threads for two cores, so that the tasks finish out of order.
   for (const auto& [name, size] : std::vector<std::pair<std::string, int>>{{"balls", 3},
                                                                           {"gears", 2},
                                                                           {"jacks", 2},
@@ -244,6 +245,7 @@ TEST_CASE("kdtree builds the same tree on several threads", "[kdtree][threads]")
     auto p = ref.params();
     p.bin_above = 16;
     p.parallel_above = 0;
+    p.chunk = 8;
     const auto verts = rayprobe::rsa::detail::kd_vertices_of_source(tc.source);
     const auto shapes = [&tc](std::uint32_t id) { return &tc.source.objects[id].geometry; };
     std::vector<kd_node> n1, n3;

@@ -53,24 +53,27 @@ struct kd_bin_counts {
   int bins = 0;
 };
 
-/// Counts the extents of refs in `bins` (at most kd_bins) equal bins per axis over box, in one
-/// pass over refs.
-inline void kd_fill_bins(const kd_refs& refs, const scene::aabb& box, int bins,
-                         kd_bin_counts& c) {
+/// Sets c up for `bins` (at most kd_bins) equal bins per axis over box, every count zero.
+inline void kd_start_bins(const scene::aabb& box, int bins, kd_bin_counts& c) {
+  c = kd_bin_counts{};
   c.bins = std::min(bins, kd_bins);
-  const double top = double(c.bins - 1);
   for (int k = 0; k < 3; ++k) {
     const double e = kd_at(box.hi, k) - kd_at(box.lo, k);
     c.base[k] = kd_at(box.lo, k);
     c.scale[k] = e > 0 ? double(c.bins) / e : 0.0;
   }
+}
+
+/// Adds the extents [first, last) to c's counts (set up by kd_start_bins).
+inline void kd_count_bins(const kd_ref* first, const kd_ref* last, kd_bin_counts& c) {
+  const double top = double(c.bins - 1);
   auto bin = [&](double x, int k) {
     const double f = std::min(std::max((x - c.base[k]) * c.scale[k], 0.0), top);
     return static_cast<std::size_t>(f);
   };
-  for (const kd_ref& r : refs) {
-    const double* lo = &r.box.lo.x;  // as glm::value_ptr
-    const double* hi = &r.box.hi.x;
+  for (const kd_ref* r = first; r != last; ++r) {
+    const double* lo = &r->box.lo.x;  // as glm::value_ptr
+    const double* hi = &r->box.hi.x;
     for (int k = 0; k < 3; ++k) {
       ++c.lo[static_cast<std::size_t>(k)][bin(lo[k], k)];
       ++c.hi[static_cast<std::size_t>(k)][bin(hi[k], k)];
@@ -78,16 +81,30 @@ inline void kd_fill_bins(const kd_refs& refs, const scene::aabb& box, int bins,
   }
 }
 
-/// The cheapest of the planes at the boundaries of `bins` (at most kd_bins) equal bins per axis
-/// over the node box.
-inline kd_bin_choice kd_binned_split(const kd_refs& refs, const scene::aabb& box,
-                                     const kd_params& p, int bins) {
+/// Adds the counts of b to a's (the same bins: from one kd_start_bins).
+inline void kd_add_bins(kd_bin_counts& a, const kd_bin_counts& b) {
+  for (std::size_t k = 0; k < 3; ++k)
+    for (std::size_t i = 0; i < static_cast<std::size_t>(kd_bins); ++i) {
+      a.lo[k][i] += b.lo[k][i];
+      a.hi[k][i] += b.hi[k][i];
+    }
+}
+
+/// Counts the extents of refs in `bins` (at most kd_bins) equal bins per axis over box, in one
+/// pass over refs.
+inline void kd_fill_bins(const kd_refs& refs, const scene::aabb& box, int bins,
+                         kd_bin_counts& c) {
+  kd_start_bins(box, bins, c);
+  kd_count_bins(refs.data(), refs.data() + refs.size(), c);
+}
+
+/// The cheapest of the planes at the boundaries of c's bins (counted over the node box) for a
+/// node of n objects.
+inline kd_bin_choice kd_best_bin(const kd_bin_counts& c, const scene::aabb& box,
+                                 const kd_params& p, std::size_t n) {
   kd_bin_choice best;
   const scene::vec3 ext = box.extent();
   const double inv_sa = 1.0 / box.surface_area();
-  const std::size_t n = refs.size();
-  kd_bin_counts c;
-  kd_fill_bins(refs, box, bins, c);
   for (int k = 0; k < 3; ++k) {
     if (!(kd_at(ext, k) > 0)) continue;
     const auto& lo = c.lo[static_cast<std::size_t>(k)];
@@ -112,6 +129,15 @@ inline kd_bin_choice kd_binned_split(const kd_refs& refs, const scene::aabb& box
     }
   }
   return best;
+}
+
+/// The cheapest of the planes at the boundaries of `bins` (at most kd_bins) equal bins per axis
+/// over the node box.
+inline kd_bin_choice kd_binned_split(const kd_refs& refs, const scene::aabb& box,
+                                     const kd_params& p, int bins) {
+  kd_bin_counts c;
+  kd_fill_bins(refs, box, bins, c);
+  return kd_best_bin(c, box, p, refs.size());
 }
 
 }  // namespace rayprobe::rsa::detail

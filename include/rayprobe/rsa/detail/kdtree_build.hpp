@@ -13,16 +13,16 @@
 /// with no flat objects there it would make an empty child of zero volume, which the
 /// empty-space factor could otherwise prefer for ever.
 ///
-/// On several threads the binned levels are built first, on the calling thread, down to nodes
-/// small enough to share out; their subtrees are then built on the threads at once, each into
-/// arrays of its own, and laid out in depth-first order as one build would have: the tree is the
-/// same, node for node, whatever the thread count.
+/// On several threads the binned levels are built first, down to nodes small enough to share
+/// out, each pass over a large node's extents (binning, partition) done in chunks on every
+/// thread; the subtrees of those nodes are then built on the threads at once, each into arrays
+/// of its own, and laid out in depth-first order as one build would have: the tree is the same,
+/// node for node, whatever the thread count.
 
 #include <algorithm>
+#include <array>
 #include <atomic>
-#include <chrono>
 #include <cmath>
-#include <condition_variable>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -30,6 +30,7 @@
 #include <functional>
 #include <iterator>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -142,6 +143,7 @@ inline constexpr std::size_t kd_pool_keep = std::size_t{1} << 16;
 /// threads finish together.
 inline constexpr std::size_t kd_tasks_per_thread = 8;
 
+
 /// The most nodes and references a kd-tree holds.
 inline constexpr std::size_t kd_max_nodes = std::size_t{1} << 30;
 inline constexpr std::size_t kd_max_refs = 0xffffffffu;
@@ -199,10 +201,21 @@ class kd_builder {
       refs.assign(built_refs.begin(), built_refs.end());
       return;
     }
-    kd_refs all = root_extents(box, threads);
-    // One thread builds the binned levels down to nodes of share_below_ objects, handing each of
-    // those out as a task in its place; the other threads build the tasks' subtrees meanwhile,
-    // each with a builder of its own, and so does it once the binned levels are done.
+    // A builder per thread (this one the first), with scratch of its own.
+    team_.clear();
+    for (unsigned u = 1; u < threads; ++u)
+      team_.push_back(std::unique_ptr<kd_builder>(new kd_builder(*this, worker_tag{})));
+    struct disband {
+      kd_builder& b;
+      ~disband() {
+        b.team_.clear();
+        b.sharing_ = false;
+      }
+    } on_exit{*this};
+    kd_refs all = root_extents(box);
+    // The binned levels down to nodes of share_below_ objects, each pass over a node's extents
+    // shared out in chunks to every thread; each node of that size becomes a task in its place,
+    // whose subtree is built afterwards by one thread, the largest waiting task first.
     share_below_ = std::max(p_.bin_above, all.size() / (kd_tasks_per_thread * threads));
     kd_nodes top;
     kd_ids no_refs;  // the binned levels make no leaf: every node that would is a task
@@ -210,34 +223,47 @@ class kd_builder {
     refs_ = &no_refs;
     tasks_.clear();
     ready_.clear();
-    top_done_ = false;
     sharing_ = true;
-    tp::run_units(threads, threads, {}, [&](std::size_t u, const std::atomic<bool>& stop) {
-      if (u == 0) {
-        try {
-          build_binned(all, box, 0);
-        } catch (...) {
-          top_done();
-          throw;
-        }
-        top_done();
-      }
-      kd_builder w(*this, worker_tag{});
+    build_binned(all, box, 0);
+    sharing_ = false;
+    on_team([&](kd_builder& w, const std::atomic<bool>& stop) {
       while (task* t = next_task(stop)) {
         w.nodes_ = &t->nodes;
         w.refs_ = &t->out_refs;
         w.build_binned(t->refs, t->box, t->depth);
       }
     });
-    sharing_ = false;
+    // Where each task's subtree lands, by a walk of the binned levels' nodes in depth-first
+    // order; then the subtrees copied there on the threads.
     std::vector<std::int64_t> task_at(top.size(), -1);  // the task in each placeholder node
-    std::size_t total = top.size();
+    std::size_t total = top.size() - tasks_.size(), total_refs = 0;  // less the placeholders
     for (std::size_t t = 0; t < tasks_.size(); ++t) {
       task_at[tasks_[t].node] = static_cast<std::int64_t>(t);
       total += tasks_[t].nodes.size();
+      total_refs += tasks_[t].out_refs.size();
     }
-    nodes.reserve(std::min(total, kd_max_nodes));
-    lay_out(top, task_at, 0, nodes, refs);
+    if (total > kd_max_nodes) too_many_nodes();
+    if (total_refs > kd_max_refs) too_many_refs();
+    nodes.resize(total);
+    refs.resize(total_refs);
+    std::size_t at = 0, ref_at = 0;
+    lay_out(top, task_at, 0, nodes, at, ref_at);
+    on_chunks(tasks_.size(), [&](kd_builder&, std::size_t i) {
+      task& t = tasks_[i];
+      const auto nb = static_cast<std::uint32_t>(t.at);
+      const auto rb = static_cast<std::uint32_t>(t.ref_at);
+      kd_node* out = nodes.data() + t.at;
+      for (kd_node nd : t.nodes) {
+        if (nd.leaf())
+          nd.first += rb;
+        else
+          nd.word = (nd.word & 3u) | ((nd.right() + nb) << 2);
+        *out++ = nd;
+      }
+      std::copy(t.out_refs.begin(), t.out_refs.end(), refs.begin() + static_cast<std::ptrdiff_t>(rb));
+      kd_nodes().swap(t.nodes);
+      kd_ids().swap(t.out_refs);
+    });
     tasks_.clear();
   }
 
@@ -259,6 +285,7 @@ class kd_builder {
     std::uint32_t node = 0;
     kd_nodes nodes;  ///< its subtree, root at 0
     kd_ids out_refs;  ///< and the subtree's references
+    std::size_t at = 0, ref_at = 0;  ///< where they land in the tree's arrays
   };
 
   /// A builder for one thread of a parallel build: the owner's scene, settings and polygons,
@@ -286,88 +313,76 @@ class kd_builder {
     RAYPROBE_THROW(rayprobe::resource_error("rayprobe.rsa", "kdtree: too many references"));
   }
 
-  /// Appends to out the subtree of the binned levels' node i (a placeholder: its task's
-  /// subtree), depth first, with the indices of its subtrees' nodes and references moved to
-  /// where they land; returns its index in out.
+  /// Lays out the subtree of the binned levels' node i depth first from out[at]: writes its
+  /// binned levels' nodes there, with their right children's indices where those land, and
+  /// notes where each task's subtree goes (at) and its references (from ref_at on); returns
+  /// the node's index in out.
   std::uint32_t lay_out(const kd_nodes& top, const std::vector<std::int64_t>& task_at,
-                        std::uint32_t i, std::vector<kd_node>& out,
-                        std::vector<std::uint32_t>& out_refs) {
-    const std::size_t base = out.size();
+                        std::uint32_t i, std::vector<kd_node>& out, std::size_t& at,
+                        std::size_t& ref_at) {
+    const auto me = static_cast<std::uint32_t>(at);
     if (task_at[i] >= 0) {
       task& t = tasks_[static_cast<std::size_t>(task_at[i])];
-      if (base + t.nodes.size() > kd_max_nodes) too_many_nodes();
-      if (out_refs.size() + t.out_refs.size() > kd_max_refs) too_many_refs();
-      const auto nb = static_cast<std::uint32_t>(base);
-      const auto rb = static_cast<std::uint32_t>(out_refs.size());
-      for (kd_node nd : t.nodes) {
-        if (nd.leaf())
-          nd.first += rb;
-        else
-          nd.word = (nd.word & 3u) | ((nd.right() + nb) << 2);
-        out.push_back(nd);
-      }
-      out_refs.insert(out_refs.end(), t.out_refs.begin(), t.out_refs.end());
-      kd_nodes().swap(t.nodes);
-      kd_ids().swap(t.out_refs);
-      return nb;
+      t.at = at;
+      t.ref_at = ref_at;
+      at += t.nodes.size();
+      ref_at += t.out_refs.size();
+      return me;
     }
-    if (base >= kd_max_nodes) too_many_nodes();
     const kd_node nd = top[i];
-    out.push_back(nd);
-    lay_out(top, task_at, i + 1, out, out_refs);
-    const std::uint32_t r = lay_out(top, task_at, nd.right(), out, out_refs);
-    out[base].word = (nd.word & 3u) | (r << 2);
-    return static_cast<std::uint32_t>(base);
+    ++at;
+    lay_out(top, task_at, i + 1, out, at, ref_at);
+    const std::uint32_t r = lay_out(top, task_at, nd.right(), out, at, ref_at);
+    out[me] = nd;
+    out[me].word = (nd.word & 3u) | (r << 2);
+    return me;
   }
 
-  /// The extents of every object in the scene box, in id order, on `threads` threads.
-  kd_refs root_extents(const scene::aabb& box, unsigned threads) {
-    const std::size_t n = s_.size(), chunk = std::size_t{1} << 14;
-    std::vector<kd_refs> part((n + chunk - 1) / chunk);
+  /// Runs work(builder, stop) once on each thread of the team, with that thread's builder.
+  template <class Work>
+  void on_team(Work&& work) {
+    tp::run_units(team_.size() + 1, static_cast<unsigned>(team_.size() + 1), {},
+                  [&](std::size_t u, const std::atomic<bool>& stop) {
+                    work(u == 0 ? *this : *team_[u - 1], stop);
+                  });
+  }
+
+  /// Runs work(builder, chunk) for every chunk in [0, chunks) on the team's threads.
+  template <class Work>
+  void on_chunks(std::size_t chunks, Work&& work) {
     std::atomic<std::size_t> next{0};
-    tp::run_units(threads, threads, {}, [&](std::size_t, const std::atomic<bool>& stop) {
-      kd_builder w(*this, worker_tag{});
-      for (std::size_t c; !stop.load(std::memory_order_relaxed) && (c = next++) < part.size();) {
-        const std::size_t end = std::min(n, (c + 1) * chunk);
-        part[c].reserve(end - c * chunk);
-        for (auto id = static_cast<std::uint32_t>(c * chunk); id < end; ++id) {
-          const scene::aabb b = w.extent(id, box);
-          if (!b.empty()) part[c].push_back({b, id});
-        }
-      }
+    on_team([&](kd_builder& w, const std::atomic<bool>& stop) {
+      for (std::size_t c; !stop.load(std::memory_order_relaxed) && (c = next++) < chunks;)
+        work(w, c);
     });
-    std::size_t total = 0;
-    for (const auto& v : part) total += v.size();
-    kd_refs all;
-    all.reserve(total);
-    for (auto& v : part) {
-      all.insert(all.end(), v.begin(), v.end());
-      kd_refs().swap(v);
-    }
+  }
+
+  /// The extents of every object in the scene box, in id order, on the team's threads: each
+  /// object's written in its place, then those of the objects outside the box (none but for
+  /// degenerate ones) taken out.
+  kd_refs root_extents(const scene::aabb& box) {
+    const std::size_t n = s_.size(), chunk = std::size_t{1} << 14;
+    kd_refs all(n);
+    std::atomic<bool> some_empty{false};
+    on_chunks((n + chunk - 1) / chunk, [&](kd_builder& w, std::size_t c) {
+      const std::size_t end = std::min(n, (c + 1) * chunk);
+      bool empty = false;
+      for (auto id = static_cast<std::uint32_t>(c * chunk); id < end; ++id) {
+        all[id] = {w.extent(id, box), id};
+        empty = empty || all[id].box.empty();
+      }
+      if (empty) some_empty.store(true, std::memory_order_relaxed);
+    });
+    if (some_empty.load())
+      all.erase(std::remove_if(all.begin(), all.end(), [](const kd_ref& r) { return r.box.empty(); }),
+                all.end());
     return all;
   }
 
-  /// The binned levels of a parallel build are done: the threads waiting for a task stop
-  /// waiting once none is left.
-  void top_done() {
-    {
-      const std::lock_guard<std::mutex> lock(m_);
-      top_done_ = true;
-    }
-    cv_.notify_all();
-  }
-
-  /// The largest task not yet taken (waiting while the binned levels may still hand one out),
-  /// or nullptr when none is left or the build stops.
+  /// The largest task not yet taken, or nullptr when none is left or the build stops.
   task* next_task(const std::atomic<bool>& stop) {
-    std::unique_lock<std::mutex> lock(m_);
-    for (;;) {
-      if (stop.load(std::memory_order_relaxed)) return nullptr;
-      if (!ready_.empty()) break;
-      if (top_done_) return nullptr;
-      // A timed wait: a thread of a failed build is not told, and looks at stop again.
-      cv_.wait_for(lock, std::chrono::milliseconds(10));
-    }
+    const std::lock_guard<std::mutex> lock(m_);
+    if (stop.load(std::memory_order_relaxed) || ready_.empty()) return nullptr;
     std::size_t pick = 0;
     for (std::size_t k = 1; k < ready_.size(); ++k)
       if (tasks_[ready_[k]].refs.size() > tasks_[ready_[pick]].refs.size()) pick = k;
@@ -379,12 +394,8 @@ class kd_builder {
   /// In the binned levels of a parallel build: a placeholder node for a task of these extents.
   std::uint32_t share(kd_refs& refs, const scene::aabb& box, int depth) {
     const std::uint32_t me = new_node();
-    {
-      const std::lock_guard<std::mutex> lock(m_);
-      tasks_.push_back({std::move(refs), box, depth, me, {}, {}});
-      ready_.push_back(tasks_.size() - 1);
-    }
-    cv_.notify_one();
+    tasks_.push_back({std::move(refs), box, depth, me, {}, {}, 0, 0});
+    ready_.push_back(tasks_.size() - 1);
     return me;
   }
 
@@ -448,8 +459,14 @@ class kd_builder {
     kd_bin_choice sp;
     const std::size_t n = refs.size();
     if (sharing_ && n <= share_below_) return share(refs, box, depth);
-    if (n > p_.bin_above && depth < p_.max_depth && box.surface_area() > 0)
-      sp = kd_binned_split(refs, box, p_, static_cast<int>(std::min<std::size_t>(kd_bins, 2 * n)));
+    // Per face, the flat objects' boxes' areas on it (overlaps counted twice), for the flat
+    // children below.
+    double covered[3][2] = {{0, 0}, {0, 0}, {0, 0}};
+    if (n > p_.bin_above && depth < p_.max_depth && box.surface_area() > 0) {
+      kd_bin_counts c;
+      scan(refs, box, static_cast<int>(std::min<std::size_t>(kd_bins, 2 * n)), c, covered);
+      sp = kd_best_bin(c, box, p_, n);
+    }
     if (sp.axis < 0 || !(sp.cost < p_.ci * double(n))) {
       if (sharing_) return share(refs, box, depth);
       // The events axis by axis, each axis's sorted by position and type alone.
@@ -469,19 +486,6 @@ class kd_builder {
     // every descendant cell along the face, where every ray through those cells tests one. (The
     // exact sweep, find_split, weighs a face plane by its cost; flat objects covering a face only
     // in part, as the gears' tops on gears:4's, cost more steps there than they save tests.)
-    // Per face, the flat objects' boxes' areas on it (overlaps counted twice), in one pass.
-    double covered[3][2] = {{0, 0}, {0, 0}, {0, 0}};
-    if (p_.faces)
-      for (const kd_ref& r : refs)
-        for (int k = 0; k < 3; ++k) {
-          const double lo = kd_at(r.box.lo, k);
-          if (lo != kd_at(r.box.hi, k)) continue;
-          const int a = (k + 1) % 3, b = (k + 2) % 3;
-          const double area =
-              (kd_at(r.box.hi, a) - kd_at(r.box.lo, a)) * (kd_at(r.box.hi, b) - kd_at(r.box.lo, b));
-          if (lo == kd_at(box.lo, k)) covered[k][0] += area;
-          if (lo == kd_at(box.hi, k)) covered[k][1] += area;
-        }
     for (int k = 0; p_.faces && k < 3; ++k) {
       const double blo = kd_at(box.lo, k), bhi = kd_at(box.hi, k);
       if (!(bhi > blo)) continue;
@@ -521,6 +525,13 @@ class kd_builder {
     scene::aabb bl = box, br = box;
     bl.hi[k] = p;
     br.lo[k] = p;
+    if (wide(n)) {
+      kd_refs rl, rr;
+      split_wide(refs, k, p, bl, br, rl, rr);
+      build_binned(rl, bl, depth + 1);
+      const std::uint32_t right = build_binned(rr, br, depth + 1);
+      return set_inner(me, k, p, right);
+    }
     std::size_t only_r = 0, both = 0;
     for (const kd_ref& r : refs) {
       const bool left = kd_at(r.box.hi, k) <= p;
@@ -551,6 +562,141 @@ class kd_builder {
     build_binned(rl, bl, depth + 1);
     const std::uint32_t right = build_binned(rr, br, depth + 1);
     return set_inner(me, k, p, right);
+  }
+
+  /// Whether a node of n objects shares its passes out to the team: in the binned levels of a
+  /// parallel build, over at least two chunks.
+  bool wide(std::size_t n) const { return sharing_ && !team_.empty() && n >= 2 * p_.chunk; }
+
+  /// The flat extents' areas on box's faces among [first, last), added to covered.
+  static void add_covered(const kd_ref* first, const kd_ref* last, const scene::aabb& box,
+                          double covered[3][2]) {
+    for (const kd_ref* r = first; r != last; ++r)
+      for (int k = 0; k < 3; ++k) {
+        const double lo = kd_at(r->box.lo, k);
+        if (lo != kd_at(r->box.hi, k)) continue;
+        const int a = (k + 1) % 3, b = (k + 2) % 3;
+        const double area = (kd_at(r->box.hi, a) - kd_at(r->box.lo, a)) *
+                            (kd_at(r->box.hi, b) - kd_at(r->box.lo, b));
+        if (lo == kd_at(box.lo, k)) covered[k][0] += area;
+        if (lo == kd_at(box.hi, k)) covered[k][1] += area;
+      }
+  }
+
+  /// One pass over a node's extents: their counts in `bins` bins per axis over box into c, and
+  /// (with face planes) the flat ones' areas on box's faces into covered, summed chunk by chunk
+  /// in order, so that the sums are the same however the chunks are shared out.
+  void scan(const kd_refs& refs, const scene::aabb& box, int bins, kd_bin_counts& c,
+            double covered[3][2]) {
+    kd_start_bins(box, bins, c);
+    const std::size_t n = refs.size(), chunk = std::max<std::size_t>(p_.chunk, 1);
+    const std::size_t chunks = (n + chunk - 1) / chunk;
+    const kd_ref* const r = refs.data();
+    auto range = [&](std::size_t ch, const kd_ref*& first, const kd_ref*& last) {
+      first = r + ch * chunk;
+      last = r + std::min(n, (ch + 1) * chunk);
+    };
+    if (!wide(n)) {
+      for (std::size_t ch = 0; ch < chunks; ++ch) {
+        const kd_ref *first, *last;
+        range(ch, first, last);
+        kd_count_bins(first, last, c);
+        if (!p_.faces) continue;
+        double part[3][2] = {{0, 0}, {0, 0}, {0, 0}};
+        add_covered(first, last, box, part);
+        for (int k = 0; k < 3; ++k)
+          for (int side = 0; side < 2; ++side) covered[k][side] += part[k][side];
+      }
+      return;
+    }
+    std::vector<kd_bin_counts> per(team_.size() + 1, c);  // per thread
+    std::vector<std::array<double, 6>> part(chunks);      // per chunk
+    std::atomic<std::size_t> next{0};
+    tp::run_units(team_.size() + 1, static_cast<unsigned>(team_.size() + 1), {},
+                  [&](std::size_t u, const std::atomic<bool>& stop) {
+                    kd_bin_counts& mine = per[u];
+                    for (std::size_t ch;
+                         !stop.load(std::memory_order_relaxed) && (ch = next++) < chunks;) {
+                      const kd_ref *first, *last;
+                      range(ch, first, last);
+                      kd_count_bins(first, last, mine);
+                      double pc[3][2] = {{0, 0}, {0, 0}, {0, 0}};
+                      if (p_.faces) add_covered(first, last, box, pc);
+                      for (int k = 0; k < 3; ++k)
+                        for (int side = 0; side < 2; ++side)
+                          part[ch][static_cast<std::size_t>(2 * k + side)] = pc[k][side];
+                    }
+                  });
+    for (const kd_bin_counts& m : per) kd_add_bins(c, m);
+    for (const auto& pc : part)
+      for (int k = 0; k < 3; ++k)
+        for (int side = 0; side < 2; ++side)
+          covered[k][side] += pc[static_cast<std::size_t>(2 * k + side)];
+  }
+
+  /// Splits a node's extents refs by plane p on axis k into its children's, rl (box bl) and rr
+  /// (box br), in order, as the one-thread partition does, on the team's threads: per chunk,
+  /// the counts of each side (the objects across the plane clipped to each child), then the
+  /// extents written where the chunks before leave off.
+  void split_wide(kd_refs& refs, int k, double p, const scene::aabb& bl, const scene::aabb& br,
+                  kd_refs& rl, kd_refs& rr) {
+    const std::size_t n = refs.size(), chunk = std::max<std::size_t>(p_.chunk, 1);
+    const std::size_t chunks = (n + chunk - 1) / chunk;
+    struct chunk_split {
+      std::size_t nl = 0, nr = 0;    ///< extents to each side, then where they start there
+      std::vector<kd_ref> sl, sr;    ///< the objects across the plane, clipped to each side
+    };
+    std::vector<chunk_split> out(chunks);
+    const kd_ref* const r = refs.data();
+    on_chunks(chunks, [&](kd_builder& w, std::size_t ch) {
+      chunk_split& o = out[ch];
+      const std::size_t end = std::min(n, (ch + 1) * chunk);
+      for (std::size_t i = ch * chunk; i < end; ++i) {
+        if (kd_at(r[i].box.hi, k) <= p) {
+          ++o.nl;
+        } else if (kd_at(r[i].box.lo, k) >= p) {
+          ++o.nr;
+        } else {
+          const scene::aabb xl = w.extent(r[i].id, bl);
+          const scene::aabb xr = w.extent(r[i].id, br);
+          // An empty side is marked by an empty box (the object is listed on the other only).
+          o.sl.push_back({xl, r[i].id});
+          o.sr.push_back({xr, r[i].id});
+          o.nl += !xl.empty();
+          o.nr += !xr.empty();
+        }
+      }
+    });
+    std::size_t tl = 0, tr = 0;
+    for (chunk_split& o : out) {
+      const std::size_t l = o.nl, rn = o.nr;
+      o.nl = tl;
+      o.nr = tr;
+      tl += l;
+      tr += rn;
+    }
+    if (tl > kd_max_refs || tr > kd_max_refs) too_many_refs();
+    rl.resize(tl);
+    rr.resize(tr);
+    on_chunks(chunks, [&](kd_builder&, std::size_t ch) {
+      const chunk_split& o = out[ch];
+      kd_ref* lo = rl.data() + o.nl;
+      kd_ref* hi = rr.data() + o.nr;
+      std::size_t s = 0;
+      const std::size_t end = std::min(n, (ch + 1) * chunk);
+      for (std::size_t i = ch * chunk; i < end; ++i) {
+        if (kd_at(r[i].box.hi, k) <= p) {
+          *lo++ = r[i];
+        } else if (kd_at(r[i].box.lo, k) >= p) {
+          *hi++ = r[i];
+        } else {
+          if (!o.sl[s].box.empty()) *lo++ = o.sl[s];
+          if (!o.sr[s].box.empty()) *hi++ = o.sr[s];
+          ++s;
+        }
+      }
+    });
+    kd_refs().swap(refs);
   }
 
   /// The sweep over the sorted events of all three axes: the cheapest plane of the node.
@@ -772,12 +918,11 @@ class kd_builder {
   kd_nodes* nodes_ = nullptr;
   kd_ids* refs_ = nullptr;
   bool sharing_ = false;         ///< building a parallel build's binned levels
+  std::vector<std::unique_ptr<kd_builder>> team_;  ///< the other threads' builders, while sharing
   std::size_t share_below_ = 0;  ///< their nodes of this many objects or fewer become tasks
-  std::mutex m_;  ///< guards tasks_ (as it grows), ready_ and top_done_
-  std::condition_variable cv_;
+  std::mutex m_;  ///< guards ready_ while the threads take tasks
   std::deque<task> tasks_;
   std::vector<std::size_t> ready_;  ///< tasks not yet taken
-  bool top_done_ = false;
 };
 
 }  // namespace rayprobe::rsa::detail

@@ -37,6 +37,9 @@ struct kd_params {
   bool faces = true;  ///< flat objects in a splitting node's faces go into flat children
   /// Scenes of more objects build their subtrees below the binned levels on several threads.
   std::size_t parallel_above = std::size_t{1} << 15;
+  /// Extents per chunk of a pass over a node's that the threads share out (at least 1); the
+  /// flat objects' areas on a node's faces are summed chunk by chunk, on one thread too.
+  std::size_t chunk = std::size_t{1} << 13;
 };
 
 /// Bins per axis of the binned plane choice (rsa/detail/kdtree_bins.hpp).
