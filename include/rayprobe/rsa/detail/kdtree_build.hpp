@@ -143,7 +143,6 @@ inline constexpr std::size_t kd_pool_keep = std::size_t{1} << 16;
 /// threads finish together.
 inline constexpr std::size_t kd_tasks_per_thread = 8;
 
-
 /// The most nodes and references a kd-tree holds.
 inline constexpr std::size_t kd_max_nodes = std::size_t{1} << 30;
 inline constexpr std::size_t kd_max_refs = 0xffffffffu;
