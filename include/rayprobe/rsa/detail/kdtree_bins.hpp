@@ -26,8 +26,14 @@ inline double kd_at(const scene::vec3& v, int k) { return (&v.x)[k]; }
 
 /// An object's extent in a node.
 struct kd_ref {
-  scene::aabb box;
+  union {
+    scene::aabb box;  ///< in a union: a list sized before it is written is not filled first
+  };
   std::uint32_t id;
+
+  /// Uninitialised: a list is sized before it is written (the parallel build's partition).
+  kd_ref() noexcept {}  // NOLINT: no member initialised on purpose
+  kd_ref(const scene::aabb& b, std::uint32_t i) noexcept : box(b), id(i) {}
 };
 /// A node's objects' extents.
 using kd_refs = std::vector<kd_ref, kd_allocator<kd_ref>>;
