@@ -96,14 +96,6 @@ inline void kd_add_bins(kd_bin_counts& a, const kd_bin_counts& b) {
     }
 }
 
-/// Counts the extents of refs in `bins` (at most kd_bins) equal bins per axis over box, in one
-/// pass over refs.
-inline void kd_fill_bins(const kd_refs& refs, const scene::aabb& box, int bins,
-                         kd_bin_counts& c) {
-  kd_start_bins(box, bins, c);
-  kd_count_bins(refs.data(), refs.data() + refs.size(), c);
-}
-
 /// The cheapest of the planes at the boundaries of c's bins (counted over the node box) for a
 /// node of n objects.
 inline kd_bin_choice kd_best_bin(const kd_bin_counts& c, const scene::aabb& box,
@@ -135,15 +127,6 @@ inline kd_bin_choice kd_best_bin(const kd_bin_counts& c, const scene::aabb& box,
     }
   }
   return best;
-}
-
-/// The cheapest of the planes at the boundaries of `bins` (at most kd_bins) equal bins per axis
-/// over the node box.
-inline kd_bin_choice kd_binned_split(const kd_refs& refs, const scene::aabb& box,
-                                     const kd_params& p, int bins) {
-  kd_bin_counts c;
-  kd_fill_bins(refs, box, bins, c);
-  return kd_best_bin(c, box, p, refs.size());
 }
 
 }  // namespace rayprobe::rsa::detail

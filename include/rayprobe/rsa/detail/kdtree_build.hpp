@@ -20,7 +20,6 @@
 /// node for node, whatever the thread count.
 
 #include <algorithm>
-#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstddef>
@@ -31,7 +30,6 @@
 #include <iterator>
 #include <limits>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <vector>
 
@@ -221,16 +219,20 @@ class kd_builder {
     nodes_ = &top;
     refs_ = &no_refs;
     tasks_.clear();
-    ready_.clear();
     sharing_ = true;
     build_binned(all, box, 0);
     sharing_ = false;
-    on_team([&](kd_builder& w, const std::atomic<bool>& stop) {
-      while (task* t = next_task(stop)) {
-        w.nodes_ = &t->nodes;
-        w.refs_ = &t->out_refs;
-        w.build_binned(t->refs, t->box, t->depth);
-      }
+    // The largest task first (of equal ones the first made), so that the threads finish together.
+    std::vector<std::size_t> order(tasks_.size());
+    for (std::size_t t = 0; t < order.size(); ++t) order[t] = t;
+    std::stable_sort(order.begin(), order.end(), [this](std::size_t a, std::size_t b) {
+      return tasks_[a].refs.size() > tasks_[b].refs.size();
+    });
+    on_chunks(order.size(), [&](kd_builder& w, std::size_t, std::size_t i) {
+      task& t = tasks_[order[i]];
+      w.nodes_ = &t.nodes;
+      w.refs_ = &t.out_refs;
+      w.build_binned(t.refs, t.box, t.depth);
     });
     // Where each task's subtree lands, by a walk of the binned levels' nodes in depth-first
     // order; then the subtrees copied there on the threads.
@@ -247,7 +249,7 @@ class kd_builder {
     refs.resize(total_refs);
     std::size_t at = 0, ref_at = 0;
     lay_out(top, task_at, 0, nodes, at, ref_at);
-    on_chunks(tasks_.size(), [&](kd_builder&, std::size_t i) {
+    on_chunks(tasks_.size(), [&](kd_builder&, std::size_t, std::size_t i) {
       task& t = tasks_[i];
       const auto nb = static_cast<std::uint32_t>(t.at);
       const auto rb = static_cast<std::uint32_t>(t.ref_at);
@@ -337,23 +339,18 @@ class kd_builder {
     return me;
   }
 
-  /// Runs work(builder, stop) once on each thread of the team, with that thread's builder.
-  template <class Work>
-  void on_team(Work&& work) {
-    tp::run_units(team_.size() + 1, static_cast<unsigned>(team_.size() + 1), {},
-                  [&](std::size_t u, const std::atomic<bool>& stop) {
-                    work(u == 0 ? *this : *team_[u - 1], stop);
-                  });
-  }
-
-  /// Runs work(builder, chunk) for every chunk in [0, chunks) on the team's threads.
+  /// Runs work(builder, thread, chunk) for every chunk in [0, chunks) on the team's threads,
+  /// with the builder of the thread (0 to the team's size) that takes the chunk.
   template <class Work>
   void on_chunks(std::size_t chunks, Work&& work) {
     std::atomic<std::size_t> next{0};
-    on_team([&](kd_builder& w, const std::atomic<bool>& stop) {
-      for (std::size_t c; !stop.load(std::memory_order_relaxed) && (c = next++) < chunks;)
-        work(w, c);
-    });
+    tp::run_units(team_.size() + 1, static_cast<unsigned>(team_.size() + 1), {},
+                  [&](std::size_t u, const std::atomic<bool>& stop) {
+                    kd_builder& w = u == 0 ? *this : *team_[u - 1];
+                    for (std::size_t c;
+                         !stop.load(std::memory_order_relaxed) && (c = next++) < chunks;)
+                      work(w, u, c);
+                  });
   }
 
   /// The extents of every object in the scene box, in id order, on the team's threads: each
@@ -363,7 +360,7 @@ class kd_builder {
     const std::size_t n = s_.size(), chunk = std::size_t{1} << 14;
     kd_refs all(n);
     std::atomic<bool> some_empty{false};
-    on_chunks((n + chunk - 1) / chunk, [&](kd_builder& w, std::size_t c) {
+    on_chunks((n + chunk - 1) / chunk, [&](kd_builder& w, std::size_t, std::size_t c) {
       const std::size_t end = std::min(n, (c + 1) * chunk);
       bool empty = false;
       for (auto id = static_cast<std::uint32_t>(c * chunk); id < end; ++id) {
@@ -378,23 +375,10 @@ class kd_builder {
     return all;
   }
 
-  /// The largest task not yet taken, or nullptr when none is left or the build stops.
-  task* next_task(const std::atomic<bool>& stop) {
-    const std::lock_guard<std::mutex> lock(m_);
-    if (stop.load(std::memory_order_relaxed) || ready_.empty()) return nullptr;
-    std::size_t pick = 0;
-    for (std::size_t k = 1; k < ready_.size(); ++k)
-      if (tasks_[ready_[k]].refs.size() > tasks_[ready_[pick]].refs.size()) pick = k;
-    task* t = &tasks_[ready_[pick]];  // a deque's elements stay put as it grows
-    ready_.erase(ready_.begin() + static_cast<std::ptrdiff_t>(pick));
-    return t;
-  }
-
   /// In the binned levels of a parallel build: a placeholder node for a task of these extents.
   std::uint32_t share(kd_refs& refs, const scene::aabb& box, int depth) {
     const std::uint32_t me = new_node();
     tasks_.push_back({std::move(refs), box, depth, me, {}, {}, 0, 0});
-    ready_.push_back(tasks_.size() - 1);
     return me;
   }
 
@@ -458,9 +442,8 @@ class kd_builder {
     kd_bin_choice sp;
     const std::size_t n = refs.size();
     if (sharing_ && n <= share_below_) return share(refs, box, depth);
-    // Per face, the flat objects' boxes' areas on it (overlaps counted twice), for the flat
-    // children below.
-    double covered[3][2] = {{0, 0}, {0, 0}, {0, 0}};
+    // Per face, the flat objects' boxes' areas on it, for the flat children below.
+    face_areas covered;
     if (n > p_.bin_above && depth < p_.max_depth && box.surface_area() > 0) {
       kd_bin_counts c;
       scan(refs, box, static_cast<int>(std::min<std::size_t>(kd_bins, 2 * n)), c, covered);
@@ -493,7 +476,7 @@ class kd_builder {
           (kd_at(box.hi, a) - kd_at(box.lo, a)) * (kd_at(box.hi, b) - kd_at(box.lo, b));
       for (int side = 0; side < 2; ++side) {
         const double f = side == 0 ? blo : bhi;
-        const double c = covered[k][side];
+        const double c = covered.a[k][side];
         if (!(c >= kd_face_cover * face_area) || !(c > 0)) continue;
         auto flat = [k, f](const kd_ref& r) {
           return kd_at(r.box.lo, k) == f && kd_at(r.box.hi, k) == f;
@@ -531,22 +514,19 @@ class kd_builder {
       const std::uint32_t right = build_binned(rr, br, depth + 1);
       return set_inner(me, k, p, right);
     }
-    std::size_t only_r = 0, both = 0;
-    for (const kd_ref& r : refs) {
-      const bool left = kd_at(r.box.hi, k) <= p;
-      only_r += !left && kd_at(r.box.lo, k) >= p;
-      both += !left && kd_at(r.box.lo, k) < p;
-    }
+    std::size_t to_right = 0;
+    for (const kd_ref& r : refs) to_right += side_of(r, k, p) != left_;
     // The left child's extents overwrite the node's in place (at most one per object read so
     // far); the right child's go to a list of their own.
     kd_refs rr;
-    rr.reserve(only_r + both);
+    rr.reserve(to_right);
     std::size_t w = 0;
     for (std::size_t i = 0; i < n; ++i) {
       const kd_ref r = refs[i];
-      if (kd_at(r.box.hi, k) <= p) {  // a flat extent in the plane goes left, as with planar_left
+      const std::uint8_t side = side_of(r, k, p);
+      if (side == left_) {
         refs[w++] = r;
-      } else if (kd_at(r.box.lo, k) >= p) {
+      } else if (side == right_) {
         rr.push_back(r);
       } else {
         const scene::aabb xl = extent(r.id, bl);
@@ -563,13 +543,30 @@ class kd_builder {
     return set_inner(me, k, p, right);
   }
 
+  /// The side of plane p on axis k an extent goes to: left when it ends at or below p (a flat
+  /// extent in the plane too, as with planar_left), right when it starts at or above p, else
+  /// both (clipped to each child).
+  static std::uint8_t side_of(const kd_ref& r, int k, double p) {
+    return kd_at(r.box.hi, k) <= p ? left_ : kd_at(r.box.lo, k) >= p ? right_ : both_;
+  }
+
   /// Whether a node of n objects shares its passes out to the team: in the binned levels of a
   /// parallel build, over at least two chunks.
   bool wide(std::size_t n) const { return sharing_ && !team_.empty() && n >= 2 * p_.chunk; }
 
-  /// The flat extents' areas on box's faces among [first, last), added to covered.
-  static void add_covered(const kd_ref* first, const kd_ref* last, const scene::aabb& box,
-                          double covered[3][2]) {
+  /// Per face of a node's box (axis, low or high), the flat extents' boxes' areas on it
+  /// (overlaps counted twice).
+  struct face_areas {
+    double a[3][2] = {{0, 0}, {0, 0}, {0, 0}};
+    void add(const face_areas& o) {
+      for (int k = 0; k < 3; ++k)
+        for (int side = 0; side < 2; ++side) a[k][side] += o.a[k][side];
+    }
+  };
+
+  /// The face areas on box of the flat extents among [first, last).
+  static face_areas flat_areas(const kd_ref* first, const kd_ref* last, const scene::aabb& box) {
+    face_areas out;
     for (const kd_ref* r = first; r != last; ++r)
       for (int k = 0; k < 3; ++k) {
         const double lo = kd_at(r->box.lo, k);
@@ -577,60 +574,36 @@ class kd_builder {
         const int a = (k + 1) % 3, b = (k + 2) % 3;
         const double area = (kd_at(r->box.hi, a) - kd_at(r->box.lo, a)) *
                             (kd_at(r->box.hi, b) - kd_at(r->box.lo, b));
-        if (lo == kd_at(box.lo, k)) covered[k][0] += area;
-        if (lo == kd_at(box.hi, k)) covered[k][1] += area;
+        if (lo == kd_at(box.lo, k)) out.a[k][0] += area;
+        if (lo == kd_at(box.hi, k)) out.a[k][1] += area;
       }
+    return out;
   }
 
   /// One pass over a node's extents: their counts in `bins` bins per axis over box into c, and
   /// (with face planes) the flat ones' areas on box's faces into covered, summed chunk by chunk
   /// in order, so that the sums are the same however the chunks are shared out.
   void scan(const kd_refs& refs, const scene::aabb& box, int bins, kd_bin_counts& c,
-            double covered[3][2]) {
+            face_areas& covered) {
     kd_start_bins(box, bins, c);
     const std::size_t n = refs.size(), chunk = std::max<std::size_t>(p_.chunk, 1);
     const std::size_t chunks = (n + chunk - 1) / chunk;
-    const kd_ref* const r = refs.data();
-    auto range = [&](std::size_t ch, const kd_ref*& first, const kd_ref*& last) {
-      first = r + ch * chunk;
-      last = r + std::min(n, (ch + 1) * chunk);
+    // Chunk ch's counts into counts, and its face areas.
+    auto pass = [&](std::size_t ch, kd_bin_counts& counts) {
+      const kd_ref* const first = refs.data() + ch * chunk;
+      const kd_ref* const last = refs.data() + std::min(n, (ch + 1) * chunk);
+      kd_count_bins(first, last, counts);
+      return p_.faces ? flat_areas(first, last, box) : face_areas{};
     };
     if (!wide(n)) {
-      for (std::size_t ch = 0; ch < chunks; ++ch) {
-        const kd_ref *first, *last;
-        range(ch, first, last);
-        kd_count_bins(first, last, c);
-        if (!p_.faces) continue;
-        double part[3][2] = {{0, 0}, {0, 0}, {0, 0}};
-        add_covered(first, last, box, part);
-        for (int k = 0; k < 3; ++k)
-          for (int side = 0; side < 2; ++side) covered[k][side] += part[k][side];
-      }
+      for (std::size_t ch = 0; ch < chunks; ++ch) covered.add(pass(ch, c));
       return;
     }
     std::vector<kd_bin_counts> per(team_.size() + 1, c);  // per thread
-    std::vector<std::array<double, 6>> part(chunks);      // per chunk
-    std::atomic<std::size_t> next{0};
-    tp::run_units(team_.size() + 1, static_cast<unsigned>(team_.size() + 1), {},
-                  [&](std::size_t u, const std::atomic<bool>& stop) {
-                    kd_bin_counts& mine = per[u];
-                    for (std::size_t ch;
-                         !stop.load(std::memory_order_relaxed) && (ch = next++) < chunks;) {
-                      const kd_ref *first, *last;
-                      range(ch, first, last);
-                      kd_count_bins(first, last, mine);
-                      double pc[3][2] = {{0, 0}, {0, 0}, {0, 0}};
-                      if (p_.faces) add_covered(first, last, box, pc);
-                      for (int k = 0; k < 3; ++k)
-                        for (int side = 0; side < 2; ++side)
-                          part[ch][static_cast<std::size_t>(2 * k + side)] = pc[k][side];
-                    }
-                  });
+    std::vector<face_areas> part(chunks);                 // per chunk
+    on_chunks(chunks, [&](kd_builder&, std::size_t u, std::size_t ch) { part[ch] = pass(ch, per[u]); });
     for (const kd_bin_counts& m : per) kd_add_bins(c, m);
-    for (const auto& pc : part)
-      for (int k = 0; k < 3; ++k)
-        for (int side = 0; side < 2; ++side)
-          covered[k][side] += pc[static_cast<std::size_t>(2 * k + side)];
+    for (const face_areas& f : part) covered.add(f);
   }
 
   /// Splits a node's extents refs by plane p on axis k into its children's, rl (box bl) and rr
@@ -647,13 +620,14 @@ class kd_builder {
     };
     std::vector<chunk_split> out(chunks);
     const kd_ref* const r = refs.data();
-    on_chunks(chunks, [&](kd_builder& w, std::size_t ch) {
+    on_chunks(chunks, [&](kd_builder& w, std::size_t, std::size_t ch) {
       chunk_split& o = out[ch];
       const std::size_t end = std::min(n, (ch + 1) * chunk);
       for (std::size_t i = ch * chunk; i < end; ++i) {
-        if (kd_at(r[i].box.hi, k) <= p) {
+        const std::uint8_t side = side_of(r[i], k, p);
+        if (side == left_) {
           ++o.nl;
-        } else if (kd_at(r[i].box.lo, k) >= p) {
+        } else if (side == right_) {
           ++o.nr;
         } else {
           const scene::aabb xl = w.extent(r[i].id, bl);
@@ -677,16 +651,17 @@ class kd_builder {
     if (tl > kd_max_refs || tr > kd_max_refs) too_many_refs();
     rl.resize(tl);
     rr.resize(tr);
-    on_chunks(chunks, [&](kd_builder&, std::size_t ch) {
+    on_chunks(chunks, [&](kd_builder&, std::size_t, std::size_t ch) {
       const chunk_split& o = out[ch];
       kd_ref* lo = rl.data() + o.nl;
       kd_ref* hi = rr.data() + o.nr;
       std::size_t s = 0;
       const std::size_t end = std::min(n, (ch + 1) * chunk);
       for (std::size_t i = ch * chunk; i < end; ++i) {
-        if (kd_at(r[i].box.hi, k) <= p) {
+        const std::uint8_t side = side_of(r[i], k, p);
+        if (side == left_) {
           *lo++ = r[i];
-        } else if (kd_at(r[i].box.lo, k) >= p) {
+        } else if (side == right_) {
           *hi++ = r[i];
         } else {
           if (!o.sl[s].box.empty()) *lo++ = o.sl[s];
@@ -919,9 +894,7 @@ class kd_builder {
   bool sharing_ = false;         ///< building a parallel build's binned levels
   std::vector<std::unique_ptr<kd_builder>> team_;  ///< the other threads' builders, while sharing
   std::size_t share_below_ = 0;  ///< their nodes of this many objects or fewer become tasks
-  std::mutex m_;  ///< guards ready_ while the threads take tasks
   std::deque<task> tasks_;
-  std::vector<std::size_t> ready_;  ///< tasks not yet taken
 };
 
 }  // namespace rayprobe::rsa::detail
