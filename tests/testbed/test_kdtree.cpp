@@ -209,10 +209,8 @@ TEST_CASE("kdtree with binned planes and each clipping agrees with naive", "[kdt
 namespace {
 
 /// Whether two builds made the same tree: every node (a leaf's `first` too) and reference.
-bool same_tree(const std::vector<rayprobe::rsa::detail::kd_node>& a,
-               const std::vector<std::uint32_t>& ra,
-               const std::vector<rayprobe::rsa::detail::kd_node>& b,
-               const std::vector<std::uint32_t>& rb) {
+bool same_tree(const rayprobe::rsa::detail::kd_nodes& a, const rayprobe::rsa::detail::kd_ids& ra,
+               const rayprobe::rsa::detail::kd_nodes& b, const rayprobe::rsa::detail::kd_ids& rb) {
   if (a.size() != b.size() || ra != rb) return false;
   for (std::size_t i = 0; i < a.size(); ++i)
     if (a[i].split != b[i].split || a[i].word != b[i].word ||
@@ -225,7 +223,6 @@ bool same_tree(const std::vector<rayprobe::rsa::detail::kd_node>& a,
 
 TEST_CASE("kdtree builds the same tree on several threads", "[kdtree][threads]") {
   using rayprobe::rsa::detail::kd_builder;
-  using rayprobe::rsa::detail::kd_node;
   // Binning every node of more than 16 objects and sharing out from the first object on, so
   // that these small scenes have binned levels, face splits (gears, teapot) and dozens of
   // subtrees to share, and the binned levels' passes over a node of 16 objects or more shared
@@ -248,8 +245,8 @@ TEST_CASE("kdtree builds the same tree on several threads", "[kdtree][threads]")
     p.chunk = 8;
     const auto verts = rayprobe::rsa::detail::kd_vertices_of_source(tc.source);
     const auto shapes = [&tc](std::uint32_t id) { return &tc.source.objects[id].geometry; };
-    std::vector<kd_node> n1, n3;
-    std::vector<std::uint32_t> r1, r3;
+    rayprobe::rsa::detail::kd_nodes n1, n3;
+    rayprobe::rsa::detail::kd_ids r1, r3;
     kd_builder(*tc.prepared, p, verts, shapes).run(n1, r1, 1);
     kd_builder(*tc.prepared, p, verts, shapes).run(n3, r3, 3);
     INFO(name << ":" << size << ": " << n1.size() << " and " << n3.size() << " nodes");
@@ -328,6 +325,49 @@ TEST_CASE("kdtree's build lists: the large ones aligned for huge pages", "[kdtre
   v.resize(10);
   v.shrink_to_fit();
   CHECK(v.back() == 9);
+}
+
+TEST_CASE("kdtree's build lists: large ones freed in a build are taken again", "[kdtree]") {
+#if defined(__linux__)
+  using rayprobe::rsa::detail::kd_allocator;
+  using rayprobe::rsa::detail::kd_block_cache;
+  using rayprobe::rsa::detail::kd_huge_page;
+  kd_block_cache& cache = kd_block_cache::instance();
+  kd_allocator<char> a;
+  const std::size_t big = 2 * kd_huge_page;
+  REQUIRE(cache.kept() == 0);
+  char* outside = a.allocate(big);
+  a.deallocate(outside, big);
+  CHECK(cache.kept() == 0);  // no build runs: given back
+  {
+    const rayprobe::rsa::detail::kd_build_scope scope;
+    char* p = a.allocate(big);
+    p[big - 1] = 7;
+    a.deallocate(p, big);
+    CHECK(cache.kept() == big);
+    // Too large for the kept block: a new one, the kept one stays.
+    char* q = a.allocate(big + 1);
+    CHECK(q != p);
+    CHECK(cache.kept() == big);
+    // Fits: the kept block, whole pages of it.
+    char* r = a.allocate(big - kd_huge_page / 2);
+    CHECK(r == p);
+    CHECK(cache.kept() == 0);
+    r[0] = 1;
+    a.deallocate(r, big - kd_huge_page / 2);
+    a.deallocate(q, big + 1);
+    CHECK(cache.kept() == 2 * big + kd_huge_page);
+    // A small list is never kept.
+    char* s = a.allocate(1000);
+    a.deallocate(s, 1000);
+    CHECK(cache.kept() == 2 * big + kd_huge_page);
+    {
+      const rayprobe::rsa::detail::kd_build_scope nested;  // a second build at the same time
+    }
+    CHECK(cache.kept() == 2 * big + kd_huge_page);
+  }
+  CHECK(cache.kept() == 0);  // the last build ended: all given back
+#endif
 }
 
 TEST_CASE("kdtree clips spheres and cones to the node", "[kdtree]") {

@@ -121,9 +121,9 @@ class kdtree {
   /// Depth of the deepest leaf (the root has depth 0).
   int depth() const { return depth_; }
   /// The nodes, depth first from the root at 0.
-  const std::vector<detail::kd_node>& nodes() const { return nodes_; }
+  const detail::kd_nodes& nodes() const { return nodes_; }
   /// The leaves' object references.
-  const std::vector<std::uint32_t>& references() const { return refs_; }
+  const detail::kd_ids& references() const { return refs_; }
 
  private:
   struct stack_entry {
@@ -348,8 +348,8 @@ class kdtree {
 
   std::shared_ptr<const scene::prepared_scene> keep_;
   detail::kd_params params_;
-  std::vector<detail::kd_node> nodes_;
-  std::vector<std::uint32_t> refs_;
+  detail::kd_nodes nodes_;  ///< in the build's allocator: huge pages, faulted by its threads
+  detail::kd_ids refs_;
   scene::aabb box_;
   double lo_[3] = {0, 0, 0}, hi_[3] = {0, 0, 0};
   double abs_box_[3] = {0, 0, 0};  ///< the largest |coordinate| of the scene box per axis

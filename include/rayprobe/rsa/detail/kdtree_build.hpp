@@ -157,16 +157,20 @@ class kd_builder {
       for (int k = 0; k < 3; ++k) size = std::max({size, std::abs(sb.lo[k]), std::abs(sb.hi[k])});
       grow_ = 1e-9 * size;  // as the grid grows its cells for the overlap test
     }
+    // The polygons' first vertices, listed from the first polygon on: a scene without polygons
+    // lists none (8 bytes an object, each new page of them a page fault).
     const std::size_t n = s.size();
-    vfirst_.assign(n + 1, 0);
     std::vector<scene::vec3> tmp;
     for (std::size_t i = 0; i < n; ++i) {
       tmp.clear();
-      if (p_.clip != kd_clip::box && v && v(static_cast<std::uint32_t>(i), tmp) && tmp.size() >= 3)
+      if (p_.clip != kd_clip::box && v && v(static_cast<std::uint32_t>(i), tmp) &&
+          tmp.size() >= 3) {
+        if (vfirst_.empty()) vfirst_.assign(n + 1, 0);
         vall_.insert(vall_.end(), tmp.begin(), tmp.end());
-      vfirst_[i + 1] = vall_.size();
+      }
+      if (!vfirst_.empty()) vfirst_[i + 1] = vall_.size();
     }
-    vf_ = vfirst_.data();
+    vf_ = vfirst_.empty() ? nullptr : vfirst_.data();
     va_ = vall_.data();
     scratch();
   }
@@ -176,7 +180,8 @@ class kd_builder {
   /// Builds the tree into nodes (depth first, root at 0) and refs; with more than one thread
   /// and more than p.parallel_above objects, the subtrees below the binned levels on `threads`
   /// threads (0: the hardware's count). The tree is the same for any count.
-  void run(std::vector<kd_node>& nodes, std::vector<std::uint32_t>& refs, unsigned threads = 1) {
+  void run(kd_nodes& nodes, kd_ids& refs, unsigned threads = 1) {
+    const kd_build_scope reuse;  // the large lists freed are taken again until the build ends
     nodes.clear();
     refs.clear();
     const scene::aabb box = s_.scene_bounds();
@@ -189,13 +194,9 @@ class kd_builder {
         const scene::aabb b = extent(id, box);
         if (!b.empty()) all.push_back({b, id});
       }
-      kd_nodes built;
-      kd_ids built_refs;
-      nodes_ = &built;
-      refs_ = &built_refs;
+      nodes_ = &nodes;
+      refs_ = &refs;
       build_binned(all, box, 0);
-      nodes.assign(built.begin(), built.end());
-      refs.assign(built_refs.begin(), built_refs.end());
       return;
     }
     // A builder per thread (this one the first), with scratch of its own.
@@ -319,7 +320,7 @@ class kd_builder {
   /// notes where each task's subtree goes (at) and its references (from ref_at on); returns
   /// the node's index in out.
   std::uint32_t lay_out(const kd_nodes& top, const std::vector<std::int64_t>& task_at,
-                        std::uint32_t i, std::vector<kd_node>& out, std::size_t& at,
+                        std::uint32_t i, kd_nodes& out, std::size_t& at,
                         std::size_t& ref_at) {
     const auto me = static_cast<std::uint32_t>(at);
     if (task_at[i] >= 0) {
@@ -382,7 +383,9 @@ class kd_builder {
     return me;
   }
 
-  std::size_t vertex_count(std::uint32_t id) const { return vf_[id + 1] - vf_[id]; }
+  std::size_t vertex_count(std::uint32_t id) const {
+    return vf_ != nullptr ? vf_[id + 1] - vf_[id] : 0;
+  }
 
   /// Appends a node (filled in by make_leaf or set_inner once its subtrees are built).
   std::uint32_t new_node() {
