@@ -357,14 +357,32 @@ TEST_CASE("kdtree's build lists: large ones freed in a build are taken again", "
     a.deallocate(r, big - kd_huge_page / 2);
     a.deallocate(q, big + 1);
     CHECK(cache.kept() == 2 * big + kd_huge_page);
+    // The smallest that fits, and none more than twice the list's size.
+    char* t = a.allocate(big);
+    CHECK(t == p);
+    CHECK(cache.kept() == big + kd_huge_page);  // q's three pages
+    char* u = a.allocate(kd_huge_page);
+    CHECK(u != q);
+    CHECK(cache.kept() == big + kd_huge_page);
+    a.deallocate(u, kd_huge_page);
+    a.deallocate(t, big);
+    CHECK(cache.kept() == 3 * big);
+    // No more than the limit is kept.
+    std::vector<char*> many;
+    for (std::size_t kept = 0; kept <= kd_block_cache::kept_limit; kept += 8 * big)
+      many.push_back(a.allocate(8 * big));
+    for (char* m : many) a.deallocate(m, 8 * big);
+    CHECK(cache.kept() <= kd_block_cache::kept_limit);
+    CHECK(cache.kept() > kd_block_cache::kept_limit - 8 * big);
     // A small list is never kept.
+    const std::size_t kept = cache.kept();
     char* s = a.allocate(1000);
     a.deallocate(s, 1000);
-    CHECK(cache.kept() == 2 * big + kd_huge_page);
+    CHECK(cache.kept() == kept);
     {
       const rayprobe::rsa::detail::kd_build_scope nested;  // a second build at the same time
     }
-    CHECK(cache.kept() == 2 * big + kd_huge_page);
+    CHECK(cache.kept() == kept);
   }
   CHECK(cache.kept() == 0);  // the last build ended: all given back
 #endif

@@ -39,17 +39,22 @@ inline constexpr std::size_t kd_huge_page = std::size_t{1} << 21;
 /// The large blocks freed while builds run, kept for reuse until the last build ends.
 class kd_block_cache {
  public:
+  /// At most this many bytes are kept (and 256 blocks): a build's peak memory grows by that
+  /// much at most.
+  static constexpr std::size_t kept_limit = std::size_t{128} << 20;
+
   static kd_block_cache& instance() {
     static kd_block_cache c;
     return c;
   }
 
-  /// The smallest kept block of at least `bytes`, taken out of the cache; null if none.
+  /// The smallest kept block of at least `bytes` and at most twice as many, taken out of the
+  /// cache; null if none. (A larger one would waste more than the list holds.)
   void* take(std::size_t bytes) {
     const std::lock_guard<std::mutex> lock(m_);
     std::size_t best = blocks_.size();
     for (std::size_t i = 0; i < blocks_.size(); ++i)
-      if (blocks_[i].bytes >= bytes && (best == blocks_.size() || blocks_[i].bytes < blocks_[best].bytes))
+      if (blocks_[i].bytes >= bytes && blocks_[i].bytes / 2 <= bytes && (best == blocks_.size() || blocks_[i].bytes < blocks_[best].bytes))
         best = i;
     if (best == blocks_.size()) return nullptr;
     void* p = blocks_[best].p;
@@ -62,7 +67,7 @@ class kd_block_cache {
   /// Keeps block p of `bytes` if a build runs and the cache has room; else false.
   bool keep(void* p, std::size_t bytes) noexcept {
     const std::lock_guard<std::mutex> lock(m_);
-    if (builds_ == 0 || kept_ + bytes > kd_kept_limit || blocks_.size() == blocks_.capacity())
+    if (builds_ == 0 || kept_ + bytes > kept_limit || blocks_.size() == blocks_.capacity())
       return false;
     blocks_.push_back({p, bytes});
     kept_ += bytes;
@@ -94,8 +99,7 @@ class kd_block_cache {
   }
 
  private:
-  /// At most this many bytes, and this many blocks, are kept.
-  static constexpr std::size_t kd_kept_limit = std::size_t{1} << 32, kd_kept_blocks = 256;
+  static constexpr std::size_t kd_kept_blocks = 256;
   struct block {
     void* p;
     std::size_t bytes;
