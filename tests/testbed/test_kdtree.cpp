@@ -327,67 +327,6 @@ TEST_CASE("kdtree's build lists: the large ones aligned for huge pages", "[kdtre
   CHECK(v.back() == 9);
 }
 
-TEST_CASE("kdtree's build lists: large ones freed in a build are taken again", "[kdtree]") {
-#if defined(__linux__)
-  using rayprobe::rsa::detail::kd_allocator;
-  using rayprobe::rsa::detail::kd_block_cache;
-  using rayprobe::rsa::detail::kd_huge_page;
-  kd_block_cache& cache = kd_block_cache::instance();
-  kd_allocator<char> a;
-  const std::size_t big = 2 * kd_huge_page;
-  REQUIRE(cache.kept() == 0);
-  char* outside = a.allocate(big);
-  a.deallocate(outside, big);
-  CHECK(cache.kept() == 0);  // no build runs: given back
-  {
-    const rayprobe::rsa::detail::kd_build_scope scope;
-    char* p = a.allocate(big);
-    p[big - 1] = 7;
-    a.deallocate(p, big);
-    CHECK(cache.kept() == big);
-    // Too large for the kept block: a new one, the kept one stays.
-    char* q = a.allocate(big + 1);
-    CHECK(q != p);
-    CHECK(cache.kept() == big);
-    // Fits: the kept block, whole pages of it.
-    char* r = a.allocate(big - kd_huge_page / 2);
-    CHECK(r == p);
-    CHECK(cache.kept() == 0);
-    r[0] = 1;
-    a.deallocate(r, big - kd_huge_page / 2);
-    a.deallocate(q, big + 1);
-    CHECK(cache.kept() == 2 * big + kd_huge_page);
-    // The smallest that fits, and none more than twice the list's size.
-    char* t = a.allocate(big);
-    CHECK(t == p);
-    CHECK(cache.kept() == big + kd_huge_page);  // q's three pages
-    char* u = a.allocate(kd_huge_page);
-    CHECK(u != q);
-    CHECK(cache.kept() == big + kd_huge_page);
-    a.deallocate(u, kd_huge_page);
-    a.deallocate(t, big);
-    CHECK(cache.kept() == 3 * big);
-    // No more than the limit is kept.
-    std::vector<char*> many;
-    for (std::size_t kept = 0; kept <= kd_block_cache::kept_limit; kept += 8 * big)
-      many.push_back(a.allocate(8 * big));
-    for (char* m : many) a.deallocate(m, 8 * big);
-    CHECK(cache.kept() <= kd_block_cache::kept_limit);
-    CHECK(cache.kept() > kd_block_cache::kept_limit - 8 * big);
-    // A small list is never kept.
-    const std::size_t kept = cache.kept();
-    char* s = a.allocate(1000);
-    a.deallocate(s, 1000);
-    CHECK(cache.kept() == kept);
-    {
-      const rayprobe::rsa::detail::kd_build_scope nested;  // a second build at the same time
-    }
-    CHECK(cache.kept() == kept);
-  }
-  CHECK(cache.kept() == 0);  // the last build ended: all given back
-#endif
-}
-
 TEST_CASE("kdtree clips spheres and cones to the node", "[kdtree]") {
   using rayprobe::rsa::detail::kd_ball_extent;
   // The unit ball's part in x, y >= 0.5: |z| <= sqrt(1 - 0.5) there, and x, y <= sqrt(1 - 0.25).

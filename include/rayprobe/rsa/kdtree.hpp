@@ -348,7 +348,7 @@ class kdtree {
 
   std::shared_ptr<const scene::prepared_scene> keep_;
   detail::kd_params params_;
-  detail::kd_nodes nodes_;  ///< in the build's allocator: huge pages, faulted by its threads
+  detail::kd_nodes nodes_;  ///< in the build's allocator: huge pages for a large tree
   detail::kd_ids refs_;
   scene::aabb box_;
   double lo_[3] = {0, 0, 0}, hi_[3] = {0, 0, 0};

@@ -181,7 +181,6 @@ class kd_builder {
   /// and more than p.parallel_above objects, the subtrees below the binned levels on `threads`
   /// threads (0: the hardware's count). The tree is the same for any count.
   void run(kd_nodes& nodes, kd_ids& refs, unsigned threads = 1) {
-    const kd_build_scope reuse;  // the large lists freed are taken again until the build ends
     nodes.clear();
     refs.clear();
     const scene::aabb box = s_.scene_bounds();
@@ -197,6 +196,8 @@ class kd_builder {
       nodes_ = &nodes;
       refs_ = &refs;
       build_binned(all, box, 0);
+      nodes.shrink_to_fit();  // grown by doubling: up to twice the memory the tree needs
+      refs.shrink_to_fit();
       return;
     }
     // A builder per thread (this one the first), with scratch of its own.
