@@ -63,6 +63,10 @@ function(rayprobe_program_test name)
   cmake_parse_arguments(T ""
     "PROGRAM;EXIT;STDOUT;STDERR;REMOVE;FILE_EXISTS;FILE_REGEX;NO_MATCH;SETUP;REQUIRES;TIMEOUT;LABELS"
     "ARGS" ${ARGN})
+  if(T_UNPARSED_ARGUMENTS)  # a regex with ";" falls apart into a list: its tail lands here
+    message(FATAL_ERROR "test ${name}: '${T_UNPARSED_ARGUMENTS}' belongs to no keyword "
+      "(a regex with \";\"? write \".\")")
+  endif()
   string(REPLACE ";" "|" args "${T_ARGS}")
   set(defs -DPROGRAM=${T_PROGRAM} "-DARGS=${args}" -DEXIT=${T_EXIT})
   foreach(key STDOUT STDERR REMOVE FILE_EXISTS FILE_REGEX NO_MATCH)

@@ -4,8 +4,8 @@
 //  * trace/<rsa>/<scene>/threads:<T>: the SPD testing procedure (512 × 512 corner rays, depth 5)
 //    with T worker threads over the RSA with its counters compiled out, queries per second.
 // Times are wall-clock (steady clock) around the build and around the run, given to Google
-// Benchmark as manual time; each benchmark runs --runs times. After the run a Markdown table puts
-// the thread counts side by side.
+// Benchmark as manual time; each benchmark runs --runs times, a build benchmark after one
+// untimed build. After the run a Markdown table puts the thread counts side by side.
 //
 //   rayprobe_gbench_throughput [--scenes=LIST] [--rsa=SPEC]... [--threads=1,2] [--runs=N]
 //                              [--resolution=N] [Google Benchmark flags]
@@ -63,6 +63,9 @@ int resolution = 0;
 void bm_build(benchmark::State& state, scene::spd::sized_name spec, std::string rsa) {
   try {
     bench_state.use_scene(spec);
+    // Once untimed: the timed builds then run in memory the process already has, whichever RSA
+    // ran before (new pages cost the first RSA built on a scene a page fault each).
+    bench_state.build(rsa);
     for (auto _ : state) state.SetIterationTime(bench_state.build(rsa));
   } catch (const rayprobe::error& e) {
     state.SkipWithError(e.what());
@@ -151,6 +154,7 @@ int main(int argc, char** argv) {
   benchmark::AddCustomContext("testing procedure",
                               "SPD ray tracer, counters compiled out, no image");
   benchmark::AddCustomContext("time", "wall clock (steady_clock) around the build / the run");
+  benchmark::AddCustomContext("builds", "each RSA built once untimed before its timed builds");
   benchmark::AddCustomContext("machine", rayprobe::cpu_model());
 #ifndef NDEBUG
   benchmark::AddCustomContext("build", "without NDEBUG: times are not representative");

@@ -222,7 +222,8 @@ std::vector<std::pair<std::string, std::string>> settings_lines(const run_option
       {"threads", std::to_string(o.threads == 0 ? std::thread::hardware_concurrency()
                                                 : static_cast<unsigned>(o.threads))},
       {"repeats", std::to_string(k) + " timed runs and " + std::to_string(k) + " replays after " +
-                      std::to_string(o.repeats.warmup) + " of each discarded (warm-up); " +
+                      std::to_string(o.repeats.warmup) + " of each discarded (warm-up)" +
+                      (o.repeats.warmup > 0 ? ", TB the second of two builds; " : "; ") +
                       (o.repeats.summary == repeat_summary::fastest
                            ? "each time its fastest repeat, TAPP and the ratios from those"
                            : "each figure the median of its repeats")},
@@ -263,6 +264,7 @@ tp::scene_settings scene_settings_of(const run_options& o) {
   e.tp.resolution = o.resolution;
   e.repeats = o.repeats.repeats;
   e.warmup = o.repeats.warmup;
+  e.warm_build = o.repeats.warmup > 0;
   e.max_cv = o.repeats.max_cv;
   e.summary = o.repeats.summary;
   e.estimator = o.estimator;

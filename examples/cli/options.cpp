@@ -108,7 +108,9 @@ void add_repeat_options(CLI::App& app, repeat_options& o) {
       ->check(CLI::Range(1, 1000));
   app.add_option("--warmup", o.warmup,
                  "timed runs and replays before the repeats, discarded (default " +
-                     std::to_string(o.warmup) + ": the first runs' one-off costs)")
+                     std::to_string(o.warmup) +
+                     ": the first runs' one-off costs); run: with 1 or more, a build before the "
+                     "timed one too")
       ->type_name("W")
       ->check(CLI::Range(0, 100));
   app.add_option("--max-cv", o.max_cv,

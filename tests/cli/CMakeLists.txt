@@ -14,6 +14,10 @@ file(MAKE_DIRECTORY ${cli_out})
 function(rayprobe_cli_test name)
   set(keys EXIT STDOUT STDERR REMOVE FILE_EXISTS FILE_REGEX NO_MATCH SETUP REQUIRES)
   cmake_parse_arguments(T "THREADS" "${keys}" "ARGS" ${ARGN})
+  if(T_UNPARSED_ARGUMENTS)  # a regex with ";" falls apart into a list: its tail lands here
+    message(FATAL_ERROR "test cli/${name}: '${T_UNPARSED_ARGUMENTS}' belongs to no keyword "
+      "(a regex with \";\"? write \".\")")
+  endif()
   set(forward)
   foreach(key ${keys})
     if(DEFINED T_${key})
@@ -198,7 +202,7 @@ rayprobe_cli_test(run_occluder_found EXIT 0 THREADS
 rayprobe_cli_test(run_occluder_bad EXIT 2 ARGS run --scenes tetra:1 --occluder any STDERR "--occluder: any not in .nearest,found.")
 rayprobe_cli_test(run_summary_fastest EXIT 0
   ARGS run --scenes tetra:1 --rsa bvh --repeats 3 --resolution 16 --summary fastest --json ${cli_out}/fastest.json
-  STDOUT "repeats: 3 timed runs and 3 replays; each time its fastest repeat"
+  STDOUT "repeats: 3 timed runs and 3 replays after 1 of each discarded .warm-up., TB the second of two builds. each time its fastest repeat"
   REMOVE ${cli_out}/fastest.json FILE_EXISTS ${cli_out}/fastest.json
   FILE_REGEX "\"TR_spread\": {[^}]*\"repeats\": 3,[^}]*\"samples\"" SETUP cli_fastest_json)
 # A file with samples reads back.

@@ -233,6 +233,27 @@ TEST_CASE(
   CHECK_THROWS_AS(rayprobe::tp::parse_run_clock("sundial"), rayprobe::usage_error);
 }
 
+TEST_CASE("an SPD experiment's warm build: TB from the second of two builds") {
+  const auto s = rayprobe::scene::spd::generate("tetra", 1);
+  const auto p = std::make_shared<const rayprobe::scene::prepared_scene>(s);
+  rayprobe::tp::experiment_settings st = small_settings();
+  st.clock = rayprobe::tp::parse_run_clock("wall");  // TB is then the build's own seconds
+  st.tp.threads = 1;
+  int calls = 0;
+  const auto build = [&] {
+    rayprobe::tp::rsa_under_test u = rayprobe::tp::registry_rsa(s, p, "bvh");
+    u.built.build_seconds = ++calls == 1 ? 7.0 : 123.0;  // which build TB is
+    return u;
+  };
+  CHECK_FALSE(st.warm_build);  // the default: the caller's build once
+  CHECK(rayprobe::tp::run_spd_experiment(s, p, build, st).row.TB.value() == 7.0);
+  CHECK(calls == 1);
+  calls = 0;
+  st.warm_build = true;
+  CHECK(rayprobe::tp::run_spd_experiment(s, p, build, st).row.TB.value() == 123.0);
+  CHECK(calls == 2);
+}
+
 TEST_CASE("an SPD run's work is its CPU time summed over the threads that did it", "[threads]") {
   // Each unit measures its own thread's CPU time; the run's CPU time must hold all of them, and
   // little besides (thread start-up, the image), however many threads shared the units.

@@ -54,6 +54,11 @@ struct experiment_settings {
   spd_settings tp;  ///< the testing procedure (threads apply to every run)
   int repeats = 5;  ///< timed and replay runs
   int warmup = 1;   ///< discarded timed runs and replays before them
+  /// Build the RSA once before the build that is timed (TB), and discard it: the timed build
+  /// then runs in memory the process already has, as every RSA's does, and not in pages the
+  /// kernel hands out anew (on a virtual machine 8 µs a 4 KiB page) only to the first RSA built
+  /// on a scene. `build` is then called twice.
+  bool warm_build = false;
   /// TMIN_RSA: batch (default: see docs/estimators.md), per-call, sampled:K or difference.
   spd_tmin_estimator estimator;
   /// T_IT: per-call (default: docs/estimators.md), cost-model (see the file comment) or none.
@@ -159,7 +164,8 @@ class spd_experiment {
     quiet_.progress = nullptr;
   }
 
-  /// The whole experiment: `build` is called once, after the "build" progress note.
+  /// The whole experiment: `build` is called once (twice with warm_build), after the "build"
+  /// progress note.
   experiment_result run(const std::function<rsa_under_test()>& build) {
     (void)cycle_clock::seconds_per_tick();  // its one-off calibration (about 20 ms) before any run
     build_rsa(build);
@@ -183,6 +189,7 @@ class spd_experiment {
   // The build (TB on the row's time base), and the recording the counted run will fill.
   void build_rsa(const std::function<rsa_under_test()>& build) {
     if (st_.progress) st_.progress("build", 0, 1);
+    if (st_.warm_build) (void)build();  // discarded, its memory given back before the timed build
     const std::uint64_t cpu0 = process_cpu_clock::now();
     under_ = build();
     build_cpu_ = static_cast<double>(process_cpu_clock::now() - cpu0) *
@@ -437,7 +444,7 @@ class spd_experiment {
 }  // namespace detail
 
 /// Runs the experiment for one scene and an RSA built by the caller (`build` is called once,
-/// after the "build" progress note).
+/// twice with st.warm_build, after the "build" progress note).
 inline experiment_result run_spd_experiment(const scene::scene& s,
                                             std::shared_ptr<const scene::prepared_scene> prepared,
                                             const std::function<rsa_under_test()>& build,
