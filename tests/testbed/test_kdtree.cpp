@@ -301,25 +301,25 @@ TEST_CASE("kdtree's radix sort of an axis's events orders them as the sweep need
 }
 
 TEST_CASE("kdtree's build lists: the large ones aligned for huge pages", "[kdtree]") {
-  using rayprobe::rsa::detail::kd_allocator;
-  using rayprobe::rsa::detail::kd_huge_page;
-  kd_allocator<double> a;
-  for (const std::size_t n : {std::size_t{1}, std::size_t{1000}, kd_huge_page / sizeof(double),
-                              3 * kd_huge_page / sizeof(double) + 5}) {
+  using rayprobe::rsa::detail::build_allocator;
+  using rayprobe::rsa::detail::build_huge_page;
+  build_allocator<double> a;
+  for (const std::size_t n : {std::size_t{1}, std::size_t{1000}, build_huge_page / sizeof(double),
+                              3 * build_huge_page / sizeof(double) + 5}) {
     INFO(n << " doubles");
     double* p = a.allocate(n);
     REQUIRE(p != nullptr);
     CHECK(reinterpret_cast<std::uintptr_t>(p) % alignof(double) == 0);
 #if defined(__linux__)
-    if (n * sizeof(double) >= kd_huge_page)
-      CHECK(reinterpret_cast<std::uintptr_t>(p) % kd_huge_page == 0);
+    if (n * sizeof(double) >= build_huge_page)
+      CHECK(reinterpret_cast<std::uintptr_t>(p) % build_huge_page == 0);
 #endif
     for (std::size_t i = 0; i < n; ++i) p[i] = double(i);  // all of it is writable
     CHECK(p[n - 1] == double(n - 1));
     a.deallocate(p, n);
   }
   // As a vector's allocator, growing across the threshold and back.
-  std::vector<int, kd_allocator<int>> v;
+  std::vector<int, build_allocator<int>> v;
   for (int i = 0; i < (1 << 20); ++i) v.push_back(i);
   CHECK(v[12345] == 12345);
   v.resize(10);

@@ -68,13 +68,13 @@ class bvh {
   /// Width 2: the root as child 0 of a pair whose child 1 is an empty box (for tests and tools).
   const rsa::bvh_pair& root() const { return root_; }
   /// Width 2: the inner nodes, each with its two children (for tests and tools); empty for 4.
-  const std::vector<rsa::bvh_pair>& pairs() const { return pairs_; }
+  const detail::build_vector<rsa::bvh_pair>& pairs() const { return pairs_; }
   /// Width 4: the root as slot 0 of a node whose other slots are empty (for tests and tools).
   const rsa::bvh4_node& root4() const { return root4_; }
   /// Width 4: the inner nodes (for tests and tools); empty for width 2.
-  const std::vector<rsa::bvh4_node>& nodes4() const { return nodes4_; }
+  const detail::build_vector<rsa::bvh4_node>& nodes4() const { return nodes4_; }
   /// The object ids the leaves refer to.
-  const std::vector<std::uint32_t>& refs() const { return refs_; }
+  const detail::build_vector<std::uint32_t>& refs() const { return refs_; }
 
  private:
   /// Rays no object test can hit (a non-finite component, or an empty interval).
@@ -125,17 +125,17 @@ class bvh {
     count = stack[sp].count;
     return true;
   }
-  void link_pairs(const std::vector<rsa::bvh_node>& nodes);
+  void link_pairs(const detail::build_vector<rsa::bvh_node>& nodes);
 
   std::shared_ptr<const scene::prepared_scene> keep_;
   const scene::prepared_scene* scene_;
   int width_ = 4;
   rsa::bvh_pair root_;
-  std::vector<rsa::bvh_pair> pairs_;
+  detail::build_vector<rsa::bvh_pair> pairs_;  ///< in the builds' allocator, as nodes4_, refs_
   rsa::bvh4_node root4_;
-  std::vector<rsa::bvh4_node> nodes4_;
+  detail::build_vector<rsa::bvh4_node> nodes4_;
   bool boxes_fit_ = false;  // every box coordinate within ±wide_float_limit
-  std::vector<std::uint32_t> refs_;
+  detail::build_vector<std::uint32_t> refs_;
   int depth_ = 0;
   std::string name_;
 };
@@ -203,9 +203,9 @@ inline bvh::bvh(std::shared_ptr<const scene::prepared_scene> s, const settings& 
   root4_.count[0] = 0;
 }
 
-inline void bvh::link_pairs(const std::vector<rsa::bvh_node>& nodes) {
+inline void bvh::link_pairs(const detail::build_vector<rsa::bvh_node>& nodes) {
   // Inner nodes keep their depth-first order; each becomes a pair holding its children.
-  std::vector<std::uint32_t> index(nodes.size(), 0);
+  detail::build_vector<std::uint32_t> index(nodes.size(), 0);
   std::uint32_t inner = 0;
   for (std::size_t i = 0; i < nodes.size(); ++i)
     if (!nodes[i].leaf) index[i] = inner++;

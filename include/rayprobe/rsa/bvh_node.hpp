@@ -200,8 +200,8 @@ RAYPROBE_ALWAYS_INLINE unsigned hit_pair(const bvh_pair& p, const box_ray& r, do
 /// The census of a BVH whose inner nodes hold K child slots (bvh_pair: K = 2, bvh4_node: 4), its
 /// root being slot 0 of `root`: NG the inner nodes, one elementary node per leaf slot with its
 /// references; a tree of no references (`empty`) is one empty elementary node.
-template <int K, class Node>
-rayprobe::census slot_census(const Node& root, const std::vector<Node>& inner, bool empty) {
+template <int K, class Node, class Alloc>
+rayprobe::census slot_census(const Node& root, const std::vector<Node, Alloc>& inner, bool empty) {
   rayprobe::census c;
   if (empty) {
     c.add_elementary(0);

@@ -18,6 +18,7 @@
 #include "../../scene/aabb.hpp"
 #include "../../scene/prepared.hpp"
 #include "../bvh_node.hpp"
+#include "build_memory.hpp"
 
 namespace rayprobe::rsa::detail {
 
@@ -31,8 +32,8 @@ struct bvh_build_options {
 
 /// The built arrays: nodes (the root first) and the object ids the leaves refer to.
 struct bvh_arrays {
-  std::vector<bvh_node> nodes;
-  std::vector<std::uint32_t> refs;
+  build_vector<bvh_node> nodes;
+  build_vector<std::uint32_t> refs;
   int depth = 0;  ///< the deepest node's depth (the root is 0)
 };
 
@@ -202,7 +203,7 @@ class bvh_builder {
   const bvh_build_options& opt_;
   const int nb_;
   bvh_arrays out_;
-  std::vector<scene::vec3> centroid_;
+  build_vector<scene::vec3> centroid_;
   std::vector<bin> bins_;
   std::vector<double> right_area_;
   std::vector<std::uint32_t> right_count_;

@@ -23,7 +23,7 @@ inline constexpr int bvh4_stack_size = 3 * bvh_stack_size;
 
 /// The collapsed tree: its inner nodes and the deepest one's depth (the root is 0).
 struct bvh4_arrays {
-  std::vector<bvh4_node> nodes;
+  build_vector<bvh4_node> nodes;
   int depth = 0;
 };
 
@@ -38,7 +38,7 @@ inline double half_area(const bvh_node& n) {
 /// Collapses the binary nodes under `root` (an inner node) into wide nodes appended to out.
 class bvh_collapser {
  public:
-  explicit bvh_collapser(const std::vector<bvh_node>& nodes) : nodes_(nodes) {}
+  explicit bvh_collapser(const build_vector<bvh_node>& nodes) : nodes_(nodes) {}
 
   /// Makes the wide node of binary inner node b at depth `depth`; returns its index.
   std::uint32_t collapse(std::uint32_t b, int depth) {
@@ -79,12 +79,12 @@ class bvh_collapser {
   bvh4_arrays take() { return std::move(out_); }
 
  private:
-  const std::vector<bvh_node>& nodes_;
+  const build_vector<bvh_node>& nodes_;
   bvh4_arrays out_;
 };
 
 /// The 4-wide tree of a built binary tree whose root (nodes[0]) is an inner node.
-inline bvh4_arrays collapse_bvh(const std::vector<bvh_node>& nodes) {
+inline bvh4_arrays collapse_bvh(const build_vector<bvh_node>& nodes) {
   bvh_collapser c(nodes);
   c.collapse(0, 0);
   return c.take();

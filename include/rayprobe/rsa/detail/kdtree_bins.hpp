@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "../../scene/aabb.hpp"
-#include "kdtree_memory.hpp"
+#include "build_memory.hpp"
 #include "kdtree_node.hpp"
 
 namespace rayprobe::rsa::detail {
@@ -36,7 +36,7 @@ struct kd_ref {
   kd_ref(const scene::aabb& b, std::uint32_t i) noexcept : box(b), id(i) {}
 };
 /// A node's objects' extents.
-using kd_refs = std::vector<kd_ref, kd_allocator<kd_ref>>;
+using kd_refs = build_vector<kd_ref>;
 
 /// A plane chosen among bin boundaries; axis -1 when none is inside the node.
 struct kd_bin_choice {

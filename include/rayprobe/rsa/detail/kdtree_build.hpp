@@ -40,7 +40,7 @@
 #include "../../tp/work_units.hpp"
 #include "kdtree_bins.hpp"
 #include "kdtree_clip.hpp"
-#include "kdtree_memory.hpp"
+#include "build_memory.hpp"
 #include "kdtree_node.hpp"
 
 namespace rayprobe::rsa::detail {
@@ -64,10 +64,10 @@ struct kd_event {
 };
 inline constexpr std::uint8_t kd_end = 0, kd_planar = 1, kd_start = 2;
 /// A node's events.
-using kd_events = std::vector<kd_event, kd_allocator<kd_event>>;
+using kd_events = build_vector<kd_event>;
 /// A subtree's nodes and references while it is built.
-using kd_nodes = std::vector<kd_node, kd_allocator<kd_node>>;
-using kd_ids = std::vector<std::uint32_t, kd_allocator<std::uint32_t>>;
+using kd_nodes = build_vector<kd_node>;
+using kd_ids = build_vector<std::uint32_t>;
 
 /// The order of one axis's events: position, then end < planar < start. A function object, so
 /// that std::sort inlines it (a function pointer is called per comparison).
