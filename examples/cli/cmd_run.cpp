@@ -212,6 +212,9 @@ run_plan check_options(const run_options& o) {
   return p;
 }
 
+/// Whether TB is the second of two builds: with warm-up runs, a warm-up build too.
+bool warm_build(const run_options& o) { return o.repeats.warmup > 0; }
+
 /// The settings lines of every table.
 std::vector<std::pair<std::string, std::string>> settings_lines(const run_options& o,
                                                                 const run_plan& p) {
@@ -223,7 +226,7 @@ std::vector<std::pair<std::string, std::string>> settings_lines(const run_option
                                                 : static_cast<unsigned>(o.threads))},
       {"repeats", std::to_string(k) + " timed runs and " + std::to_string(k) + " replays after " +
                       std::to_string(o.repeats.warmup) + " of each discarded (warm-up)" +
-                      (o.repeats.warmup > 0 ? ", TB the second of two builds; " : "; ") +
+                      (warm_build(o) ? ", TB the second of two builds; " : "; ") +
                       (o.repeats.summary == repeat_summary::fastest
                            ? "each time its fastest repeat, TAPP and the ratios from those"
                            : "each figure the median of its repeats")},
@@ -264,7 +267,7 @@ tp::scene_settings scene_settings_of(const run_options& o) {
   e.tp.resolution = o.resolution;
   e.repeats = o.repeats.repeats;
   e.warmup = o.repeats.warmup;
-  e.warm_build = o.repeats.warmup > 0;
+  e.warm_build = warm_build(o);
   e.max_cv = o.repeats.max_cv;
   e.summary = o.repeats.summary;
   e.estimator = o.estimator;

@@ -14,11 +14,9 @@ file(MAKE_DIRECTORY ${cli_out})
 function(rayprobe_cli_test name)
   set(keys EXIT STDOUT STDERR REMOVE FILE_EXISTS FILE_REGEX NO_MATCH SETUP REQUIRES)
   cmake_parse_arguments(T "THREADS" "${keys}" "ARGS" ${ARGN})
-  if(T_UNPARSED_ARGUMENTS)  # a regex with ";" falls apart into a list: its tail lands here
-    message(FATAL_ERROR "test cli/${name}: '${T_UNPARSED_ARGUMENTS}' belongs to no keyword "
-      "(a regex with \";\"? write \".\")")
-  endif()
-  set(forward)
+  # Arguments of no keyword (the tail of a regex with ";") go on first, where
+  # rayprobe_program_test refuses them.
+  set(forward ${T_UNPARSED_ARGUMENTS})
   foreach(key ${keys})
     if(DEFINED T_${key})
       list(APPEND forward ${key} "${T_${key}}")
