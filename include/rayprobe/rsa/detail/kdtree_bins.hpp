@@ -43,6 +43,9 @@ struct kd_bin_choice {
   double cost = std::numeric_limits<double>::infinity();
   double pos = 0;
   int axis = -1;
+  /// The objects the bins count as not ending below the plane: about those that go right or
+  /// across it (objects at a bin boundary may be counted on the other side).
+  std::size_t right = 0;
 };
 
 /// The SAH cost of a split with nl and nr objects and children of relative areas pl and pr.
@@ -123,6 +126,7 @@ inline kd_bin_choice kd_best_bin(const kd_bin_counts& c, const scene::aabb& box,
         best.cost = cost;
         best.pos = pos;
         best.axis = k;
+        best.right = n - ended;
       }
     }
   }

@@ -421,11 +421,13 @@ class kd_builder {
   static void add_events(std::uint32_t id, const scene::aabb& b, std::uint8_t k,
                          kd_events& out) {
     const double lo = kd_at(b.lo, k), hi = kd_at(b.hi, k);
+    // Constructed in place: a pushed temporary is written a field at a time and read back
+    // whole, which stalls the copy until the parts' stores are done.
     if (lo == hi) {
-      out.push_back({lo, id, k, kd_planar});
+      out.emplace_back(lo, id, k, kd_planar);
     } else {
-      out.push_back({lo, id, k, kd_start});
-      out.push_back({hi, id, k, kd_end});
+      out.emplace_back(lo, id, k, kd_start);
+      out.emplace_back(hi, id, k, kd_end);
     }
   }
   /// Appends the object's events on all three axes.
@@ -518,12 +520,11 @@ class kd_builder {
       const std::uint32_t right = build_binned(rr, br, depth + 1);
       return set_inner(me, k, p, right);
     }
-    std::size_t to_right = 0;
-    for (const kd_ref& r : refs) to_right += side_of(r, k, p) != left_;
     // The left child's extents overwrite the node's in place (at most one per object read so
-    // far); the right child's go to a list of their own.
+    // far); the right child's go to a list of their own, reserved for about as many as the bins
+    // counted there (a pass counting them exactly costs more than the rare list that grows).
     kd_refs rr;
-    rr.reserve(to_right);
+    rr.reserve(std::min(n, sp.right + sp.right / 64 + 64));
     std::size_t w = 0;
     for (std::size_t i = 0; i < n; ++i) {
       const kd_ref r = refs[i];
@@ -680,7 +681,12 @@ class kd_builder {
   /// The sweep over the sorted events of all three axes: the cheapest plane of the node.
   split_choice find_split(const kd_events& e, std::size_t n,
                           const scene::aabb& box) const {
-    split_choice best, face;  // the cheapest plane inside the node, and on its faces
+    split_choice face;  // the cheapest plane on the node's faces
+    // The cheapest plane inside the node: its cost, and its first event's index (times two,
+    // plus one where the flat objects there go left), held in a double so that the update is a
+    // select: as a branch, whether a plane beats the best so far is often mispredicted.
+    double best_cost = std::numeric_limits<double>::infinity();
+    double best_at = 0;
     const scene::vec3 ext = box.extent();
     const double inv_sa = 1.0 / box.surface_area();
     std::size_t i = 0;
@@ -691,6 +697,7 @@ class kd_builder {
       const double ab = a * b, apb = a + b;
       std::size_t nl = 0, nr = n;
       while (i < m) {
+        const double at = static_cast<double>(2 * i);
         const double p = e[i].pos;
         std::size_t pe = 0, pp = 0, ps = 0;  // events at p by type, counted in registers
         do {
@@ -711,12 +718,10 @@ class kd_builder {
           if (inside) {
             const double cl = cost(pl, pr, nl + pp, nr);
             const double cr = pp == 0 ? cl : cost(pl, pr, nl, nr + pp);
-            if (cl < best.cost || cr < best.cost) {
-              best.planar_left = cl <= cr;
-              best.cost = std::min(cl, cr);
-              best.pos = p;
-              best.axis = k;
-            }
+            const double c = std::min(cl, cr);
+            const double here = cl <= cr ? at + 1 : at;
+            best_at = c < best_cost ? here : best_at;
+            best_cost = std::min(best_cost, c);
           } else {
             const bool at_lo = p == blo;
             const double c = at_lo ? cost(pl, pr, pp, nr) : cost(pl, pr, nl, pp);
@@ -734,7 +739,15 @@ class kd_builder {
     // A face plane competes by its cost here. (Taking it whenever the node splits, as the
     // binned levels do, costs gears:4 a third more steps: its gears' flat faces meet the faces
     // of many small nodes.)
-    if (p_.faces && face.axis >= 0 && face.cost < best.cost) return face;
+    if (p_.faces && face.axis >= 0 && face.cost < best_cost) return face;
+    split_choice best;
+    if (best_cost < std::numeric_limits<double>::infinity()) {
+      const auto code = static_cast<std::size_t>(best_at);
+      best.cost = best_cost;
+      best.pos = e[code / 2].pos;
+      best.axis = e[code / 2].axis;
+      best.planar_left = (code & 1) != 0;
+    }
     return best;
   }
 
@@ -824,26 +837,26 @@ class kd_builder {
     std::uint8_t* const side = side_.data();
     const kd_event* const ev = e.data();
     std::size_t ns = 0, l = 0, r = 0;
+    // Without a branch on the type, which alternates at random along the axis: each event's
+    // new mark for its object and its counts are selected by masks (the compiler turns plainer
+    // selects back into branches).
     for (std::size_t i = ka; i < kb; ++i) {
       const double pos = ev[i].pos;
       const std::uint32_t obj = ev[i].obj;
-      const std::uint8_t type = ev[i].type;
-      if (type == kd_start) {
-        side[obj] = pos >= p ? right_ : both_;
-        r += pos >= p;
-      } else if (type == kd_end) {
-        if (pos <= p) {
-          side[obj] = left_;
-          ++l;
-        } else if (side[obj] == both_) {
-          out[ns++] = obj;
-        }
-      } else {
-        const bool left = pos < p || (pos == p && planar_left);
-        side[obj] = left ? left_ : right_;
-        l += left;
-        r += !left;
-      }
+      const std::uint32_t type = ev[i].type;
+      const std::uint32_t was = side[obj];  // its start's mark, for an end event
+      const std::uint32_t ms = 0u - std::uint32_t{type == kd_start};
+      const std::uint32_t me = 0u - std::uint32_t{type == kd_end};
+      const std::uint32_t mp = ~(ms | me);
+      const std::uint32_t ge = pos >= p, le = pos <= p;
+      const std::uint32_t below = pos < p || (pos == p && planar_left);  // a flat object: left
+      const std::uint32_t at_end = was ^ ((was ^ left_) & (0u - le));   // left_ if le, else was
+      side[obj] = static_cast<std::uint8_t>((ms & (ge * right_)) | (me & at_end) |
+                                            (mp & (right_ - below)));
+      out[ns] = obj;  // kept only for an end above p of an object marked both at its start
+      ns += me & (le ^ 1u) & std::uint32_t{was == both_};
+      l += (me & le) | (mp & below);
+      r += (ms & ge) | (mp & (below ^ 1u));
     }
     straddle_.resize(ns);
     nl += l;
