@@ -4,6 +4,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -111,6 +112,19 @@ void check_census(const kdtree& t, std::size_t n) {
       },
       [&](std::uint32_t i) { return nodes[i].count(); });
   CHECK(w == c);
+  // The depth the build reports is the deepest node's by a walk of the tree.
+  int deepest = 0;
+  std::vector<std::pair<std::uint32_t, int>> stack{{0u, 0}};
+  while (!stack.empty()) {
+    const auto [i, d] = stack.back();
+    stack.pop_back();
+    deepest = std::max(deepest, d);
+    if (!nodes[i].leaf()) {
+      stack.push_back({i + 1, d + 1});
+      stack.push_back({nodes[i].right(), d + 1});
+    }
+  }
+  CHECK(t.depth() == deepest);
   // Every object is referenced at least once.
   std::vector<char> seen(n, 0);
   for (std::uint32_t id : t.references()) {
@@ -247,11 +261,13 @@ TEST_CASE("kdtree builds the same tree on several threads", "[kdtree][threads]")
     const auto shapes = [&tc](std::uint32_t id) { return &tc.source.objects[id].geometry; };
     rayprobe::rsa::detail::kd_nodes n1, n3;
     rayprobe::rsa::detail::kd_ids r1, r3;
-    kd_builder(*tc.prepared, p, verts, shapes).run(n1, r1, 1);
-    kd_builder(*tc.prepared, p, verts, shapes).run(n3, r3, 3);
+    kd_builder b1(*tc.prepared, p, verts, shapes), b3(*tc.prepared, p, verts, shapes);
+    b1.run(n1, r1, 1);
+    b3.run(n3, r3, 3);
     INFO(name << ":" << size << ": " << n1.size() << " and " << n3.size() << " nodes");
     CHECK(n1.size() > 100);
     CHECK(same_tree(n1, r1, n3, r3));
+    CHECK(b3.depth() == b1.depth());  // the deepest leaf of every thread's subtrees
     // And the build of bin=16 is not the default's: the binned levels were there to share.
     CHECK_FALSE(same_tree(n1, r1, ref.nodes(), ref.references()));
   }
@@ -262,6 +278,8 @@ TEST_CASE("kdtree builds the same tree on several threads", "[kdtree][threads]")
   const kdtree one(big.prepared, settings("kdtree:threads=1"), big.source);
   const kdtree two(big.prepared, settings("kdtree:threads=2"), big.source);
   CHECK(same_tree(one.nodes(), one.references(), two.nodes(), two.references()));
+  check_census(one, big.prepared->size());
+  check_census(two, big.prepared->size());
   CHECK(two.name() == "kdtree:ci=1,ct=1,eb=0.9,depth=29,clip=perfect,mb=1,bin=1024,faces=1,threads=2");
   CHECK_THROWS_AS(kdtree(big.prepared, settings("kdtree:threads=-1"), big.source),
                   rayprobe::parse_error);

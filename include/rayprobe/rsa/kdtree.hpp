@@ -168,21 +168,15 @@ class kdtree {
 
     detail::kd_builder b(*keep_, params_, verts, shapes);
     b.run(nodes_, refs_, threads);
-    // Census and depth by one walk.
-    std::vector<std::pair<std::uint32_t, int>> stack{{0u, 0}};
-    while (!stack.empty()) {
-      const auto [i, d] = stack.back();
-      stack.pop_back();
-      const detail::kd_node& nd = nodes_[i];
-      depth_ = std::max(depth_, d);
-      if (nd.leaf()) {
+    // The census by one pass over the nodes (every node of the array is in the tree), the
+    // depth as the build saw it: a walk of the tree took a twentieth of balls:7's build.
+    for (const detail::kd_node& nd : nodes_) {
+      if (nd.leaf())
         census_.add_elementary(nd.count());
-      } else {
+      else
         census_.add_generic();
-        stack.push_back({i + 1, d + 1});
-        stack.push_back({nd.right(), d + 1});
-      }
     }
+    depth_ = b.depth();
     box_ = keep_->scene_bounds();
     for (int k = 0; k < 3; ++k) {
       lo_[k] = box_.lo[k];

@@ -177,10 +177,14 @@ class kd_builder {
   kd_builder(const kd_builder&) = delete;
   kd_builder& operator=(const kd_builder&) = delete;
 
+  /// The depth of the deepest leaf of the tree run built (the root's is 0).
+  int depth() const { return deepest_; }
+
   /// Builds the tree into nodes (depth first, root at 0) and refs; with more than one thread
   /// and more than p.parallel_above objects, the subtrees below the binned levels on `threads`
   /// threads (0: the hardware's count). The tree is the same for any count.
   void run(kd_nodes& nodes, kd_ids& refs, unsigned threads = 1) {
+    deepest_ = 0;
     nodes.clear();
     refs.clear();
     const scene::aabb box = s_.scene_bounds();
@@ -236,6 +240,7 @@ class kd_builder {
       w.refs_ = &t.out_refs;
       w.build_binned(t.refs, t.box, t.depth);
     });
+    for (const auto& w : team_) deepest_ = std::max(deepest_, w->deepest_);
     // Where each task's subtree lands, by a walk of the binned levels' nodes in depth-first
     // order; then the subtrees copied there on the threads.
     std::vector<std::int64_t> task_at(top.size(), -1);  // the task in each placeholder node
@@ -392,7 +397,7 @@ class kd_builder {
   std::uint32_t new_node() {
     if (nodes_->size() >= kd_max_nodes) too_many_nodes();
     const auto me = static_cast<std::uint32_t>(nodes_->size());
-    nodes_->emplace_back();
+    nodes_->emplace_back(0.0, 3u, 0u);  // an empty leaf until made otherwise
     return me;
   }
 
@@ -751,7 +756,8 @@ class kd_builder {
     return best;
   }
 
-  std::uint32_t make_leaf(std::uint32_t me, const kd_events& e) {
+  std::uint32_t make_leaf(std::uint32_t me, const kd_events& e, int depth) {
+    deepest_ = std::max(deepest_, depth);
     const std::size_t first = refs_->size();
     for (const kd_event& ev : e)
       if (ev.axis == 0 && ev.type != kd_end) refs_->push_back(ev.obj);
@@ -769,7 +775,7 @@ class kd_builder {
     split_choice sp;
     if (n > 0 && depth < p_.max_depth && box.surface_area() > 0) sp = find_split(e, n, box);
     // Termination: no plane is cheaper than testing every object here.
-    if (sp.axis < 0 || !(sp.cost < p_.ci * double(n))) return make_leaf(me, e);
+    if (sp.axis < 0 || !(sp.cost < p_.ci * double(n))) return make_leaf(me, e, depth);
 
     const int k = sp.axis;
     const double p = sp.pos;
@@ -903,6 +909,7 @@ class kd_builder {
   std::vector<std::uint8_t> side_;
   std::vector<scene::vec3> clip_a_, clip_b_;
   std::vector<std::uint32_t> straddle_;     ///< a node's objects on both sides of its plane
+  int deepest_ = 0;  ///< the depth of the deepest leaf this builder made
   kd_events sl_, sr_;            ///< a node's straddlers' new events, per side
   kd_events sort_tmp_;           ///< the radix sort's scratch
   std::vector<kd_events> pool_;  ///< per depth d + 1, the children's lists of depth d

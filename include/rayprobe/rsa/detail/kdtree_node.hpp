@@ -11,9 +11,15 @@ namespace rayprobe::rsa::detail {
 /// Inner: split plane, axis in the low 2 bits of `word`, right child's index above them.
 /// Leaf: 3 in the low 2 bits, reference count above; `first` indexes the reference array.
 struct kd_node {
-  double split = 0;
-  std::uint32_t word = 3;
-  std::uint32_t first = 0;
+  double split;
+  std::uint32_t word;
+  std::uint32_t first;
+
+  /// Uninitialised: the tree's array is sized before the threads copy their subtrees into it
+  /// (kd_builder::run), and a node is made with all three fields.
+  kd_node() noexcept {}  // NOLINT: no member initialised on purpose
+  constexpr kd_node(double s, std::uint32_t w, std::uint32_t f) noexcept
+      : split(s), word(w), first(f) {}
 
   bool leaf() const { return (word & 3u) == 3u; }
   int axis() const { return static_cast<int>(word & 3u); }
