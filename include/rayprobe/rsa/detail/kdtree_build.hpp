@@ -238,6 +238,11 @@ class kd_builder {
       task& t = tasks_[order[i]];
       w.nodes_ = &t.nodes;
       w.refs_ = &t.out_refs;
+      // Room for several nodes and references an object, so that the arrays rarely grow (each
+      // growth a copy into new pages): of a large reservation only the pages written are
+      // touched, and the arrays are freed once copied into the tree's.
+      t.nodes.reserve(4 * t.refs.size() + 64);
+      t.out_refs.reserve(4 * t.refs.size() + 64);
       w.build_binned(t.refs, t.box, t.depth);
     });
     for (const auto& w : team_) deepest_ = std::max(deepest_, w->deepest_);
