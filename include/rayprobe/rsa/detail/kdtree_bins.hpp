@@ -76,8 +76,14 @@ inline void kd_start_bins(const scene::aabb& box, int bins, kd_bin_counts& c) {
 /// Adds the extents [first, last) to c's counts (set up by kd_start_bins).
 inline void kd_count_bins(const kd_ref* first, const kd_ref* last, kd_bin_counts& c) {
   const double top = double(c.bins - 1);
+  // The bins' bases and scales in locals, and the clamps as selects (maxsd, minsd): with
+  // std::min and std::max of members the compiler branched and went through memory.
+  const double base[3] = {c.base[0], c.base[1], c.base[2]};
+  const double scale[3] = {c.scale[0], c.scale[1], c.scale[2]};
   auto bin = [&](double x, int k) {
-    const double f = std::min(std::max((x - c.base[k]) * c.scale[k], 0.0), top);
+    double f = (x - base[k]) * scale[k];
+    f = f > 0.0 ? f : 0.0;
+    f = f < top ? f : top;
     return static_cast<std::size_t>(f);
   };
   for (const kd_ref* r = first; r != last; ++r) {
