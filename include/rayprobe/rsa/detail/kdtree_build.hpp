@@ -856,18 +856,19 @@ class kd_builder {
       const std::uint32_t obj = ev[i].obj;
       const std::uint32_t type = ev[i].type;
       const std::uint32_t was = side[obj];  // its start's mark, for an end event
-      const std::uint32_t ms = 0u - std::uint32_t{type == kd_start};
-      const std::uint32_t me = 0u - std::uint32_t{type == kd_end};
-      const std::uint32_t mp = ~(ms | me);
+      // All ones for the event's type, else zero.
+      const std::uint32_t starts = 0u - std::uint32_t{type == kd_start};
+      const std::uint32_t ends = 0u - std::uint32_t{type == kd_end};
+      const std::uint32_t flat = ~(starts | ends);
       const std::uint32_t ge = pos >= p, le = pos <= p;
       const std::uint32_t below = pos < p || (pos == p && planar_left);  // a flat object: left
       const std::uint32_t at_end = was ^ ((was ^ left_) & (0u - le));   // left_ if le, else was
-      side[obj] = static_cast<std::uint8_t>((ms & (ge * right_)) | (me & at_end) |
-                                            (mp & (right_ - below)));
+      side[obj] = static_cast<std::uint8_t>((starts & (ge * right_)) | (ends & at_end) |
+                                            (flat & (right_ - below)));
       out[ns] = obj;  // kept only for an end above p of an object marked both at its start
-      ns += me & (le ^ 1u) & std::uint32_t{was == both_};
-      l += (me & le) | (mp & below);
-      r += (ms & ge) | (mp & (below ^ 1u));
+      ns += ends & (le ^ 1u) & std::uint32_t{was == both_};
+      l += (ends & le) | (flat & below);
+      r += (starts & ge) | (flat & (below ^ 1u));
     }
     straddle_.resize(ns);
     nl += l;
