@@ -532,6 +532,47 @@ TEST_CASE("bvh: the float slab test never loses a box the exact one meets", "[bv
   CHECK(late == 0);
 }
 
+TEST_CASE("bvh: a ray with tmin < 0 takes the double slab test and meets boxes behind it",
+          "[bvh]") {
+  // The float test widens an entry by scaling it toward zero, which widens only a non-negative
+  // one; a ray whose interval starts below zero must take the exact test.
+  for (const double tmin : {0.0, 1e-9, -1e-9, -20.0, std::nan("")}) {
+    scene::ray r;
+    r.origin = vec3(0.5, 0.25, 0.125);
+    r.dir = vec3(1, 0.1, -0.2);
+    r.tmin = tmin;
+    INFO("tmin " << tmin);
+    CHECK(rsa::wide_ray(r, true).use_float == (tmin >= 0));
+  }
+  // Spheres on both sides of the origin: with tmin = -100 the nearest hit lies behind it.
+  scene::scene s;
+  scene::builder bld(s);
+  for (int i = -20; i <= 20; ++i)
+    if (i != 0) bld.add(scene::sphere{vec3(i * 3.0, 0, 0), 1});
+  const auto p = prepare(s);
+  const rsa::bvh wide(p, rsa::settings("bvh:leaf=1"));
+  REQUIRE(wide.nodes4().size() > 4);
+  rsa_check::rng g(37);
+  std::vector<scene::ray> rays;
+  for (int i = 0; i < 400; ++i) {
+    scene::ray r;
+    r.origin = vec3(g.uniform(-30, 30), g.uniform(-0.5, 0.5), g.uniform(-0.5, 0.5));
+    r.dir = vec3(g.uniform() < 0.5 ? -1 : 1, g.uniform(-0.01, 0.01), g.uniform(-0.01, 0.01));
+    r.tmin = -g.uniform(0, 100);
+    rays.push_back(r);
+  }
+  const auto res = rsa_check::check_against_naive(*p, wide, rays);
+  INFO(res.summary());
+  CHECK(res.ok());
+  std::size_t behind = 0;
+  for (const scene::ray& r : rays) {
+    query_counts c;
+    const auto h = wide.closest(r, c);
+    behind += h.found() && h.hit.t < 0;
+  }
+  CHECK(behind > 100);
+}
+
 TEST_CASE("bvh: grazing hits on tight boxes far from the origin", "[bvh]") {
   // Small spheres whose boxes are exact floats near (1000, -2000, 500), and rays that enter each
   // one at a point where it touches its box, at shallow angles: the box is met only just, over

@@ -9,11 +9,14 @@
 /// never culled. The float test gets there by rounding: the origin is rounded past itself toward
 /// the face (up for the faces a ray meets first along a positive direction, down for the others,
 /// and the other way round along a negative one), so each face difference comes out on the safe
-/// side before its own rounding; the entry and exit distances are then widened by 2^-21 of their
-/// size (above the three float roundings of a difference, a reciprocal and a product) and by
-/// 2^-126 (above any rounding in the subnormal range). That holds while nothing overflows, which
-/// wide_ray checks per ray: origin and box coordinates within ±2^60 and every direction
-/// component 0 or of magnitude in [2^-60, 2^60]; any other ray takes hit4_exact.
+/// side before its own rounding; the entry and exit distances are then scaled by 1 − 2^-21 and
+/// 1 + 2^-21 (above the three float roundings of a difference, a reciprocal and a product, and
+/// the scaling's own) and moved by 2^-126 (above any rounding in the subnormal range). Scaling
+/// widens an entry only when it is not negative, which holds because the float test takes only
+/// rays with tmin ≥ 0, and an exit only when it is not negative, which any exit of a box the
+/// exact test meets within [tmin, tmax] is. That holds while nothing overflows, which wide_ray
+/// checks per ray: origin and box coordinates within ±2^60, every direction component 0 or of
+/// magnitude in [2^-60, 2^60], and tmin ≥ 0; any other ray takes hit4_exact.
 
 #include <cmath>
 #include <cstdint>
@@ -120,7 +123,7 @@ struct wide_ray {
         inv[a][k] = fi;
       }
     }
-    use_float = fits;
+    use_float = fits & (r.tmin >= 0);  // a NaN tmin takes the exact test too
   }
 };
 
@@ -135,13 +138,14 @@ inline float wide_upper(double t) {
 }
 
 /// Float slab test of a node's four boxes within [t0, t1] (bounds from wide_lower and
-/// wide_upper): bit k of the result is set when slot k is met, entry[k] is its entry distance
+/// wide_upper, t0 ≥ 0): bit k of the result is set when slot k is met, entry[k] is its entry distance
 /// (at most the exact one). An axis with a zero direction component gives ±inf or NaN (the
 /// origin on a face plane) per face, as in hit_pair: the operand order of max and min skips a
 /// NaN, so on the plane counts as inside.
 RAYPROBE_ALWAYS_INLINE unsigned hit4_float(const bvh4_node& n, const wide_ray& r, float t0,
                                            float t1, float entry[4]) {
-  constexpr float rel = 0x1p-21f, abs_slack = 0x1p-126f;
+  // 1 ∓ 2^-21 are floats, exactly.
+  constexpr float shrink = 1.0f - 0x1p-21f, grow = 1.0f + 0x1p-21f, abs_slack = 0x1p-126f;
 #if RAYPROBE_BVH_SSE
   __m128 tn = _mm_set1_ps(t0), tf = _mm_set1_ps(t1);
   for (int a = 0; a < 3; ++a) {
@@ -153,11 +157,12 @@ RAYPROBE_ALWAYS_INLINE unsigned hit4_float(const bvh4_node& n, const wide_ray& r
     tn = _mm_max_ps(tna, tn);  // a NaN tna gives tn
     tf = _mm_min_ps(tfa, tf);
   }
-  // Widen: tn - (|tn|·rel + slack), tf + (|tf|·rel + slack). A slot missed along a zero
-  // direction component has tn = +inf or tf = -inf, which the widening turns into NaN: a miss.
-  const __m128 sign = _mm_set1_ps(-0.0f), vr = _mm_set1_ps(rel), vs = _mm_set1_ps(abs_slack);
-  tn = _mm_sub_ps(tn, _mm_add_ps(_mm_mul_ps(_mm_andnot_ps(sign, tn), vr), vs));
-  tf = _mm_add_ps(tf, _mm_add_ps(_mm_mul_ps(_mm_andnot_ps(sign, tf), vr), vs));
+  // Widen: tn·(1 − 2^-21) − slack, tf·(1 + 2^-21) + slack, two dependent operations each on the
+  // step's critical path. tn ≥ t0 ≥ 0 (tmin ≥ 0). A slot missed along a zero direction component
+  // has tn = +inf or tf = -inf, which stay so: a miss.
+  const __m128 vs = _mm_set1_ps(abs_slack);
+  tn = _mm_sub_ps(_mm_mul_ps(tn, _mm_set1_ps(shrink)), vs);
+  tf = _mm_add_ps(_mm_mul_ps(tf, _mm_set1_ps(grow)), vs);
   _mm_storeu_ps(entry, tn);
   return static_cast<unsigned>(_mm_movemask_ps(_mm_cmple_ps(tn, tf)));
 #else
@@ -170,8 +175,8 @@ RAYPROBE_ALWAYS_INLINE unsigned hit4_float(const bvh4_node& n, const wide_ray& r
       tn = x > tn ? x : tn;
       tf = y < tf ? y : tf;
     }
-    tn -= std::abs(tn) * rel + abs_slack;
-    tf += std::abs(tf) * rel + abs_slack;
+    tn = tn * shrink - abs_slack;
+    tf = tf * grow + abs_slack;
     entry[k] = tn;
     mask |= static_cast<unsigned>(tn <= tf) << k;
   }
