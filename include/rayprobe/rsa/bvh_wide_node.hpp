@@ -9,12 +9,13 @@
 /// never culled. The float test gets there by rounding: the origin is rounded past itself toward
 /// the face (up for the faces a ray meets first along a positive direction, down for the others,
 /// and the other way round along a negative one), so each face difference comes out on the safe
-/// side before its own rounding; the entry and exit distances are then scaled by 1 − 2^-21 and
-/// 1 + 2^-21 (above the three float roundings of a difference, a reciprocal and a product, and
-/// the scaling's own) and moved by 2^-126 (above any rounding in the subnormal range). Scaling
-/// widens an entry only when it is not negative, which holds because the float test takes only
-/// rays with tmin ≥ 0, and an exit only when it is not negative, which any exit of a box the
-/// exact test meets within [tmin, tmax] is. That holds while nothing overflows, which wide_ray
+/// side before its own rounding; the reciprocal direction is scaled by 1 − 2^-21 for the near
+/// faces and by 1 + 2^-21 for the far ones (above the four float roundings of a difference, a
+/// reciprocal, the scaling and a product), and the entry and exit distances are moved by 2^-126
+/// (above any rounding in the subnormal range). Scaling widens an entry only when it is not
+/// negative, and only such entries count, because the float test takes only rays with tmin ≥ 0;
+/// it widens an exit only when it is not negative, which any exit of a box the exact test meets
+/// within [tmin, tmax] is. That holds while nothing overflows, which wide_ray
 /// checks per ray: origin and box coordinates within ±2^60, every direction component 0 or of
 /// magnitude in [2^-60, 2^60], and tmin ≥ 0; any other ray takes hit4_exact.
 
@@ -83,14 +84,21 @@ RAYPROBE_ALWAYS_INLINE int lowest_slot(unsigned m) {
 /// nonzero direction magnitudes.
 inline constexpr double wide_float_limit = 0x1p60;
 
+/// The float test's scalings of the reciprocal direction, for the near and the far faces (1 ∓
+/// 2^-21 are floats, exactly), and the slack it moves its distances by.
+inline constexpr float wide_shrink = 1.0f - 0x1p-21f, wide_grow = 1.0f + 0x1p-21f;
+inline constexpr float wide_slack = 0x1p-126f;
+
 /// A ray prepared for the 4-wide slab tests: for the float test, per axis the origin rounded
-/// for the near faces and for the far faces and the reciprocal direction, each four times; for
+/// for the near faces and for the far faces and the reciprocal direction scaled for each, each
+/// four times; for
 /// the exact test, origin and reciprocal in double. near[a] is the face (0 lo, 1 hi) the ray
 /// meets first along axis a; use_float tells whether the float test may take this ray.
 struct wide_ray {
   alignas(16) float on[3][4];
   alignas(16) float of[3][4];
-  alignas(16) float inv[3][4];
+  alignas(16) float inv_n[3][4];  ///< for the near faces, scaled by 1 − 2^-21
+  alignas(16) float inv_f[3][4];  ///< for the far faces, scaled by 1 + 2^-21
   double o[3];
   double invd[3];
   int near[3];
@@ -117,10 +125,12 @@ struct wide_ray {
       const float up = static_cast<float>(x + step), down = static_cast<float>(x - step);
       const float fi = static_cast<float>(inv_a);
       const float n = neg ? down : up, f = neg ? up : down;
+      const float fin = fi * wide_shrink, fif = fi * wide_grow;
       for (int k = 0; k < 4; ++k) {
         on[a][k] = n;
         of[a][k] = f;
-        inv[a][k] = fi;
+        inv_n[a][k] = fin;
+        inv_f[a][k] = fif;
       }
     }
     use_float = fits & (r.tmin >= 0);  // a NaN tmin takes the exact test too
@@ -138,31 +148,28 @@ inline float wide_upper(double t) {
 }
 
 /// Float slab test of a node's four boxes within [t0, t1] (bounds from wide_lower and
-/// wide_upper, t0 ≥ 0): bit k of the result is set when slot k is met, entry[k] is its entry distance
-/// (at most the exact one). An axis with a zero direction component gives ±inf or NaN (the
-/// origin on a face plane) per face, as in hit_pair: the operand order of max and min skips a
-/// NaN, so on the plane counts as inside.
+/// wide_upper, t0 ≥ 0): bit k of the result is set when slot k is met, entry[k] is its entry
+/// distance (at most the exact one). An axis with a zero direction component gives ±inf or NaN
+/// (the origin on a face plane) per face, as in hit_pair: the operand order of max and min skips
+/// a NaN, so on the plane counts as inside.
 RAYPROBE_ALWAYS_INLINE unsigned hit4_float(const bvh4_node& n, const wide_ray& r, float t0,
                                            float t1, float entry[4]) {
-  // 1 ∓ 2^-21 are floats, exactly.
-  constexpr float shrink = 1.0f - 0x1p-21f, grow = 1.0f + 0x1p-21f, abs_slack = 0x1p-126f;
 #if RAYPROBE_BVH_SSE
   __m128 tn = _mm_set1_ps(t0), tf = _mm_set1_ps(t1);
   for (int a = 0; a < 3; ++a) {
     const __m128 nf = _mm_load_ps(n.box[a][r.near[a]]);
     const __m128 ff = _mm_load_ps(n.box[a][1 - r.near[a]]);
-    const __m128 inv = _mm_load_ps(r.inv[a]);
-    const __m128 tna = _mm_mul_ps(_mm_sub_ps(nf, _mm_load_ps(r.on[a])), inv);
-    const __m128 tfa = _mm_mul_ps(_mm_sub_ps(ff, _mm_load_ps(r.of[a])), inv);
+    const __m128 tna = _mm_mul_ps(_mm_sub_ps(nf, _mm_load_ps(r.on[a])), _mm_load_ps(r.inv_n[a]));
+    const __m128 tfa = _mm_mul_ps(_mm_sub_ps(ff, _mm_load_ps(r.of[a])), _mm_load_ps(r.inv_f[a]));
     tn = _mm_max_ps(tna, tn);  // a NaN tna gives tn
     tf = _mm_min_ps(tfa, tf);
   }
-  // Widen: tn·(1 − 2^-21) − slack, tf·(1 + 2^-21) + slack, two dependent operations each on the
-  // step's critical path. tn ≥ t0 ≥ 0 (tmin ≥ 0). A slot missed along a zero direction component
+  // Widened by the scaled reciprocals already (tn ≥ t0 ≥ 0: tmin ≥ 0), then by the slack: one
+  // operation each on the step's critical path. A slot missed along a zero direction component
   // has tn = +inf or tf = -inf, which stay so: a miss.
-  const __m128 vs = _mm_set1_ps(abs_slack);
-  tn = _mm_sub_ps(_mm_mul_ps(tn, _mm_set1_ps(shrink)), vs);
-  tf = _mm_add_ps(_mm_mul_ps(tf, _mm_set1_ps(grow)), vs);
+  const __m128 vs = _mm_set1_ps(wide_slack);
+  tn = _mm_sub_ps(tn, vs);
+  tf = _mm_add_ps(tf, vs);
   _mm_storeu_ps(entry, tn);
   return static_cast<unsigned>(_mm_movemask_ps(_mm_cmple_ps(tn, tf)));
 #else
@@ -170,13 +177,13 @@ RAYPROBE_ALWAYS_INLINE unsigned hit4_float(const bvh4_node& n, const wide_ray& r
   for (int k = 0; k < 4; ++k) {
     float tn = t0, tf = t1;
     for (int a = 0; a < 3; ++a) {
-      const float x = (n.box[a][r.near[a]][k] - r.on[a][k]) * r.inv[a][k];
-      const float y = (n.box[a][1 - r.near[a]][k] - r.of[a][k]) * r.inv[a][k];
+      const float x = (n.box[a][r.near[a]][k] - r.on[a][k]) * r.inv_n[a][k];
+      const float y = (n.box[a][1 - r.near[a]][k] - r.of[a][k]) * r.inv_f[a][k];
       tn = x > tn ? x : tn;
       tf = y < tf ? y : tf;
     }
-    tn = tn * shrink - abs_slack;
-    tf = tf * grow + abs_slack;
+    tn -= wide_slack;
+    tf += wide_slack;
     entry[k] = tn;
     mask |= static_cast<unsigned>(tn <= tf) << k;
   }
