@@ -534,8 +534,8 @@ TEST_CASE("bvh: the float slab test never loses a box the exact one meets", "[bv
 
 TEST_CASE("bvh: a ray with tmin < 0 takes the double slab test and meets boxes behind it",
           "[bvh]") {
-  // The float test widens an entry by scaling it toward zero, which widens only a non-negative
-  // one; a ray whose interval starts below zero must take the exact test.
+  // The float test widens an entry by scaling the ray's reciprocals, which widens only an entry
+  // that is not negative; a ray whose interval starts below zero must take the exact test.
   for (const double tmin : {0.0, 1e-9, -1e-9, -20.0, std::nan("")}) {
     scene::ray r;
     r.origin = vec3(0.5, 0.25, 0.125);
@@ -544,7 +544,8 @@ TEST_CASE("bvh: a ray with tmin < 0 takes the double slab test and meets boxes b
     INFO("tmin " << tmin);
     CHECK(rsa::wide_ray(r, true).use_float == (tmin >= 0));
   }
-  // Spheres on both sides of the origin: with tmin = -100 the nearest hit lies behind it.
+  // Spheres on both sides of the rays' origins, tmin in [-100, 0]: the nearest hit often lies
+  // behind the origin.
   scene::scene s;
   scene::builder bld(s);
   for (int i = -20; i <= 20; ++i)

@@ -15,9 +15,9 @@
 /// (above any rounding in the subnormal range). Scaling widens an entry only when it is not
 /// negative, and only such entries count, because the float test takes only rays with tmin ≥ 0;
 /// it widens an exit only when it is not negative, which any exit of a box the exact test meets
-/// within [tmin, tmax] is. That holds while nothing overflows, which wide_ray
-/// checks per ray: origin and box coordinates within ±2^60, every direction component 0 or of
-/// magnitude in [2^-60, 2^60], and tmin ≥ 0; any other ray takes hit4_exact.
+/// within [tmin, tmax] is. That holds while nothing overflows, which wide_ray checks per ray:
+/// origin and box coordinates within ±2^60, every direction component 0 or of magnitude in
+/// [2^-60, 2^60], and tmin ≥ 0; any other ray takes hit4_exact.
 
 #include <cmath>
 #include <cstdint>
@@ -91,9 +91,8 @@ inline constexpr float wide_slack = 0x1p-126f;
 
 /// A ray prepared for the 4-wide slab tests: for the float test, per axis the origin rounded
 /// for the near faces and for the far faces and the reciprocal direction scaled for each, each
-/// four times; for
-/// the exact test, origin and reciprocal in double. near[a] is the face (0 lo, 1 hi) the ray
-/// meets first along axis a; use_float tells whether the float test may take this ray.
+/// four times; for the exact test, origin and reciprocal in double. near[a] is the face (0 lo, 1
+/// hi) the ray meets first along axis a; use_float tells whether the float test may take this ray.
 struct wide_ray {
   alignas(16) float on[3][4];
   alignas(16) float of[3][4];
