@@ -2,7 +2,6 @@
 // query sequence run to run and for 1, 2 and 4 threads, errors in workers reaching the caller,
 // progress, image and settings; and the committed reference table of the SPD Readme.
 
-#include <algorithm>
 #include <catch2/catch.hpp>
 
 #include <cstdio>
@@ -10,9 +9,6 @@
 #include <sstream>
 #include <string>
 #include <vector>
-#if defined(__linux__)
-#include <sys/resource.h>
-#endif
 
 #include <rayprobe/rsa/registry.hpp>
 #include <rayprobe/scene/prepared.hpp>
@@ -243,52 +239,6 @@ TEST_CASE("tp spd: the image averages corner colours and is written as PNG or PP
   CHECK_THROWS_AS(tp::write_image(r.picture, ppm + ".bmp"), rayprobe::usage_error);
   CHECK_THROWS_AS(tp::write_image(r.picture, std::string(RAYPROBE_TEST_OUT) + "/no/such/dir/x.ppm"),
                   rayprobe::io_error);
-}
-
-TEST_CASE("tp spd: runs into the same buffers give the same image in the same memory",
-          "[tp][spd][threads]") {
-  // An experiment passes one spd_buffers to its timed runs and replays, so that none but the
-  // first faults in a new image inside the time it measures.
-  const scene::scene s = scene::spd::generate("balls", 1);
-  const rsa::built_rsa b = tp_check::build(s, "bvh");
-  tp::spd_settings st = small(2);
-  st.resolution = 32;
-  st.make_image = true;
-  const tp::spd_result own = tp::trace_spd(s, *b.timed, st);
-  REQUIRE(own.picture.rgb.size() == 32u * 32u * 3u);
-  tp::spd_buffers buf;
-  const tp::spd_result first = tp::trace_spd(s, *b.timed, st, &buf);
-  CHECK(first.picture.rgb.empty());
-  CHECK(first.counts == own.counts);
-  CHECK(buf.picture.width == 32);
-  CHECK(buf.picture.height == 32);
-  CHECK(buf.picture.rgb == own.picture.rgb);
-  CHECK(buf.corners.size() == 33u * 33u);
-  const float* pixels = buf.picture.rgb.data();
-  const scene::vec3* corners = buf.corners.data();
-  std::fill(buf.picture.rgb.begin(), buf.picture.rgb.end(), -1.0f);  // every pixel rewritten
-  const tp::spd_result second = tp::trace_spd(s, *b.timed, st, &buf);
-  CHECK(second.counts == own.counts);
-  CHECK(buf.picture.rgb == own.picture.rgb);
-  CHECK(buf.picture.rgb.data() == pixels);
-  CHECK(buf.corners.data() == corners);
-#if defined(__linux__)
-  // At 512 × 512 the image is 9 MB (about 2,300 pages): a run into buffers a run of the same
-  // size has touched faults in almost none of it.
-  st.resolution = 512;
-  st.threads = 1;  // every page touched on this thread, whose faults RUSAGE_THREAD counts
-  (void)tp::trace_spd(s, *b.timed, st, &buf);
-  auto faults = [] {
-    rusage u{};
-    getrusage(RUSAGE_THREAD, &u);
-    return u.ru_minflt;
-  };
-  const long before = faults();
-  (void)tp::trace_spd(s, *b.timed, st, &buf);
-  const long again = faults() - before;
-  INFO(again << " page faults in the second run");
-  CHECK(again < 200);
-#endif
 }
 
 TEST_CASE("tp spd: settings strings name every non-default choice", "[tp][spd]") {

@@ -233,7 +233,7 @@ class spd_experiment {
       return c;
     };
     e.timed_run = [this] {
-      const spd_result r = trace_spd(s_, *under_.built.timed, quiet_, &buffers_);
+      const spd_result r = trace_spd(s_, *under_.built.timed, quiet_);
       return timed_times{run_seconds(r), -1, r.seconds};
     };
     e.replay_run = [this] { return replay_run(); };
@@ -267,14 +267,13 @@ class spd_experiment {
     return out_.counted.counts.invariants();
   }
 
-  // A replay reproduces the counted run's invariants and image exactly (r's image is in
-  // buffers_).
+  // A replay reproduces the counted run's invariants and image exactly.
   void check_lockstep(const spd_result& r, const char* what) const {
     if (r.counts != out_.counted.counts)
       RAYPROBE_THROW(divergence_error(
           "rayprobe.experiment", std::string(what) + " of " + s_.name + ": invariants " +
                                      r.counts.str() + ", recorded " + out_.counted.counts.str()));
-    if (buffers_.picture.rgb != out_.counted.picture.rgb)
+    if (r.picture.rgb != out_.counted.picture.rgb)
       RAYPROBE_THROW(divergence_error(
           "rayprobe.experiment",
           std::string(what) + " of " + s_.name + ": the image differs from the recorded run's"));
@@ -288,7 +287,7 @@ class spd_experiment {
   void checked_replay() {
     auto rp = make_replayer();
     const rsa::replay_shooter shooter(prepared_, *rp, {}, recorded_hits_, units_, true);
-    check_lockstep(trace_spd(s_, shooter, quiet_, &buffers_), "checked replay");
+    check_lockstep(trace_spd(s_, shooter, quiet_), "checked replay");
     rp->finish();
     out_.load_seconds += rp->load_seconds();
     checked_ = true;
@@ -303,7 +302,7 @@ class spd_experiment {
                                 &ideal_->kept());
     shooter.retime_on(run_threads_);  // the batch re-timed under the run's own contention
     shooter.reset();
-    spd_result r = trace_spd(s_, shooter, quiet_, &buffers_);
+    spd_result r = trace_spd(s_, shooter, quiet_);
     rp->finish();
     check_lockstep(r, how.how == rsa::replay_timing::kind::none
                           ? "replay"
@@ -361,7 +360,7 @@ class spd_experiment {
     if (tests == 0) return 0.0;
     if (!per_call_.fell_back()) {
       const counts_since window;
-      (void)trace_spd(s_, *under_.built.test_timed, quiet_, &buffers_);
+      (void)trace_spd(s_, *under_.built.test_timed, quiet_);
       const double t = per_call_.take(estimate_test_time(window.elapsed(), tests));
       if (t >= 0) return t;  // else per-call timed no test: the RSA's tests bypass its Counts
     }
@@ -413,8 +412,7 @@ class spd_experiment {
   const scene::scene& s_;
   std::shared_ptr<const scene::prepared_scene> prepared_;
   const experiment_settings& st_;
-  spd_settings quiet_;   // the TP's settings without progress, for every run but the counted one
-  spd_buffers buffers_;  // the image memory of every run but the counted one, touched once
+  spd_settings quiet_;  // the TP's settings without progress, for every run but the counted one
   rsa::replay_timing timing_;  // the replay timing of TMIN_RSA ("skip" for the difference)
   bool difference_;
   bool cpu_;  // the thread-cpu time base

@@ -61,17 +61,6 @@ struct spd_result {
   double cpu_seconds = 0;
 };
 
-/// Memory a run writes its image into: the corner rays' colours and the picture. A caller that
-/// runs the procedure many times (an experiment's timed runs and replays) passes the same one to
-/// each run, so that a later run of the same resolution writes into pages the first one touched:
-/// a fresh 512 × 512 image is 9 MB, and faulting it in took about 18 ms of CPU time a run on the
-/// development machine, as much as tetra:6's whole ray shooting, and more in some runs than in
-/// others.
-struct spd_buffers {
-  std::vector<vec3> corners;  ///< (res + 1)² corner colours, row by row
-  image picture;              ///< the last run's image (with make_image)
-};
-
 /// The settings string of recordings, e.g. "spd:res=512,depth=5" (plus the non-default choices).
 inline std::string spd_settings_string(const spd_settings& st, int resolution) {
   std::string s =
@@ -106,10 +95,9 @@ inline std::uint32_t spd_units(const scene::scene& s, const spd_settings& st) {
 /// Runs the SPD testing procedure over scene s, asking every query of `shooter` (an RSA built
 /// over the same scene, object ids = indices in s.objects). usage_error for bad settings or a
 /// degenerate view; exceptions of the shooter reach the caller, the other threads stopping at
-/// their next ray tree. With `buffers`, the image is made in buffers->picture (the result's
-/// picture stays empty) from corner colours kept in buffers->corners.
+/// their next ray tree.
 inline spd_result trace_spd(const scene::scene& s, const rsa::shooter& shooter,
-                            const spd_settings& st = {}, spd_buffers* buffers = nullptr) {
+                            const spd_settings& st = {}) {
   auto fail = [](const std::string& what) {
     RAYPROBE_THROW(rayprobe::usage_error("rayprobe.tp", "spd: " + what));
   };
@@ -152,10 +140,7 @@ inline spd_result trace_spd(const scene::scene& s, const rsa::shooter& shooter,
 
   const detail::tiling tiles{cam.columns(), cam.rows(), st.tile};
   std::vector<ray_counts> per_tile(tiles.count());
-  spd_result out;
-  std::vector<vec3> own_corners;
-  std::vector<vec3>& corners = buffers ? buffers->corners : own_corners;
-  image& picture = buffers ? buffers->picture : out.picture;
+  std::vector<vec3> corners;
   if (st.make_image) corners.resize(static_cast<std::size_t>(cam.columns()) * cam.rows());
   const double worker_cpu = run_units(
       tiles.count(), st.threads, st.progress, [&](std::size_t t, const std::atomic<bool>& stop) {
@@ -175,20 +160,21 @@ inline spd_result trace_spd(const scene::scene& s, const rsa::shooter& shooter,
         per_tile[t] = counts;
       });
 
+  spd_result out;
   for (const ray_counts& c : per_tile) out.counts += c;
   out.units = static_cast<std::uint32_t>(tiles.count());
   out.settings = spd_settings_string(st, res);
   if (st.make_image) {
-    picture.width = res;
-    picture.height = res;
-    picture.rgb.resize(3 * static_cast<std::size_t>(res) * res);
+    out.picture.width = res;
+    out.picture.height = res;
+    out.picture.rgb.resize(3 * static_cast<std::size_t>(res) * res);
     const std::size_t cols = static_cast<std::size_t>(cam.columns());
     for (int y = 0; y < res; ++y)
       for (int x = 0; x < res; ++x) {
         const std::size_t i = static_cast<std::size_t>(y) * cols + x;
         const vec3 v =
             0.25 * (corners[i] + corners[i + 1] + corners[i + cols] + corners[i + cols + 1]);
-        float* px = picture.at(x, y);
+        float* px = out.picture.at(x, y);
         for (int k = 0; k < 3; ++k) px[k] = std::isfinite(v[k]) ? static_cast<float>(v[k]) : 0.0f;
       }
   }
