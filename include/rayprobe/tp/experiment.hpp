@@ -162,6 +162,8 @@ class spd_experiment {
                                  "the shared ideal RSA was made over other prepared objects"));
     quiet_ = st.tp;
     quiet_.progress = nullptr;
+    timed_tp_ = quiet_;
+    timed_tp_.make_image = false;
   }
 
   /// The whole experiment: `build` is called once (twice with warm_build), after the "build"
@@ -233,7 +235,7 @@ class spd_experiment {
       return c;
     };
     e.timed_run = [this] {
-      const spd_result r = trace_spd(s_, *under_.built.timed, quiet_);
+      const spd_result r = trace_spd(s_, *under_.built.timed, timed_tp_);
       return timed_times{run_seconds(r), -1, r.seconds};
     };
     e.replay_run = [this] { return replay_run(); };
@@ -267,13 +269,14 @@ class spd_experiment {
     return out_.counted.counts.invariants();
   }
 
-  // A replay reproduces the counted run's invariants and image exactly.
+  // A replay reproduces the counted run's invariants exactly, and its image when it made one (the
+  // checked replay; the timed ones make none).
   void check_lockstep(const spd_result& r, const char* what) const {
     if (r.counts != out_.counted.counts)
       RAYPROBE_THROW(divergence_error(
           "rayprobe.experiment", std::string(what) + " of " + s_.name + ": invariants " +
                                      r.counts.str() + ", recorded " + out_.counted.counts.str()));
-    if (r.picture.rgb != out_.counted.picture.rgb)
+    if (r.picture.rgb != out_.counted.picture.rgb && !r.picture.rgb.empty())
       RAYPROBE_THROW(divergence_error(
           "rayprobe.experiment",
           std::string(what) + " of " + s_.name + ": the image differs from the recorded run's"));
@@ -302,7 +305,7 @@ class spd_experiment {
                                 &ideal_->kept());
     shooter.retime_on(run_threads_);  // the batch re-timed under the run's own contention
     shooter.reset();
-    spd_result r = trace_spd(s_, shooter, quiet_);
+    spd_result r = trace_spd(s_, shooter, timed_tp_);
     rp->finish();
     check_lockstep(r, how.how == rsa::replay_timing::kind::none
                           ? "replay"
@@ -360,7 +363,7 @@ class spd_experiment {
     if (tests == 0) return 0.0;
     if (!per_call_.fell_back()) {
       const counts_since window;
-      (void)trace_spd(s_, *under_.built.test_timed, quiet_);
+      (void)trace_spd(s_, *under_.built.test_timed, timed_tp_);
       const double t = per_call_.take(estimate_test_time(window.elapsed(), tests));
       if (t >= 0) return t;  // else per-call timed no test: the RSA's tests bypass its Counts
     }
@@ -413,6 +416,10 @@ class spd_experiment {
   std::shared_ptr<const scene::prepared_scene> prepared_;
   const experiment_settings& st_;
   spd_settings quiet_;  // the TP's settings without progress, for every run but the counted one
+  // The timed runs' and replays' settings: no image either. Storing it is no ray shooting, and
+  // its 9 MB at 512 × 512 were faulted in anew or reused warm by chance, run by run: on two
+  // threads tetra:6's TAPP was 0.007-0.031 s.
+  spd_settings timed_tp_;
   rsa::replay_timing timing_;  // the replay timing of TMIN_RSA ("skip" for the difference)
   bool difference_;
   bool cpu_;  // the thread-cpu time base
