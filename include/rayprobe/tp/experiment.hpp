@@ -415,7 +415,7 @@ class spd_experiment {
   const scene::scene& s_;
   std::shared_ptr<const scene::prepared_scene> prepared_;
   const experiment_settings& st_;
-  spd_settings quiet_;  // the TP's settings without progress, for every run but the counted one
+  spd_settings quiet_;  // the TP's settings without progress, for the checked replay
   // The timed runs' and replays' settings: no image either. Storing it is no ray shooting, and
   // its 9 MB at 512 × 512 were faulted in anew or reused warm by chance, run by run: on two
   // threads tetra:6's TAPP was 0.007-0.031 s.
