@@ -160,9 +160,9 @@ class spd_experiment {
     if (ideal_->scene() != prepared_)
       RAYPROBE_THROW(usage_error("rayprobe.experiment",
                                  "the shared ideal RSA was made over other prepared objects"));
-    quiet_ = st.tp;
-    quiet_.progress = nullptr;
-    timed_tp_ = quiet_;
+    checked_tp_ = st.tp;
+    checked_tp_.progress = nullptr;
+    timed_tp_ = checked_tp_;
     timed_tp_.make_image = false;
   }
 
@@ -269,17 +269,12 @@ class spd_experiment {
     return out_.counted.counts.invariants();
   }
 
-  // A replay reproduces the counted run's invariants exactly, and its image when it made one (the
-  // checked replay; the timed ones make none).
+  // A replay reproduces the counted run's invariants exactly (the checked replay its image too).
   void check_lockstep(const spd_result& r, const char* what) const {
     if (r.counts != out_.counted.counts)
       RAYPROBE_THROW(divergence_error(
           "rayprobe.experiment", std::string(what) + " of " + s_.name + ": invariants " +
                                      r.counts.str() + ", recorded " + out_.counted.counts.str()));
-    if (r.picture.rgb != out_.counted.picture.rgb && !r.picture.rgb.empty())
-      RAYPROBE_THROW(divergence_error(
-          "rayprobe.experiment",
-          std::string(what) + " of " + s_.name + ": the image differs from the recorded run's"));
   }
 
   std::unique_ptr<replayer> make_replayer() const {
@@ -290,7 +285,12 @@ class spd_experiment {
   void checked_replay() {
     auto rp = make_replayer();
     const rsa::replay_shooter shooter(prepared_, *rp, {}, recorded_hits_, units_, true);
-    check_lockstep(trace_spd(s_, shooter, quiet_), "checked replay");
+    const spd_result r = trace_spd(s_, shooter, checked_tp_);
+    check_lockstep(r, "checked replay");
+    if (r.picture.rgb != out_.counted.picture.rgb)
+      RAYPROBE_THROW(divergence_error(
+          "rayprobe.experiment",
+          "checked replay of " + s_.name + ": the image differs from the recorded run's"));
     rp->finish();
     out_.load_seconds += rp->load_seconds();
     checked_ = true;
@@ -415,7 +415,7 @@ class spd_experiment {
   const scene::scene& s_;
   std::shared_ptr<const scene::prepared_scene> prepared_;
   const experiment_settings& st_;
-  spd_settings quiet_;  // the TP's settings without progress, for the checked replay
+  spd_settings checked_tp_;  // the TP's settings without progress, for the checked replay
   // The timed runs' and replays' settings: no image either. Storing it is no ray shooting, and
   // its 9 MB at 512 × 512 were faulted in anew or reused warm by chance, run by run: on two
   // threads tetra:6's TAPP was 0.007-0.031 s.
